@@ -1,0 +1,44 @@
+//! # halftone
+//!
+//! The algorithm of Nishita & Nakamae, "An Algorithm for Half Toned
+//! Representation of Three Dimensional Objects" (1974), for scenes of convex
+//! polyhedra under a parallel light: the scene language, resolution to
+//! validated convex polyhedra, cast shadows, hidden surfaces, Lambert tones,
+//! and a scanline pass that emits exact [`Spans`]. No device knowledge: the
+//! `lineprinter` and `plotter` crates turn spans into pictures.
+//!
+//! ```text
+//! scene text --parse--> Scene --resolve--> Model --render(view, plan)--> Spans
+//! ```
+//!
+//! # Tolerances
+//!
+//! All tolerances of the crate are stated here once.
+//!
+//! - **Shape tolerance** ([`model::SHAPE_TOLERANCE`], 1e-9 relative to the
+//!   polyhedron's largest extent): a face vertex this close to the face's
+//!   plane counts as on it (planarity); a vertex this close outside a face
+//!   plane does not break convexity; two vertices this close are the same
+//!   (and rejected as repeated).
+//!
+//! # Dependencies
+//!
+//! - `nom`: the scene language parser (the design card's choice).
+//! - `robust`: Shewchuk's adaptive exact predicates (orient2d, orient3d), so
+//!   that every combinatorial decision is exact on its inputs.
+
+#![forbid(unsafe_code)]
+
+pub mod error;
+pub mod geom;
+pub mod model;
+pub mod scene;
+pub mod spans;
+pub mod view;
+
+pub use error::{Error, ErrorKind, Result};
+pub use geom::{Line2, Plane, Point2, Vec3};
+pub use model::{Camera, Edge, Face, Ground, Model, Polyhedron, Stats};
+pub use scene::{Location, Scene};
+pub use spans::{Light, ScanPlan, Span, Spans, Surface};
+pub use view::{Frame, FrameUnit, View};

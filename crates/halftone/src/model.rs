@@ -1,0 +1,321 @@
+//! The resolved scene: what the algorithm sees. Convex polyhedra with
+//! outward planes, faces clockwise from outside, edge adjacency; the ground;
+//! a unit light vector; the camera.
+//!
+//! # Guarantees
+//!
+//! A [`Polyhedron`] can only be built by [`Polyhedron::new`], which checks it:
+//! every coordinate finite; at least 4 vertices, not all coplanar; no two
+//! vertices closer than the merge tolerance; every face planar within the
+//! planarity tolerance and stored clockwise seen from outside (so the paper's
+//! `N = (P1 - P2) x (P3 - P2)` points out); the surface closed and manifold
+//! (every edge shared by exactly two faces, in opposite directions); and the
+//! solid convex (every vertex on the inner side of every face plane, within
+//! the convexity tolerance). See the crate docs, "Tolerances".
+
+use crate::error::{Error, ErrorKind, Result};
+use crate::geom::{Plane, Vec3};
+use std::collections::HashMap;
+
+/// Relative tolerance for planarity, convexity and repeated vertices,
+/// scaled by the polyhedron's size (its largest bounding-box extent).
+/// Documented in the crate docs, "Tolerances".
+pub const SHAPE_TOLERANCE: f64 = 1e-9;
+
+/// One face: a convex polygon, clockwise seen from outside.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Face {
+    /// Indices into the polyhedron's vertices, clockwise from outside.
+    pub vertices: Vec<u32>,
+    /// Outward unit normal and offset.
+    pub plane: Plane,
+    /// Indices into the polyhedron's edges: `edges[i]` joins `vertices[i]`
+    /// and `vertices[i + 1]` (cyclically).
+    pub edges: Vec<u32>,
+}
+
+/// An edge between two faces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Edge {
+    /// End vertices, `vertices[0] < vertices[1]`.
+    pub vertices: [u32; 2],
+    /// The two faces sharing the edge.
+    pub faces: [u32; 2],
+}
+
+/// A convex polyhedron, validated (see the module docs).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Polyhedron {
+    pub name: String,
+    /// Reflection coefficient k of eq. (5), in [0, 1].
+    pub k: f64,
+    pub vertices: Vec<Vec3>,
+    pub faces: Vec<Face>,
+    pub edges: Vec<Edge>,
+    /// Axis-aligned bounding box.
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+impl Polyhedron {
+    /// Builds and validates a convex polyhedron from vertices and faces given
+    /// in any winding. Errors name the polyhedron and the offending face,
+    /// edge or vertex.
+    pub fn new(name: &str, k: f64, vertices: Vec<Vec3>, faces: Vec<Vec<u32>>) -> Result<Polyhedron> {
+        let bad = |msg: String| Error::new(ErrorKind::BadPolyhedron, msg).object(name);
+        if !(0.0..=1.0).contains(&k) {
+            return Err(Error::new(ErrorKind::BadNumber, format!("reflection coefficient k = {k} is not in [0, 1]")).object(name));
+        }
+        if vertices.len() < 4 {
+            return Err(bad(format!("a polyhedron needs at least 4 vertices, this one has {}", vertices.len())));
+        }
+        if let Some(i) = vertices.iter().position(|v| !v.is_finite()) {
+            return Err(Error::new(ErrorKind::BadNumber, format!("vertex {i} is not finite")).object(name));
+        }
+        let mut min = vertices[0];
+        let mut max = vertices[0];
+        for v in &vertices {
+            min = min.min(*v);
+            max = max.max(*v);
+        }
+        let size = (max - min).max_abs();
+        let tol = SHAPE_TOLERANCE * size.max(f64::MIN_POSITIVE);
+        // Repeated vertices: sort by x and compare neighbours within tol.
+        {
+            let mut order: Vec<usize> = (0..vertices.len()).collect();
+            order.sort_by(|&a, &b| vertices[a].x.total_cmp(&vertices[b].x));
+            for (n, &i) in order.iter().enumerate() {
+                for &j in &order[n + 1..] {
+                    if vertices[j].x - vertices[i].x > tol {
+                        break;
+                    }
+                    if (vertices[j] - vertices[i]).max_abs() <= tol {
+                        let (a, b) = (i.min(j), i.max(j));
+                        return Err(bad(format!("vertices {a} and {b} are the same point")));
+                    }
+                }
+            }
+        }
+        if faces.len() < 4 {
+            return Err(bad(format!("a polyhedron needs at least 4 faces, this one has {}", faces.len())));
+        }
+        let centroid = vertices.iter().fold(Vec3::ZERO, |a, &v| a + v) / vertices.len() as f64;
+        let mut out_faces = Vec::with_capacity(faces.len());
+        for (fi, f) in faces.into_iter().enumerate() {
+            if f.len() < 3 {
+                return Err(bad(format!("face {fi} has {} vertices; a face needs at least 3", f.len())));
+            }
+            for &i in &f {
+                if i as usize >= vertices.len() {
+                    return Err(bad(format!("face {fi} refers to vertex {i}, but there are only {} vertices", vertices.len())));
+                }
+            }
+            for (a, &i) in f.iter().enumerate() {
+                if f[a + 1..].contains(&i) {
+                    return Err(bad(format!("face {fi} uses vertex {i} twice")));
+                }
+            }
+            // Newell's normal: right-hand rule about the given order.
+            let mut n = Vec3::ZERO;
+            let mut c = Vec3::ZERO;
+            for (a, &i) in f.iter().enumerate() {
+                let p = vertices[i as usize];
+                let q = vertices[f[(a + 1) % f.len()] as usize];
+                n = n + Vec3::new((p.y - q.y) * (p.z + q.z), (p.z - q.z) * (p.x + q.x), (p.x - q.x) * (p.y + q.y));
+                c = c + p;
+            }
+            c = c / f.len() as f64;
+            let Some(mut unit) = n.normalized() else {
+                return Err(bad(format!("face {fi} has no area (its vertices are collinear)")));
+            };
+            let mut f = f;
+            // Clockwise from outside means the right-hand normal points in.
+            if unit.dot(c - centroid) > 0.0 {
+                f.reverse();
+            } else {
+                unit = -unit;
+            }
+            let offset = unit.dot(c);
+            let plane = Plane { normal: unit, offset };
+            for &i in &f {
+                let d = plane.distance(vertices[i as usize]);
+                if d.abs() > tol {
+                    return Err(bad(format!("face {fi} is not planar: vertex {i} is {d:e} off its plane (tolerance {tol:e})")));
+                }
+            }
+            out_faces.push(Face { vertices: f, plane, edges: Vec::new() });
+        }
+        // Convexity: every vertex inside every face plane.
+        for (fi, f) in out_faces.iter().enumerate() {
+            for (vi, v) in vertices.iter().enumerate() {
+                let d = f.plane.distance(*v);
+                if d > tol {
+                    return Err(bad(format!(
+                        "not convex: vertex {vi} lies {d:e} outside the plane of face {fi} (faces must all bound one convex solid)"
+                    )));
+                }
+            }
+        }
+        // Edges: each directed edge once, each undirected edge in two faces
+        // with opposite directions.
+        let mut directed: HashMap<(u32, u32), u32> = HashMap::new();
+        for (fi, f) in out_faces.iter().enumerate() {
+            for a in 0..f.vertices.len() {
+                let p = f.vertices[a];
+                let q = f.vertices[(a + 1) % f.vertices.len()];
+                if directed.insert((p, q), fi as u32).is_some() {
+                    return Err(bad(format!("edge {p}-{q} is used by more than two faces, or twice the same way")));
+                }
+            }
+        }
+        let mut edges: Vec<Edge> = Vec::new();
+        let mut edge_index: HashMap<(u32, u32), u32> = HashMap::new();
+        for f in out_faces.iter_mut() {
+            let n = f.vertices.len();
+            f.edges = Vec::with_capacity(n);
+            for a in 0..n {
+                let p = f.vertices[a];
+                let q = f.vertices[(a + 1) % n];
+                let key = (p.min(q), p.max(q));
+                let Some(&other) = directed.get(&(q, p)) else {
+                    return Err(bad(format!("edge {p}-{q} belongs to only one face: the surface is not closed")));
+                };
+                let id = *edge_index.entry(key).or_insert_with(|| {
+                    let this = directed[&(p, q)];
+                    let faces = if p < q { [this, other] } else { [other, this] };
+                    edges.push(Edge { vertices: [key.0, key.1], faces });
+                    (edges.len() - 1) as u32
+                });
+                f.edges.push(id);
+            }
+        }
+        let used: Vec<bool> = {
+            let mut u = vec![false; vertices.len()];
+            for e in &edges {
+                u[e.vertices[0] as usize] = true;
+                u[e.vertices[1] as usize] = true;
+            }
+            u
+        };
+        if let Some(i) = used.iter().position(|u| !u) {
+            return Err(bad(format!("vertex {i} is on no face")));
+        }
+        let euler = vertices.len() as i64 - edges.len() as i64 + out_faces.len() as i64;
+        if euler != 2 {
+            return Err(bad(format!("the faces do not form one closed convex surface (V - E + F = {euler}, not 2)")));
+        }
+        Ok(Polyhedron { name: name.to_string(), k, vertices, faces: out_faces, edges, min, max })
+    }
+
+    /// Whether `p` is strictly inside (all face planes, signed distance < 0).
+    pub fn contains_strictly(&self, p: Vec3) -> bool {
+        self.faces.iter().all(|f| f.plane.distance(p) < 0.0)
+    }
+}
+
+/// The ground plane z = 0, with its own reflection coefficient.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ground {
+    pub k: f64,
+}
+
+/// The camera as the scene sets it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    pub eye: Vec3,
+    pub target: Vec3,
+    /// Unit up vector (not necessarily perpendicular to the view direction).
+    pub up: Vec3,
+    /// Horizontal field of view, degrees, in (0, 180).
+    pub fov_deg: f64,
+}
+
+/// The counts Table 1 of the paper gives for each figure.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Stats {
+    pub polyhedra: usize,
+    pub vertices: usize,
+    pub planes: usize,
+}
+
+/// A resolved scene, ready to render. Built by [`crate::resolve`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model {
+    pub polyhedra: Vec<Polyhedron>,
+    pub ground: Option<Ground>,
+    /// Unit vector towards the light.
+    pub light: Vec3,
+    pub camera: Camera,
+    /// Segments in space for the plotter ("lines in space").
+    pub lines: Vec<[Vec3; 2]>,
+}
+
+impl Model {
+    /// Polyhedra, vertices and planes, counted as Table 1 counts them (the
+    /// ground is not counted).
+    pub fn stats(&self) -> Stats {
+        Stats {
+            polyhedra: self.polyhedra.len(),
+            vertices: self.polyhedra.iter().map(|p| p.vertices.len()).sum(),
+            planes: self.polyhedra.iter().map(|p| p.faces.len()).sum(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(crate) fn unit_cube(winding_ccw: bool) -> Polyhedron {
+        let v = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(0.0, 0.0, 1.0),
+            Vec3::new(1.0, 0.0, 1.0),
+            Vec3::new(1.0, 1.0, 1.0),
+            Vec3::new(0.0, 1.0, 1.0),
+        ];
+        let mut f: Vec<Vec<u32>> = vec![
+            vec![0, 3, 2, 1],
+            vec![4, 5, 6, 7],
+            vec![0, 1, 5, 4],
+            vec![1, 2, 6, 5],
+            vec![2, 3, 7, 6],
+            vec![3, 0, 4, 7],
+        ];
+        if winding_ccw {
+            f[1].reverse();
+            f[3].reverse();
+        }
+        Polyhedron::new("cube", 0.5, v, f).unwrap()
+    }
+
+    #[test]
+    fn faces_are_clockwise_from_outside() {
+        for mixed in [false, true] {
+            let c = unit_cube(mixed);
+            assert_eq!(c.edges.len(), 12);
+            for f in &c.faces {
+                let p = |i: usize| c.vertices[f.vertices[i] as usize];
+                let n = (p(0) - p(1)).cross(p(2) - p(1));
+                assert!(n.dot(f.plane.normal) > 0.0, "paper's N must point out");
+                let centre = Vec3::new(0.5, 0.5, 0.5);
+                assert!(f.plane.distance(centre) < 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn rejects_non_convex_and_open() {
+        let c = unit_cube(false);
+        let mut v = c.vertices.clone();
+        v[6] = Vec3::new(0.6, 0.6, 0.4); // dent the top corner inwards
+        let f: Vec<Vec<u32>> = c.faces.iter().map(|f| f.vertices.clone()).collect();
+        let e = Polyhedron::new("dent", 0.5, v, f.clone()).unwrap_err();
+        assert_eq!(e.kind, ErrorKind::BadPolyhedron);
+        let e = Polyhedron::new("open", 0.5, c.vertices.clone(), f[..5].to_vec()).unwrap_err();
+        assert!(e.message.contains("not closed"), "{}", e.message);
+    }
+}

@@ -1,0 +1,189 @@
+//! The scene as written: analytic primitives, transforms and generators,
+//! before resolution to polyhedra.
+//!
+//! The parser ([`crate::lang`]) produces a [`Scene`]; [`crate::resolve`]
+//! turns it into a [`crate::Model`]. Curved primitives stay analytic here
+//! (a sphere is a centre and a radius), so the same scene can be resolved at
+//! another facet count.
+//!
+//! # Placement of primitives
+//!
+//! Every primitive is built in its own frame with its bounding box centred on
+//! the z axis and its base on the plane z = 0, so `box { size 2 2 1 }` stands
+//! on the ground at the origin. Transforms then move it.
+//!
+//! # Vertex and plane counts (as Table 1 of the paper counts them)
+//!
+//! | primitive | vertices | planes |
+//! |---|---|---|
+//! | box | 8 | 6 |
+//! | wedge | 6 | 5 |
+//! | tetrahedron | 4 | 4 |
+//! | octahedron | 6 | 8 |
+//! | prism, cylinder (n sides) | 2n | n + 2 |
+//! | pyramid, cone (n sides) | n + 1 | n + 1 |
+//! | frustum (n sides) | 2n | n + 2 |
+//! | sphere (n around, m bands) | n (m - 1) + 2 | n m |
+
+use crate::geom::Vec3;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Where a construct was written: file, 1-based line and column.
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub struct Location {
+    /// The file as the user named it (or `<default>`, `<string>`).
+    pub file: Arc<PathBuf>,
+    pub line: u32,
+    pub column: u32,
+}
+
+impl std::fmt::Display for Location {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}:{}", self.file.display(), self.line, self.column)
+    }
+}
+
+/// The default reflection coefficient k of an object (eq. 5 of the paper).
+pub const DEFAULT_K: f64 = 0.8;
+/// The default reflection coefficient k of the ground.
+pub const DEFAULT_GROUND_K: f64 = 0.6;
+/// The default horizontal field of view of the camera, in degrees.
+pub const DEFAULT_FOV_DEG: f64 = 40.0;
+
+/// A whole scene file, includes spliced in.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Scene {
+    pub camera: Option<CameraSpec>,
+    pub light: Option<LightSpec>,
+    pub ground: Option<GroundSpec>,
+    /// `default { k .. detail .. }`: values objects inherit.
+    pub defaults: Defaults,
+    /// Named definitions, reusable with `use NAME`.
+    pub definitions: Vec<Definition>,
+    /// Top-level objects, in file order.
+    pub objects: Vec<Object>,
+    /// Line segments in space (the paper's "lines in space"), drawn by the
+    /// plotter with hidden parts removed.
+    pub lines: Vec<SpaceLine>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct CameraSpec {
+    pub eye: Vec3,
+    pub look_at: Vec3,
+    /// Defaults to +z.
+    pub up: Vec3,
+    /// Horizontal field of view in degrees, 0 < fov < 180.
+    pub fov_deg: f64,
+    pub at: Location,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct LightSpec {
+    /// Direction *towards* the light (not normalised yet).
+    pub direction: Vec3,
+    pub at: Location,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct GroundSpec {
+    pub on: bool,
+    pub k: f64,
+    pub at: Location,
+}
+
+/// Values an object takes when it does not set them itself.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Defaults {
+    pub k: Option<f64>,
+    pub detail: Option<Detail>,
+}
+
+/// Facet count of a curved primitive.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Detail {
+    /// Chosen at resolution from the primitive's projected size and the
+    /// device's resolution and tone count.
+    Auto,
+    /// n facets around (and, for a sphere, `bands` rings of facets from pole
+    /// to pole; when `None`, n / 2).
+    Fixed { around: u32, bands: Option<u32> },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Definition {
+    pub name: String,
+    pub body: Object,
+    pub at: Location,
+}
+
+/// One object statement: a shape, its own settings and transforms.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Object {
+    /// The name given in the scene, if any; resolution names unnamed
+    /// objects after their shape and position in the file.
+    pub name: Option<String>,
+    pub shape: Shape,
+    /// Reflection coefficient; inherited when `None`.
+    pub k: Option<f64>,
+    /// Facet count for curved primitives; inherited when `None`.
+    pub detail: Option<Detail>,
+    /// Transforms in the order written; the first applies first.
+    pub transforms: Vec<Transform>,
+    pub at: Location,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// Size along x, y, z.
+    Box { size: Vec3 },
+    /// A ramp: a box whose top slopes from full height at x = -size.x/2 to
+    /// zero at x = +size.x/2.
+    Wedge { size: Vec3 },
+    /// Regular tetrahedron with circumradius `radius` of its base triangle
+    /// and the given height (regular when `height` is `None`).
+    Tetrahedron { radius: f64, height: Option<f64> },
+    /// Regular octahedron with the given circumradius.
+    Octahedron { radius: f64 },
+    /// Right prism on a regular n-gon of circumradius `radius`.
+    Prism { sides: u32, radius: f64, height: f64 },
+    /// Right pyramid on a regular n-gon.
+    Pyramid { sides: u32, radius: f64, height: f64 },
+    /// Truncated pyramid on a regular n-gon.
+    Frustum { sides: u32, bottom: f64, top: f64, height: f64 },
+    /// Curved primitives, faceted at resolution.
+    Cylinder { radius: f64, height: f64 },
+    Cone { radius: f64, height: f64, top: f64 },
+    Sphere { radius: f64 },
+    /// Explicit polyhedron; face winding in the input is not trusted.
+    Polyhedron { vertices: Vec<Vec3>, faces: Vec<Vec<u32>> },
+    /// Convex hull of a list of points.
+    Hull { points: Vec<Vec3> },
+    /// Several objects moved together.
+    Group { children: Vec<Object> },
+    /// A reference to a named definition.
+    Use { name: String },
+    /// `count` copies, the i-th moved by i * step.
+    Repeat { count: u64, step: Vec3, body: Box<Object> },
+    /// A grid of copies: counts[j] copies along steps[j] (one to three axes).
+    Grid { counts: Vec<u64>, steps: Vec<Vec3>, body: Box<Object> },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Transform {
+    Translate(Vec3),
+    /// Counter-clockwise rotation by `degrees` about `axis` (right-hand
+    /// rule) through the point `through`.
+    Rotate { degrees: f64, axis: Vec3, through: Vec3 },
+    /// Scale about the origin of the object's frame; all factors > 0.
+    Scale(Vec3),
+}
+
+/// A segment in space, for the plotter's "lines in space".
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpaceLine {
+    pub from: Vec3,
+    pub to: Vec3,
+    pub at: Location,
+}

@@ -1,0 +1,1 @@
+//! Line printer device (see issue 4).

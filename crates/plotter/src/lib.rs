@@ -1,0 +1,1 @@
+//! Pen plotter device (see issue 5).
