@@ -1,0 +1,4 @@
+mod plot;
+mod print;
+mod scene;
+mod util;

@@ -31,7 +31,10 @@
 
 pub mod error;
 pub mod geom;
+pub mod lang;
 pub mod model;
+pub mod render;
+pub mod resolve;
 pub mod scene;
 pub mod spans;
 pub mod view;
@@ -42,3 +45,6 @@ pub use model::{Camera, Edge, Face, Ground, Model, Polyhedron, Stats};
 pub use scene::{Location, Scene};
 pub use spans::{Light, ScanPlan, Span, Spans, Surface};
 pub use view::{Frame, FrameUnit, View};
+pub use lang::{parse_file, parse_str};
+pub use render::render;
+pub use resolve::{resolve, ResolveOptions};

@@ -57,10 +57,9 @@ impl Frame {
         Frame { width, height, unit: FrameUnit::Mm, unit_width_mm: 1.0, unit_height_mm: 1.0 }
     }
 
-    /// The default plotter frame: the paper's printer picture's proportions
-    /// (135 x 180 cells at 10 cpi, 6 lpi: 342.9 x 762 mm) scaled to fit an A4
-    /// sheet's drawing area of 190 x 270 mm: 121.5 x 270 mm.
-    pub const PLOTTER: Frame = Frame::plotter(121.5, 270.0);
+    /// The default plotter frame: 250 x 180 mm, landscape, which fits the
+    /// hard-clip area of an A4 pen plotter (HP 7475A: 259 x 199 mm).
+    pub const PLOTTER: Frame = Frame::plotter(250.0, 180.0);
 }
 
 /// A camera looking at a frame: the 3 x 4 projection matrix P with

@@ -1,0 +1,71 @@
+//! What every command shares: loading a scene (or the embedded default),
+//! and writing output files atomically.
+
+use anyhow::{Context, Result};
+use halftone::{Model, ResolveOptions, Scene};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// The scene used when no SCENE is given: a picture of the paper's kind.
+pub const DEFAULT_SCENE: &str = include_str!("../../fixtures/default.scene");
+
+/// Parses the scene at `path`, or the embedded default when `None`.
+pub fn load_scene(path: Option<&Path>) -> Result<Scene> {
+    let scene = match path {
+        Some(p) => halftone::parse_file(p),
+        None => halftone::parse_str(DEFAULT_SCENE, Path::new("<default>")),
+    };
+    scene.map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+/// Parses and resolves.
+pub fn load_model(path: Option<&Path>, options: &ResolveOptions) -> Result<Model> {
+    let scene = load_scene(path)?;
+    halftone::resolve(&scene, options).map_err(|e| {
+        let name = path.map_or_else(|| "<default>".to_string(), |p| p.display().to_string());
+        if e.location.is_some() {
+            anyhow::anyhow!("{e}")
+        } else {
+            anyhow::anyhow!("{name}: {e}")
+        }
+    })
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder and
+/// a rename, so a failed write never leaves a truncated file where a good
+/// one was. `-` writes to standard output.
+pub fn write_output(path: &Path, bytes: &[u8]) -> Result<()> {
+    if path == Path::new("-") {
+        let mut out = std::io::stdout().lock();
+        return match out.write_all(bytes).and_then(|_| out.flush()) {
+            Ok(()) => Ok(()),
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+            Err(e) => Err(e).context("cannot write to standard output"),
+        };
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let file_name = path
+        .file_name()
+        .with_context(|| format!("cannot write {}: not a file name", path.display()))?;
+    let tmp = dir.join(format!(".{}.umbra-tmp-{}", file_name.to_string_lossy(), std::process::id()));
+    let result = (|| -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e).with_context(|| format!("cannot write {}", path.display()));
+    }
+    Ok(())
+}
+
+/// Whether standard output is a terminal.
+pub fn stdout_is_terminal() -> bool {
+    use std::io::IsTerminal;
+    std::io::stdout().is_terminal()
+}
