@@ -41,6 +41,9 @@ pub fn check(args: CheckArgs) -> Result<()> {
     let model = load_model(args.scene.as_deref(), &ResolveOptions::default())?;
     let s = model.stats();
     println!("polyhedra {}\nvertices {}\nplanes {}", s.polyhedra, s.vertices, s.planes);
+    if s.lines > 0 {
+        println!("lines-in-space {} (counted among the polyhedra, 2 vertices each, as Table 1 counts)", s.lines);
+    }
     Ok(())
 }
 
@@ -80,7 +83,8 @@ pub fn scene(args: SceneArgs) -> Result<()> {
         },
         "frame": {"width": frame.width, "height": frame.height, "unit": frame.unit.as_str()},
         "tones": tones,
-        "stats": {"polyhedra": s.polyhedra, "vertices": s.vertices, "planes": s.planes},
+        "stats": {"polyhedra": s.polyhedra, "vertices": s.vertices, "planes": s.planes, "lines_in_space": s.lines},
+        "lines": model.lines.iter().map(|l| json!([v3(l[0]), v3(l[1])])).collect::<Vec<_>>(),
     });
     let _ = args.json; // JSON is the only machine format; the flag is the contract's spelling.
     let mut text = serde_json::to_string_pretty(&doc)?;

@@ -231,11 +231,22 @@ pub struct Camera {
 }
 
 /// The counts Table 1 of the paper gives for each figure.
+///
+/// Table 1 counts the items of the input: every convex polyhedron, and
+/// every line in space (the paper's plotter figures (d) to (f) "treat the
+/// lines in space"), each line with its 2 vertices and no plane. The ground
+/// is not counted. (Table 1 (d), 15 polyhedra with 50 planes, is impossible
+/// otherwise: a closed convex polyhedron has at least 4 planes.)
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Stats {
+    /// Polyhedra plus lines in space.
     pub polyhedra: usize,
+    /// Vertices of the polyhedra plus the ends of the lines in space.
     pub vertices: usize,
+    /// Faces of the polyhedra.
     pub planes: usize,
+    /// Of `polyhedra`, how many are lines in space.
+    pub lines: usize,
 }
 
 /// A resolved scene, ready to render. Built by [`crate::resolve`].
@@ -251,13 +262,14 @@ pub struct Model {
 }
 
 impl Model {
-    /// Polyhedra, vertices and planes, counted as Table 1 counts them (the
-    /// ground is not counted).
+    /// Polyhedra, vertices and planes, counted as Table 1 counts them (see
+    /// [`Stats`]).
     pub fn stats(&self) -> Stats {
         Stats {
-            polyhedra: self.polyhedra.len(),
-            vertices: self.polyhedra.iter().map(|p| p.vertices.len()).sum(),
+            polyhedra: self.polyhedra.len() + self.lines.len(),
+            vertices: self.polyhedra.iter().map(|p| p.vertices.len()).sum::<usize>() + 2 * self.lines.len(),
             planes: self.polyhedra.iter().map(|p| p.faces.len()).sum(),
+            lines: self.lines.len(),
         }
     }
 }
