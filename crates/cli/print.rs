@@ -1,20 +1,204 @@
-//! `umbra print` (owned by the line printer work, issue 4).
+//! `umbra print`: the line printer (issue 4), and the ASA side of
+//! `umbra emulate`.
 
-use anyhow::Result;
-use clap::Args;
-use std::path::PathBuf;
+use crate::common::{load_model, stdout_is_terminal, write_output};
+use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
+use halftone::{Frame, ResolveOptions, ScanPlan, View};
+use lineprinter::asa::DEFAULT_PRINT_POSITIONS;
+use lineprinter::mesh::DEFAULT_SAMPLES;
+use lineprinter::{AsaDocument, AsaOptions, EmulatorOptions, MeshOptions, Ramp, ToneMesh};
+use std::path::{Path, PathBuf};
+
+/// The largest `--columns` and `--lines`.
+const MAX_SIZE: u64 = 100_000;
+/// The most cells of one mesh.
+const MAX_CELLS: u64 = 25_000_000;
+/// The most scanlines of one render (`--lines` x `--samples`).
+const MAX_SCANLINES: u64 = 4_000_000;
+
+/// What `umbra print` writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// ASA carriage-control text: overstrikes as '+' lines.
+    Asa,
+    /// Plain text with overstrikes after carriage returns (CR without LF).
+    Overstrike,
+    /// One character per cell, for terminals.
+    Ascii,
+    /// The tone mesh as a plain (P2) PGM: pixel = (tones - 1) - tone.
+    Pgm,
+    /// The emulated printed page.
+    Png,
+}
 
 #[derive(Args, Debug)]
 pub struct PrintArgs {
     /// The scene file (default: the embedded default scene).
     pub scene: Option<PathBuf>,
+    /// The output file; `-` or none: standard output (not for png).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Output format (default: by the output's extension, .pgm, .png, else
+    /// asa; on standard output: ascii to a terminal, asa otherwise).
+    #[arg(long, value_enum)]
+    pub format: Option<Format>,
+    /// Print positions across (mesh columns), 1..=100000.
+    #[arg(long, default_value_t = 135)]
+    pub columns: u64,
+    /// Print lines (mesh rows), 1..=100000.
+    #[arg(long, default_value_t = 180)]
+    pub lines: u64,
+    /// Tone steps, 2..=64.
+    #[arg(long, default_value_t = 20)]
+    pub tones: u64,
+    /// Characters per inch (the 1403: 10).
+    #[arg(long, default_value_t = 10.0)]
+    pub cpi: f64,
+    /// Lines per inch (the 1403: 6 or 8).
+    #[arg(long, default_value_t = 6.0)]
+    pub lpi: f64,
+    /// Scanlines per mesh row, 1..=1024: 1 = one sample at each cell centre,
+    /// more = darkness averaged over the cell area.
+    #[arg(long, default_value_t = DEFAULT_SAMPLES as u64)]
+    pub samples: u64,
+    /// Split the picture into pages of N lines (ASA '1' at each page top).
+    #[arg(long, value_name = "N")]
+    pub page_lines: Option<u64>,
+    /// png: resolution, dots per inch.
+    #[arg(long, default_value_t = 100.0)]
+    pub dpi: f64,
+    /// png: draw greenbar paper.
+    #[arg(long)]
+    pub greenbar: bool,
 }
 
-pub fn run(_args: PrintArgs) -> Result<()> {
-    anyhow::bail!("umbra print is not wired in yet")
+/// Checked print settings.
+struct Settings {
+    columns: u32,
+    lines: u32,
+    tones: u32,
+    samples: u32,
+    page_lines: Option<u32>,
+}
+
+fn check(a: &PrintArgs) -> Result<Settings> {
+    for (name, v) in [("columns", a.columns), ("lines", a.lines)] {
+        if !(1..=MAX_SIZE).contains(&v) {
+            bail!("--{name} {v} is out of range: it must be 1..={MAX_SIZE}");
+        }
+    }
+    if a.columns * a.lines > MAX_CELLS {
+        bail!("--columns {} x --lines {} is more than {MAX_CELLS} cells", a.columns, a.lines);
+    }
+    if !(2..=64).contains(&a.tones) {
+        bail!("--tones {} is out of range: a picture needs 2..=64 tone steps", a.tones);
+    }
+    if !(1..=1024).contains(&a.samples) {
+        bail!("--samples {} is out of range: it must be 1..=1024 scanlines per line", a.samples);
+    }
+    if a.lines * a.samples > MAX_SCANLINES {
+        bail!("--lines {} x --samples {} is more than {MAX_SCANLINES} scanlines", a.lines, a.samples);
+    }
+    for (name, v) in [("cpi", a.cpi), ("lpi", a.lpi)] {
+        if !(v.is_finite() && (1.0..=30.0).contains(&v)) {
+            bail!("--{name} {v} is out of range: it must be 1..=30");
+        }
+    }
+    let page_lines = match a.page_lines {
+        None => None,
+        Some(n) if (1..=MAX_SIZE).contains(&n) => Some(n as u32),
+        Some(n) => bail!("--page-lines {n} is out of range: it must be 1..={MAX_SIZE}"),
+    };
+    Ok(Settings {
+        columns: a.columns as u32,
+        lines: a.lines as u32,
+        tones: a.tones as u32,
+        samples: a.samples as u32,
+        page_lines,
+    })
+}
+
+/// The format for an output path: `.pgm`, `.png`, else ASA.
+fn format_for(path: &Path) -> Format {
+    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("pgm") => Format::Pgm,
+        Some("png") => Format::Png,
+        _ => Format::Asa,
+    }
+}
+
+/// Renders the scene to a tone mesh.
+pub fn mesh(scene: Option<&Path>, s: &Settings, cpi: f64, lpi: f64) -> Result<ToneMesh> {
+    let frame = Frame::printer(s.columns, s.lines, cpi, lpi);
+    let model = load_model(scene, &ResolveOptions { frame, tones: s.tones })?;
+    let view = View::new(&model.camera, frame);
+    let plan = if s.samples == 1 {
+        ScanPlan::cell_centres(s.lines)
+    } else {
+        ScanPlan::per_row(s.lines, s.samples)
+    };
+    let spans = halftone::render(&model, &view, &plan);
+    Ok(lineprinter::tone_mesh(&spans, &MeshOptions::for_samples(s.tones, s.samples)))
+}
+
+pub fn run(args: PrintArgs) -> Result<()> {
+    let s = check(&args)?;
+    let to_stdout = args.output.as_deref().is_none_or(|p| p == Path::new("-"));
+    let format = match (args.format, &args.output) {
+        (Some(f), _) => f,
+        (None, Some(p)) if !to_stdout => format_for(p),
+        (None, _) if stdout_is_terminal() => Format::Ascii,
+        (None, _) => Format::Asa,
+    };
+    if format == Format::Png && to_stdout {
+        bail!("--format png writes a picture: give the file with -o FILE.png");
+    }
+    let emulator = EmulatorOptions::DEFAULT
+        .with_dpi(args.dpi)
+        .with_cpi(args.cpi)
+        .with_lpi(args.lpi)
+        .with_greenbar(args.greenbar);
+    if format == Format::Png {
+        emulator.validate()?;
+    }
+    let mesh = mesh(args.scene.as_deref(), &s, args.cpi, args.lpi)?;
+    let asa_options = AsaOptions::default().with_page_lines(s.page_lines);
+    let mut out = Vec::new();
+    match format {
+        Format::Asa => lineprinter::write_asa(&mut out, &mesh, &Ramp::overstrike(s.tones), &asa_options)?,
+        Format::Overstrike => lineprinter::write_overstrike(&mut out, &mesh, &Ramp::overstrike(s.tones))?,
+        Format::Ascii => lineprinter::write_ascii(&mut out, &mesh, &Ramp::ascii(s.tones))?,
+        Format::Pgm => lineprinter::write_pgm(&mut out, &mesh)?,
+        Format::Png => {
+            let mut asa = Vec::new();
+            lineprinter::write_asa(&mut asa, &mesh, &Ramp::overstrike(s.tones), &asa_options)?;
+            let (doc, _) = AsaDocument::parse(&asa, s.columns as usize);
+            out = lineprinter::render_page(&doc, &emulator)?.encode_png()?;
+        }
+    }
+    let path = args.output.unwrap_or_else(|| PathBuf::from("-"));
+    write_output(&path, &out)
 }
 
 /// Emulates an ASA printout file (called by `umbra emulate`).
-pub fn emulate(_args: &crate::emulate::EmulateArgs) -> Result<()> {
-    anyhow::bail!("the printout emulator is not wired in yet")
+pub fn emulate(args: &crate::emulate::EmulateArgs) -> Result<()> {
+    let options = EmulatorOptions::DEFAULT
+        .with_dpi(args.dpi)
+        .with_cpi(args.cpi)
+        .with_lpi(args.lpi)
+        .with_greenbar(args.greenbar);
+    options.validate()?;
+    let bytes = std::fs::read(&args.file).with_context(|| format!("cannot read {}", args.file.display()))?;
+    let (doc, warnings) = AsaDocument::parse(&bytes, DEFAULT_PRINT_POSITIONS);
+    const SHOWN: usize = 20;
+    for w in warnings.iter().take(SHOWN) {
+        eprintln!("umbra: warning: {}:{w}", args.file.display());
+    }
+    if warnings.len() > SHOWN {
+        eprintln!("umbra: warning: {}: {} more warnings", args.file.display(), warnings.len() - SHOWN);
+    }
+    let page = lineprinter::render_page(&doc, &options)?;
+    let png = page.encode_png()?;
+    write_output(&args.output, &png)
 }

@@ -33,9 +33,11 @@ pub mod error;
 pub mod geom;
 pub mod lang;
 pub mod model;
+pub mod raycast;
 pub mod render;
 pub mod resolve;
 pub mod scene;
+pub mod shadowmap;
 pub mod spans;
 pub mod view;
 

@@ -15,7 +15,6 @@
 
 use crate::error::{Error, ErrorKind, Result};
 use crate::geom::{Plane, Vec3};
-use std::collections::HashMap;
 
 /// Relative tolerance for planarity, convexity and repeated vertices,
 /// scaled by the polyhedron's size (its largest bounding-box extent).
@@ -158,35 +157,40 @@ impl Polyhedron {
         }
         // Edges: each directed edge once, each undirected edge in two faces
         // with opposite directions.
-        let mut directed: HashMap<(u32, u32), u32> = HashMap::new();
+        // (Sorted vectors rather than hash maps: this runs once per
+        // polyhedron, and scenes have up to millions of them.)
+        let mut directed: Vec<(u32, u32, u32)> = Vec::new();
         for (fi, f) in out_faces.iter().enumerate() {
             for a in 0..f.vertices.len() {
-                let p = f.vertices[a];
-                let q = f.vertices[(a + 1) % f.vertices.len()];
-                if directed.insert((p, q), fi as u32).is_some() {
-                    return Err(bad(format!("edge {p}-{q} is used by more than two faces, or twice the same way")));
-                }
+                directed.push((f.vertices[a], f.vertices[(a + 1) % f.vertices.len()], fi as u32));
             }
         }
+        directed.sort_unstable();
+        if let Some(w) = directed.windows(2).find(|w| (w[0].0, w[0].1) == (w[1].0, w[1].1)) {
+            let (p, q) = (w[0].0, w[0].1);
+            return Err(bad(format!("edge {p}-{q} is used by more than two faces, or twice the same way")));
+        }
+        let find = |p: u32, q: u32| directed.binary_search_by(|e| (e.0, e.1).cmp(&(p, q))).ok();
         let mut edges: Vec<Edge> = Vec::new();
-        let mut edge_index: HashMap<(u32, u32), u32> = HashMap::new();
+        let mut edge_id: Vec<u32> = vec![u32::MAX; directed.len()];
         for f in out_faces.iter_mut() {
             let n = f.vertices.len();
             f.edges = Vec::with_capacity(n);
             for a in 0..n {
                 let p = f.vertices[a];
                 let q = f.vertices[(a + 1) % n];
-                let key = (p.min(q), p.max(q));
-                let Some(&other) = directed.get(&(q, p)) else {
+                let Some(back) = find(q, p) else {
                     return Err(bad(format!("edge {p}-{q} belongs to only one face: the surface is not closed")));
                 };
-                let id = *edge_index.entry(key).or_insert_with(|| {
-                    let this = directed[&(p, q)];
+                let here = find(p, q).unwrap_or(back);
+                if edge_id[here] == u32::MAX {
+                    let (this, other) = (directed[here].2, directed[back].2);
                     let faces = if p < q { [this, other] } else { [other, this] };
-                    edges.push(Edge { vertices: [key.0, key.1], faces });
-                    (edges.len() - 1) as u32
-                });
-                f.edges.push(id);
+                    edges.push(Edge { vertices: [p.min(q), p.max(q)], faces });
+                    edge_id[here] = (edges.len() - 1) as u32;
+                    edge_id[back] = edge_id[here];
+                }
+                f.edges.push(edge_id[here]);
             }
         }
         let used: Vec<bool> = {

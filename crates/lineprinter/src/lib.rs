@@ -1,1 +1,40 @@
-//! Line printer device (see issue 4).
+//! # lineprinter
+//!
+//! The line-printer device of umbra (Nishita & Nakamae 1974 printed on a
+//! 135 x 180 mesh with 20 tone steps): [`halftone::Spans`] become a tone
+//! mesh ([`mesh`]), each tone a pile of overstruck characters from the IBM
+//! 1403 PN print chain ([`charset`], [`ramp`]) chosen with a glyph and ink
+//! model ([`glyph`]); the mesh is written as ASA carriage-control text, CR
+//! overstrike text, single-character ASCII or a PGM ([`write`]); and an ASA
+//! file of anyone's is drawn as the printed page ([`asa`], [`emulate`]).
+//!
+//! ```text
+//! Spans --tone_mesh--> ToneMesh --write_asa--> ASA text --parse--> AsaDocument --render_page--> PNG
+//! ```
+//!
+//! # Dependencies
+//!
+//! - `tiny-skia` (with `png-format`): rasterises the glyph ink model and the
+//!   emulated page, and encodes the page as PNG.
+//! - `font8x8`: a public-domain 8 x 8 bitmap font, the type faces of the
+//!   glyph model (no default features: only the ASCII table is used).
+
+#![forbid(unsafe_code)]
+
+/// The rasteriser, re-exported for callers of [`emulate`].
+pub use tiny_skia;
+
+pub mod asa;
+pub mod charset;
+pub mod emulate;
+pub mod glyph;
+pub mod mesh;
+pub mod ramp;
+pub mod write;
+
+pub use asa::{AsaDocument, Warning};
+pub use emulate::{render_page, EmulateError, EmulatedPage, EmulatorOptions};
+pub use glyph::{GlyphModel, InkMask};
+pub use mesh::{darkness_mesh, tone_mesh, MeshOptions, Sampling, ToneMesh};
+pub use ramp::{Ramp, Step, Strikes};
+pub use write::{write_ascii, write_asa, write_overstrike, write_pgm, AsaOptions};

@@ -10,7 +10,7 @@ use crate::error::ErrorKind;
 use nom::branch::alt;
 use nom::bytes::complete::{take_till, take_while, take_while1};
 use nom::character::complete::{char, digit0, digit1, one_of, satisfy};
-use nom::combinator::{opt, recognize};
+use nom::combinator::opt;
 use nom::multi::many0_count;
 use nom::{IResult, Parser};
 
@@ -38,12 +38,18 @@ impl<'a> PError<'a> {
 }
 
 impl<'a> nom::error::ParseError<&'a str> for PError<'a> {
+    /// A failure inside nom's own parsers. These are called while skipping
+    /// blanks and while peeking, so this must not peek itself: it names
+    /// the character where the parser stopped.
     fn from_error_kind(input: &'a str, kind: nom::error::ErrorKind) -> Self {
-        let (tok, _, _) = peek(input);
+        let found = match input.chars().next() {
+            None => "end of file".to_string(),
+            Some(c) => describe(Tok::Other(c)),
+        };
         PError::new(
             input,
             ErrorKind::Syntax,
-            format!("unexpected {} ({})", describe(tok), kind.description()),
+            format!("unexpected {found} ({})", kind.description()),
         )
     }
 
@@ -90,11 +96,23 @@ pub(crate) enum Tok<'a> {
     Eof,
 }
 
+/// The text a parser consumed. (nom's `recognize` runs its parser in
+/// "check" mode, where nom 8.0.0 can hand back a rest that is not a suffix
+/// of the input at the end of the text; lengths are always right.)
+fn recog<'a, O>(
+    mut parser: impl Parser<&'a str, Output = O, Error = PError<'a>>,
+) -> impl Parser<&'a str, Output = &'a str, Error = PError<'a>> {
+    move |i: &'a str| {
+        let (rest, _) = parser.parse(i)?;
+        Ok((rest, &i[..i.len() - rest.len()]))
+    }
+}
+
 /// Whitespace and comments.
 fn blank(i: &str) -> IResult<&str, usize, PError<'_>> {
     many0_count(alt((
         take_while1(|c: char| c.is_ascii_whitespace()),
-        recognize((char('#'), take_till(|c| c == '\n'))),
+        recog((char('#'), take_till(|c| c == '\n'))),
     )))
     .parse(i)
 }
@@ -112,7 +130,7 @@ fn is_word_char(c: char) -> bool {
 }
 
 fn ident(i: &str) -> IResult<&str, &str, PError<'_>> {
-    recognize((
+    recog((
         satisfy(|c| c.is_ascii_alphabetic() || c == '_'),
         take_while(is_word_char),
     ))
@@ -121,10 +139,13 @@ fn ident(i: &str) -> IResult<&str, &str, PError<'_>> {
 
 /// `[+-]? (digits (. digits?)? | . digits) ([eE] [+-]? digits)?`
 fn number(i: &str) -> IResult<&str, &str, PError<'_>> {
-    recognize((
+    recog((
         opt(one_of("+-")),
-        alt((recognize((digit1, opt((char('.'), digit0)))), recognize((char('.'), digit1)))),
-        opt((one_of("eE"), opt(one_of("+-")), digit1))),
+        alt((
+            recog((digit1, opt((char('.'), digit0)))),
+            recog((char('.'), digit1)),
+        )),
+        opt((one_of("eE"), opt(one_of("+-")), digit1)),
     ))
     .parse(i)
 }
@@ -159,7 +180,8 @@ pub(crate) fn peek(i: &str) -> (Tok<'_>, &str, &str) {
         },
         c if c.is_ascii_digit() || matches!(c, '.' | '+' | '-') => match number(start) {
             Ok((rest, text))
-                if !rest.starts_with(|c: char| c.is_ascii_alphanumeric() || c == '_' || c == '.') =>
+                if !rest
+                    .starts_with(|c: char| c.is_ascii_alphanumeric() || c == '_' || c == '.') =>
             {
                 (Tok::Number(text), start, rest)
             }
@@ -197,7 +219,10 @@ pub(crate) fn string(i: &str) -> PResult<'_, String> {
                     return failure(
                         r,
                         ErrorKind::Syntax,
-                        format!("unknown escape `\\{}` in string (only `\\\"` and `\\\\`)", c),
+                        format!(
+                            "unknown escape `\\{}` in string (only `\\\"` and `\\\\`)",
+                            c
+                        ),
                     )
                 }
                 _ => return failure(i, ErrorKind::Syntax, "unterminated string (missing `\"`)"),
@@ -290,12 +315,19 @@ mod tests {
 
     #[test]
     fn strings_with_escapes() {
-        assert_eq!(string(r#""a \"b\" \\ c" x"#), Ok((" x", r#"a "b" \ c"#.to_string())));
+        assert_eq!(
+            string(r#""a \"b\" \\ c" x"#),
+            Ok((" x", r#"a "b" \ c"#.to_string()))
+        );
         assert_eq!(string(r#""""#), Ok(("", String::new())));
         let e = string("\"abc\nd\"").unwrap_err();
-        assert!(matches!(e, nom::Err::Failure(PError { ref message, .. }) if message.contains("unterminated")));
+        assert!(
+            matches!(e, nom::Err::Failure(PError { ref message, .. }) if message.contains("unterminated"))
+        );
         let e = string(r#""a\n""#).unwrap_err();
-        assert!(matches!(e, nom::Err::Failure(PError { ref message, .. }) if message.contains("unknown escape `\\n`")));
+        assert!(
+            matches!(e, nom::Err::Failure(PError { ref message, .. }) if message.contains("unknown escape `\\n`"))
+        );
         assert!(string("\"abc").is_err());
         assert!(string("\"abc\\").is_err());
     }

@@ -36,7 +36,9 @@ impl<'a> Source<'a> {
 
     /// 0-based line index of a byte offset.
     fn line_index(&self, offset: usize) -> usize {
-        self.line_starts.partition_point(|&s| s <= offset).saturating_sub(1)
+        self.line_starts
+            .partition_point(|&s| s <= offset)
+            .saturating_sub(1)
     }
 
     /// The location of `at`: 1-based line, and 1-based column counted in
@@ -45,7 +47,11 @@ impl<'a> Source<'a> {
         let offset = self.offset(at);
         let line = self.line_index(offset);
         let start = self.line_starts[line];
-        let column = self.text.get(start..offset).map_or(0, |s| s.chars().count()) + 1;
+        let column = self
+            .text
+            .get(start..offset)
+            .map_or(0, |s| s.chars().count())
+            + 1;
         Location {
             file: self.file.clone(),
             line: u32::try_from(line + 1).unwrap_or(u32::MAX),
@@ -60,7 +66,9 @@ impl<'a> Source<'a> {
             return String::new();
         };
         let end = self.line_starts.get(n + 1).map_or(self.text.len(), |&e| e);
-        self.text[start..end].trim_end_matches(['\n', '\r']).to_string()
+        self.text[start..end]
+            .trim_end_matches(['\n', '\r'])
+            .to_string()
     }
 
     /// An error of `kind` at the position `at`, with its source line.
@@ -121,10 +129,14 @@ mod tests {
         let text = "camera {\n  eye 1 2 }\n";
         let s = src(text);
         let at = &text[text.find('}').unwrap()..];
-        let e = s.error_at(at, ErrorKind::Syntax, "expected 3 numbers after `eye`, found `}`");
+        let e = s.error_at(
+            at,
+            ErrorKind::Syntax,
+            "expected 3 numbers after `eye`, found `}`",
+        );
         assert_eq!(
             e.to_string(),
-            "t.scene:2:13: expected 3 numbers after `eye`, found `}`\n    |   eye 1 2 }\n    |             ^"
+            "t.scene:2:11: expected 3 numbers after `eye`, found `}`\n    |   eye 1 2 }\n    |           ^"
         );
     }
 

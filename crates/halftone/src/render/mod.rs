@@ -1,18 +1,319 @@
-//! The algorithm: light pass, view pass, scanning. See `docs/algorithm.md`.
-//! SCAFFOLD: being written now; the signature below is the contract.
+//! The algorithm: light pass, view pass, scanning. See `docs/algorithm.md`
+//! for the map from the paper's steps and equations to this code.
+//!
+//! [`Renderer::new`] does everything that does not depend on the scanlines:
+//! the view pass (front faces by the exact eq. (1) predicate, clipped to the
+//! near plane and projected, with per-edge frame lines) and the light pass
+//! (face tones by eq. (4), (5); shadow polygons on the visible lit faces and
+//! on the ground, projected the same way). [`Renderer::scan`] then sweeps the
+//! scan plan's lines (Fig. 3, Fig. 4). [`render`] is both in one call.
+//!
+//! - `clip`: convex polygon clipping with canonical edge sources.
+//! - `project`: near clipping, projection, frame lines, scanline intervals.
+//! - `light`: shadow volumes, broad phase, shadow polygons.
+//! - `order`: which of two polyhedra a ray meets first (Fig. 5).
+//! - `scan`: the scanline sweep.
 
+mod clip;
+mod light;
+mod order;
+mod project;
+mod scan;
+
+pub use order::DEPTH_TOLERANCE;
+
+use crate::geom::{side_of_plane, Line2, Sign, Vec3};
 use crate::model::Model;
-use crate::spans::{Light, ScanPlan, Span, Spans, Surface};
+use crate::spans::{Light, ScanPlan, Spans};
 use crate::view::View;
+use clip::PVert;
+use project::Edge2;
+
+/// The near plane distance relative to the scene scale (see the crate
+/// docs, "Tolerances").
+pub const NEAR_RELATIVE: f64 = 1e-6;
+
+/// How far the ground shadows are followed, relative to the scene scale.
+pub const FAR_RELATIVE: f64 = 1e9;
 
 /// Renders `model` seen through `view` along the scanlines of `plan`.
-pub fn render(_model: &Model, view: &View, plan: &ScanPlan) -> Spans {
-    let mut spans = Spans { width: view.frame.width, height: view.frame.height, ..Default::default() };
-    spans.starts.push(0);
-    for &v in &plan.lines {
-        spans.lines.push(v);
-        spans.spans.push(Span { x0: 0.0, x1: view.frame.width, surface: Surface::Background, light: Light::None, darkness: 0.0, left_edge: None });
-        spans.starts.push(spans.spans.len());
+pub fn render(model: &Model, view: &View, plan: &ScanPlan) -> Spans {
+    Renderer::new(model, view).scan(plan)
+}
+
+/// A front face, clipped and projected.
+#[derive(Clone, Copy, Debug)]
+struct VisFace {
+    poly: u32,
+    face: u32,
+    edges: [u32; 2],
+    vmin: f64,
+    vmax: f64,
+    light: Light,
+    darkness: f64,
+    /// Range of this face's shadow polygons in `Renderer::shadows`.
+    shadows: [u32; 2],
+}
+
+/// A polyhedron with at least one face in the frame.
+#[derive(Clone, Copy, Debug)]
+struct VisPoly {
+    index: u32,
+    faces: [u32; 2],
+    vmin: f64,
+    vmax: f64,
+}
+
+/// A projected shadow polygon.
+#[derive(Clone, Copy, Debug)]
+struct ShadowPoly {
+    caster: u32,
+    edges: [u32; 2],
+    vmin: f64,
+    vmax: f64,
+}
+
+/// The ground as seen: its light, and the frame function whose sign says
+/// where rays meet it.
+#[derive(Clone, Copy, Debug)]
+struct GroundView {
+    light: Light,
+    darkness: f64,
+    /// `z(u, v) = a u + b v + c` is the z component of the ray through
+    /// `(u, v)`; the ground is where it is negative.
+    horizon: Line2,
+}
+
+/// A model prepared for one view: everything but the scanlines. Build it
+/// once and [`scan`](Renderer::scan) any number of plans.
+#[derive(Debug)]
+pub struct Renderer<'m> {
+    model: &'m Model,
+    view: View,
+    w_near: f64,
+    edges: Vec<Edge2>,
+    faces: Vec<VisFace>,
+    /// Sorted by `vmin`.
+    polys: Vec<VisPoly>,
+    shadows: Vec<ShadowPoly>,
+    /// Sorted by `vmin`.
+    ground_shadows: Vec<ShadowPoly>,
+    ground: Option<GroundView>,
+}
+
+impl<'m> Renderer<'m> {
+    /// The view pass and the light pass.
+    pub fn new(model: &'m Model, view: &View) -> Renderer<'m> {
+        let eye = view.camera.eye;
+        let l = model.light;
+        let (w, h) = (view.frame.width, view.frame.height);
+        // Scene scale: the bounding box of everything, and the eye.
+        let mut lo = eye;
+        let mut hi = eye;
+        for p in &model.polyhedra {
+            lo = lo.min(p.min);
+            hi = hi.max(p.max);
+        }
+        let scale = (hi - lo).max_abs().max(f64::MIN_POSITIVE);
+        let ground_visible = model.ground.is_some() && eye.z > 0.0;
+        // A lower bound of the distance from the eye to anything drawn.
+        let mut dist = f64::INFINITY;
+        for p in &model.polyhedra {
+            let d = p.faces.iter().map(|f| f.plane.distance(eye)).fold(f64::NEG_INFINITY, f64::max);
+            dist = dist.min(d.max(0.0));
+        }
+        if ground_visible {
+            dist = dist.min(eye.z);
+        }
+        let w_near = (NEAR_RELATIVE * scale).min(NEAR_RELATIVE * dist).max(1e-12 * scale);
+
+        let mut r = Renderer {
+            model,
+            view: *view,
+            w_near,
+            edges: Vec::new(),
+            faces: Vec::new(),
+            polys: Vec::new(),
+            shadows: Vec::new(),
+            ground_shadows: Vec::new(),
+            ground: None,
+        };
+        let mut poly3: Vec<PVert> = Vec::new();
+        let mut tmp: Vec<PVert> = Vec::new();
+        let in_frame = |bb: [f64; 4]| bb[1] >= 0.0 && bb[0] <= w && bb[3] >= 0.0 && bb[2] <= h;
+
+        // View pass: front faces (eq. 1, exact), near clipping, projection.
+        for (pi, p) in model.polyhedra.iter().enumerate() {
+            let first = r.faces.len() as u32;
+            let (mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY);
+            for (fi, f) in p.faces.iter().enumerate() {
+                let [a, b, c] = order::face_triple(p, f);
+                if side_of_plane(a, b, c, eye) != Sign::Positive {
+                    continue;
+                }
+                clip::polygon(f.vertices.iter().map(|&i| p.vertices[i as usize]), &mut poly3);
+                let e0 = r.edges.len() as u32;
+                let Some(bb) = project::project_polygon(view, w_near, &poly3, &mut tmp, &mut r.edges)
+                else {
+                    continue;
+                };
+                if !in_frame(bb) {
+                    r.edges.truncate(e0 as usize);
+                    continue;
+                }
+                let cos = f.plane.normal.dot(l);
+                let (light, darkness) = if cos > 0.0 {
+                    (Light::Lit { cos }, 1.0 - p.k * cos)
+                } else {
+                    (Light::Shade, 1.0)
+                };
+                vmin = vmin.min(bb[2]);
+                vmax = vmax.max(bb[3]);
+                r.faces.push(VisFace {
+                    poly: pi as u32,
+                    face: fi as u32,
+                    edges: [e0, r.edges.len() as u32],
+                    vmin: bb[2],
+                    vmax: bb[3],
+                    light,
+                    darkness,
+                    shadows: [0, 0],
+                });
+            }
+            let last = r.faces.len() as u32;
+            if last > first {
+                r.polys.push(VisPoly { index: pi as u32, faces: [first, last], vmin, vmax });
+            }
+        }
+
+        // Light pass: shadows on the visible lit faces.
+        r.face_shadows(&mut poly3, &mut tmp);
+
+        // The ground and its shadows.
+        if let (Some(g), true) = (model.ground, ground_visible) {
+            let (light, darkness) =
+                if l.z > 0.0 { (Light::Lit { cos: l.z }, 1.0 - g.k * l.z) } else { (Light::Shade, 1.0) };
+            let horizon = ground_line(view);
+            r.ground = Some(GroundView { light, darkness, horizon });
+            if l.z > 0.0 {
+                let far = FAR_RELATIVE * scale;
+                let centre = Vec3::new(eye.x, eye.y, 0.0);
+                let mut pts = Vec::new();
+                for (pi, p) in model.polyhedra.iter().enumerate() {
+                    light::ground_shadow(p, l, far, centre, &mut pts, &mut poly3, &mut tmp);
+                    if poly3.len() < 3 {
+                        continue;
+                    }
+                    let e0 = r.edges.len() as u32;
+                    match project::project_polygon(view, w_near, &poly3, &mut tmp, &mut r.edges) {
+                        Some(bb) if in_frame(bb) => r.ground_shadows.push(ShadowPoly {
+                            caster: pi as u32,
+                            edges: [e0, r.edges.len() as u32],
+                            vmin: bb[2],
+                            vmax: bb[3],
+                        }),
+                        _ => r.edges.truncate(e0 as usize),
+                    }
+                }
+                r.ground_shadows.sort_by(|a, b| a.vmin.total_cmp(&b.vmin));
+            }
+        }
+        r.polys.sort_by(|a, b| a.vmin.total_cmp(&b.vmin));
+        r
     }
-    spans
+
+    /// The near plane distance used: `w >= w_near` is kept.
+    pub fn near(&self) -> f64 {
+        self.w_near
+    }
+
+    /// Number of visible (front, in frame) faces, face shadow polygons and
+    /// ground shadow polygons, for statistics and benchmarks.
+    pub fn counts(&self) -> (usize, usize, usize) {
+        (self.faces.len(), self.shadows.len(), self.ground_shadows.len())
+    }
+
+    fn face_shadows(&mut self, poly3: &mut Vec<PVert>, tmp: &mut Vec<PVert>) {
+        let model = self.model;
+        let l = model.light;
+        let polys = &model.polyhedra;
+        let mut wanted = vec![false; polys.len()];
+        let mut face_range = vec![[0u32, 0u32]; polys.len()];
+        for vp in &self.polys {
+            let lit = (vp.faces[0]..vp.faces[1])
+                .any(|g| matches!(self.faces[g as usize].light, Light::Lit { .. }));
+            wanted[vp.index as usize] = lit;
+            face_range[vp.index as usize] = vp.faces;
+        }
+        if !wanted.iter().any(|&w| w) {
+            return;
+        }
+        let basis = light::light_basis(l);
+        let boxes: Vec<light::LightBox> =
+            polys.iter().map(|p| light::light_box(p.vertices.iter().copied(), basis, l)).collect();
+        let mut pairs = light::candidate_pairs(&boxes, &wanted);
+        pairs.sort_unstable_by_key(|&(c, p)| (p, c));
+        let mut volumes: Vec<Option<light::ShadowVolume>> = vec![None; polys.len()];
+        let mut cos: Vec<f64> = Vec::new();
+        let mut found: Vec<(u32, ShadowPoly)> = Vec::new();
+        for (caster, receiver) in pairs {
+            let c = &polys[caster as usize];
+            let sv = volumes[caster as usize].get_or_insert_with(|| {
+                cos.clear();
+                cos.extend(c.faces.iter().map(|f| f.plane.normal.dot(l)));
+                light::shadow_volume(c, &cos, l)
+            });
+            let p = &polys[receiver as usize];
+            let range = face_range[receiver as usize];
+            for g in range[0]..range[1] {
+                let vf = self.faces[g as usize];
+                if !matches!(vf.light, Light::Lit { .. }) {
+                    continue;
+                }
+                let f = &p.faces[vf.face as usize];
+                let fb = light::light_box(f.vertices.iter().map(|&i| p.vertices[i as usize]), basis, l);
+                if !light::may_shadow(&boxes[caster as usize], &fb) {
+                    continue;
+                }
+                clip::polygon(f.vertices.iter().map(|&i| p.vertices[i as usize]), poly3);
+                let [ta, tb, tc] = order::face_triple(p, f);
+                let on_plane = move |x: Vec3| side_of_plane(ta, tb, tc, x) == Sign::Zero;
+                let receiver_plane =
+                    light::Receiver { n: f.plane.normal, off: f.plane.offset, on_plane: &on_plane };
+                if !light::clip_to_volume(poly3, tmp, sv, l, &receiver_plane) {
+                    continue;
+                }
+                let e0 = self.edges.len() as u32;
+                match project::project_polygon(&self.view, self.w_near, poly3, tmp, &mut self.edges) {
+                    Some(bb) => found.push((
+                        g,
+                        ShadowPoly { caster, edges: [e0, self.edges.len() as u32], vmin: bb[2], vmax: bb[3] },
+                    )),
+                    None => self.edges.truncate(e0 as usize),
+                }
+            }
+        }
+        found.sort_by_key(|&(g, s)| (g, s.caster));
+        let mut k = 0;
+        for g in 0..self.faces.len() {
+            let start = k;
+            while k < found.len() && found[k].0 as usize == g {
+                k += 1;
+            }
+            self.faces[g].shadows = [start as u32, k as u32];
+        }
+        self.shadows = found.into_iter().map(|(_, s)| s).collect();
+    }
+}
+
+/// The frame line where rays turn from meeting the ground to missing it:
+/// `a u + b v + c` is the z component of [`View::ray`]`(u, v)`.
+fn ground_line(view: &View) -> Line2 {
+    let f = &view.frame;
+    let half = (view.camera.fov_deg.to_radians() / 2.0).tan();
+    let focal_mm = f.width * f.unit_width_mm / 2.0 / half;
+    let a = view.right.z * f.unit_width_mm / focal_mm;
+    let b = -view.up.z * f.unit_height_mm / focal_mm;
+    let c = view.forward.z - a * f.width / 2.0 - b * f.height / 2.0;
+    Line2 { a, b, c }
 }

@@ -1,17 +1,55 @@
 //! Resolution: a parsed [`Scene`] to a validated [`Model`].
-//! SCAFFOLD: being written now; the signatures below are the contract.
+//!
+//! ```text
+//! Scene --expand--> leaves (primitive, name, k, detail, transform)
+//!       --camera, light, ground (defaults or checked)
+//!       --facet (detail auto from the projected size)--> meshes
+//!       --transform, Polyhedron::new--> convex polyhedra
+//!       --check: ground, eye, interpenetration--> Model
+//! ```
+//!
+//! - [`primitives`]: the standard primitives and their exact geometry.
+//! - [`detail`]: facet counts, [`detail::auto_detail`].
+//! - [`hull`]: convex hulls with exact predicates.
+//! - [`transform`]: affine transforms and their composition order.
+//! - [`expand`]: generators, definitions, names, inheritance, size limits.
+//! - [`camera`]: default camera and light, their validation, the ground.
+//! - [`validate`]: below-ground, eye-inside and interpenetration checks,
+//!   and the contact tolerance.
+//!
+//! Every failure happens here (or in the parser): a [`Model`] that resolves
+//! renders without error. Errors name the object concerned (see
+//! [`expand`] for how objects are named) and carry its location.
+
+pub mod camera;
+pub mod detail;
+pub mod expand;
+pub mod hull;
+mod lp;
+pub mod primitives;
+pub mod transform;
+pub mod validate;
+
+#[cfg(test)]
+mod tests;
 
 use crate::error::{Error, ErrorKind, Result};
-use crate::model::Model;
-use crate::scene::Scene;
-use crate::view::Frame;
+use crate::geom::Vec3;
+use crate::model::{Model, Polyhedron};
+use crate::scene::{Detail, Scene, Shape};
+use crate::view::{Frame, View};
+
+use expand::{Expander, Leaf, MAX_VERTICES};
+use primitives::{Facets, MAX_COORDINATE};
 
 /// What resolution needs to know of the device: `detail auto` picks facet
 /// counts from the primitive's projected size on this frame and the tone
 /// count.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ResolveOptions {
+    /// The device frame (default [`Frame::PRINTER`]).
     pub frame: Frame,
+    /// The device's tone steps (default 20, the printer's).
     pub tones: u32,
 }
 
@@ -23,6 +61,159 @@ impl Default for ResolveOptions {
 
 /// Resolves a scene: primitives to convex polyhedra, transforms and
 /// generators expanded, everything validated.
-pub fn resolve(_scene: &Scene, _options: &ResolveOptions) -> Result<Model> {
-    Err(Error::new(ErrorKind::Syntax, "resolution is not wired in yet"))
+pub fn resolve(scene: &Scene, options: &ResolveOptions) -> Result<Model> {
+    let frame = options.frame;
+    let frame_ok = |x: f64| x.is_finite() && x > 0.0;
+    if !(frame_ok(frame.width) && frame_ok(frame.height) && frame_ok(frame.unit_width_mm) && frame_ok(frame.unit_height_mm)) {
+        return Err(Error::new(ErrorKind::BadNumber, "the device frame must have a positive, finite size"));
+    }
+    if options.tones == 0 {
+        return Err(Error::new(ErrorKind::BadNumber, "the device needs at least one tone step"));
+    }
+    let mut expander = Expander::new(scene)?;
+    expander.count_scene()?;
+    let leaves = expander.leaves()?;
+
+    let light = camera::light(scene.light.as_ref())?;
+    let ground = camera::ground(scene.ground.as_ref())?;
+    let mut lines = Vec::with_capacity(scene.lines.len());
+    for l in &scene.lines {
+        if !(l.from.is_finite() && l.to.is_finite()) || l.from.max_abs().max(l.to.max_abs()) > MAX_COORDINATE {
+            return Err(Error::new(ErrorKind::BadNumber, format!("a line in space needs finite coordinates of at most {MAX_COORDINATE:e}")).at(l.at.clone()));
+        }
+        lines.push([l.from, l.to]);
+    }
+    let camera = match &scene.camera {
+        Some(spec) => camera::camera_from_spec(spec)?,
+        None => {
+            let mut bounds: Option<(Vec3, Vec3)> = None;
+            let mut grow = |p: Vec3| {
+                bounds = Some(bounds.map_or((p, p), |(lo, hi)| (lo.min(p), hi.max(p))));
+            };
+            for leaf in &leaves {
+                if let Some((lo, hi)) = primitives::local_bounds(&leaf.object.shape) {
+                    for i in 0..8 {
+                        let c = Vec3::new(
+                            if i & 1 == 0 { lo.x } else { hi.x },
+                            if i & 2 == 0 { lo.y } else { hi.y },
+                            if i & 4 == 0 { lo.z } else { hi.z },
+                        );
+                        grow(leaf.transform.apply(c));
+                    }
+                }
+            }
+            for l in &lines {
+                grow(l[0]);
+                grow(l[1]);
+            }
+            let bounds = bounds.filter(|(lo, hi)| lo.is_finite() && hi.is_finite());
+            camera::default_camera(bounds, &frame)
+        }
+    };
+    if ground.is_some() && camera.eye.z < 0.0 {
+        let e = Error::new(ErrorKind::BadCamera, format!("the camera's eye is below the ground (z = {})", camera.eye.z));
+        return Err(match &scene.camera {
+            Some(s) => e.at(s.at.clone()),
+            None => e,
+        });
+    }
+
+    // Facets, and the exact vertex total before building anything.
+    let view = View::new(&camera, frame);
+    let half = (camera.fov_deg.to_radians() / 2.0).tan();
+    let focal_units = frame.width * frame.unit_width_mm / 2.0 / half / frame.unit_width_mm.min(frame.unit_height_mm);
+    let mut facets = Vec::with_capacity(leaves.len());
+    let mut total: u64 = 0;
+    for leaf in &leaves {
+        let f = leaf_facets(leaf, &view, focal_units, options.tones);
+        total += primitives::vertex_count(&leaf.object.shape, f).unwrap_or(0);
+        if total > MAX_VERTICES {
+            return Err(Error::new(
+                ErrorKind::TooLarge,
+                format!("the scene expands to more than {MAX_VERTICES} vertices at the chosen detail (reached at this object)"),
+            )
+            .object(&leaf.name)
+            .at(leaf.object.at.clone()));
+        }
+        facets.push(f);
+    }
+
+    let mut polyhedra = Vec::with_capacity(leaves.len());
+    for (leaf, f) in leaves.iter().zip(facets) {
+        polyhedra.push(build(leaf, f)?);
+    }
+    if ground.is_some() {
+        for p in &polyhedra {
+            validate::check_ground(p)?;
+        }
+    }
+    validate::check_eye(camera.eye, &polyhedra).map_err(|e| match &scene.camera {
+        Some(s) => e.at(s.at.clone()),
+        None => e,
+    })?;
+    validate::check_interpenetration(&polyhedra)?;
+    Ok(Model { polyhedra, ground, light, camera, lines })
+}
+
+/// The facets of a leaf: its fixed detail, or `detail auto` from its
+/// projected radius (world radius x focal length in units of the finer
+/// axis / depth of its centre).
+fn leaf_facets(leaf: &Leaf, view: &View, focal_units: f64, tones: u32) -> Facets {
+    match leaf.detail {
+        Detail::Fixed { around, bands } => expand::fixed_facets(around, bands),
+        Detail::Auto => {
+            let Some((r, centre)) = primitives::curved_extent(&leaf.object.shape) else {
+                return Facets { around: detail::AUTO_AROUND_MIN, bands: detail::AUTO_BANDS_MIN };
+            };
+            let radius = r * leaf.transform.stretch();
+            let depth = view.depth(leaf.transform.apply(centre));
+            let projected = if depth > 0.0 { radius * focal_units / depth } else { 0.0 };
+            detail::auto_detail(projected, leaf.k, tones)
+        }
+    }
+}
+
+/// Builds one leaf's polyhedron in world coordinates.
+fn build(leaf: &Leaf, facets: Facets) -> Result<Polyhedron> {
+    let obj = leaf.object;
+    let fail = |kind: ErrorKind, m: String| Error::new(kind, m).object(&leaf.name).at(obj.at.clone());
+    let place = |pts: &[Vec3]| -> Result<Vec<Vec3>> {
+        let out: Vec<Vec3> = pts.iter().map(|&p| leaf.transform.apply(p)).collect();
+        if let Some(i) = out.iter().position(|p| !p.is_finite() || p.max_abs() > MAX_COORDINATE) {
+            let p = out[i];
+            return Err(fail(
+                ErrorKind::BadNumber,
+                format!("after its transforms, vertex {i} is at ({}, {}, {}), beyond the limit of {MAX_COORDINATE:e}", p.x, p.y, p.z),
+            ));
+        }
+        Ok(out)
+    };
+    let (vertices, faces) = match &obj.shape {
+        Shape::Polyhedron { vertices, faces } => (place(vertices)?, faces.clone()),
+        Shape::Hull { points } => {
+            let pts = place(points)?;
+            let m = hull::convex_hull(&pts).map_err(|e| {
+                let kind = match e {
+                    hull::HullError::NotFinite(_) => ErrorKind::BadNumber,
+                    _ => ErrorKind::BadPolyhedron,
+                };
+                fail(kind, e.to_string())
+            })?;
+            (m.vertices, m.faces)
+        }
+        shape => {
+            let Some(m) = primitives::mesh(shape, facets) else {
+                return Err(fail(ErrorKind::BadPolyhedron, "is not a primitive".into()));
+            };
+            (place(&m.vertices)?, m.faces)
+        }
+    };
+    Polyhedron::new(&leaf.name, leaf.k, vertices, faces).map_err(|e| {
+        let e = if e.object.is_none() { e.object(&leaf.name) } else { e };
+        if e.location.is_none() {
+            e.at(obj.at.clone())
+        } else {
+            e
+        }
+    })
 }

@@ -1,0 +1,348 @@
+//! The light pass (the paper's k = 1, Fig. 2): shadow volumes of the
+//! polyhedra, the broad phase that finds which polyhedron may shadow which,
+//! and the shadow polygons on faces and on the ground.
+//!
+//! The shadow volume of a caster C is `SV_C = {x : x + tL meets C for some
+//! t > 0}`, the extrusion of C away from the light. It is convex: the
+//! half-spaces of C's faces with `N.L >= 0` and of the planes through C's
+//! light silhouette edges (between a face with `N.L > 0` and one with
+//! `N.L <= 0`) parallel to L. The shadow of C on a lit face F is
+//! `F ∩ SV_C`, a convex polygon (F clipped by those planes; a face entirely
+//! inside, the paper's `Fs`, simply survives the clipping whole). The
+//! shadow on the ground is C projected along L onto z = 0: the convex hull
+//! of its projected vertices.
+
+use super::clip::{clip, PVert};
+use crate::geom::{orient2d, Point2, Sign, Vec3};
+use crate::model::Polyhedron;
+
+/// One bounding plane of a shadow volume: inside is `n.x - off <= 0`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SvPlane {
+    pub n: Vec3,
+    pub off: f64,
+    /// For a silhouette plane, the silhouette edge it goes through.
+    pub edge: Option<[Vec3; 2]>,
+}
+
+/// The shadow volume of one polyhedron.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ShadowVolume {
+    pub planes: Vec<SvPlane>,
+}
+
+/// The shadow volume of `p` under the light `l`; `cos[f]` is `N.L` of
+/// face `f`.
+pub(crate) fn shadow_volume(p: &Polyhedron, cos: &[f64], l: Vec3) -> ShadowVolume {
+    let mut planes = Vec::new();
+    for (f, face) in p.faces.iter().enumerate() {
+        if cos[f] >= 0.0 {
+            planes.push(SvPlane { n: face.plane.normal, off: face.plane.offset, edge: None });
+        }
+    }
+    for e in &p.edges {
+        let (c0, c1) = (cos[e.faces[0] as usize], cos[e.faces[1] as usize]);
+        if (c0 > 0.0) == (c1 > 0.0) {
+            continue;
+        }
+        let a = p.vertices[e.vertices[0] as usize];
+        let b = p.vertices[e.vertices[1] as usize];
+        let Some(mut n) = (b - a).cross(l).normalized() else { continue };
+        // Outward: away from the solid, which lies on one side; the vertex
+        // farthest from the plane tells which.
+        let far = p.vertices.iter().map(|&v| n.dot(v - a)).fold(0.0, |m: f64, d| if d.abs() > m.abs() { d } else { m });
+        if far > 0.0 {
+            n = -n;
+        }
+        planes.push(SvPlane { n, off: n.dot(a), edge: Some([a, b]) });
+    }
+    ShadowVolume { planes }
+}
+
+/// The receiving surface's plane, for projecting silhouette edges onto it
+/// along the light (so that the shadow's edges have canonical sources).
+pub(crate) struct Receiver<'a> {
+    /// Outward unit normal of the surface.
+    pub n: Vec3,
+    pub off: f64,
+    /// Exact test: the point lies on the surface's plane.
+    pub on_plane: &'a dyn Fn(Vec3) -> bool,
+}
+
+impl Receiver<'_> {
+    fn project(&self, p: Vec3, l: Vec3) -> Option<Vec3> {
+        if (self.on_plane)(p) {
+            return Some(p);
+        }
+        let s = (self.n.dot(p) - self.off) / self.n.dot(l);
+        let q = p - l * s;
+        q.is_finite().then_some(q)
+    }
+}
+
+/// Clips `poly` (a polygon on the receiver) to the shadow volume, in
+/// place; returns whether anything is left. `tmp` is scratch space.
+pub(crate) fn clip_to_volume(
+    poly: &mut Vec<PVert>,
+    tmp: &mut Vec<PVert>,
+    sv: &ShadowVolume,
+    l: Vec3,
+    receiver: &Receiver,
+) -> bool {
+    for pl in &sv.planes {
+        let dist = |x: Vec3| pl.n.dot(x) - pl.off;
+        if poly.iter().all(|v| dist(v.p) <= 0.0) {
+            continue;
+        }
+        let src = pl.edge.and_then(|[a, b]| {
+            let (pa, pb) = (receiver.project(a, l)?, receiver.project(b, l)?);
+            (pa != pb).then_some([pa, pb])
+        });
+        clip(poly, dist, src, tmp);
+        std::mem::swap(poly, tmp);
+        if poly.len() < 3 {
+            poly.clear();
+            return false;
+        }
+    }
+    true
+}
+
+/// The shadow of `p` on the ground z = 0 under the light `l` (`l.z > 0`):
+/// the convex hull of its vertices projected along `l`, clipped to the
+/// square of half-size `far` around `centre` when it reaches beyond (see
+/// the crate docs, "Tolerances"). Written to `out`; `tmp` is scratch.
+pub(crate) fn ground_shadow(
+    p: &Polyhedron,
+    l: Vec3,
+    far: f64,
+    centre: Vec3,
+    pts: &mut Vec<Point2>,
+    out: &mut Vec<PVert>,
+    tmp: &mut Vec<PVert>,
+) {
+    out.clear();
+    pts.clear();
+    let s_max = 4.0 * far;
+    for &v in &p.vertices {
+        let s = if v.z == 0.0 { 0.0 } else { (v.z / l.z).min(s_max) };
+        let q = if s == 0.0 { v } else { v - l * s };
+        pts.push(Point2::new(q.x, q.y));
+    }
+    hull(pts);
+    if pts.len() < 3 {
+        return;
+    }
+    super::clip::polygon(pts.iter().map(|q| Vec3::new(q.u, q.v, 0.0)), out);
+    let (x0, x1, y0, y1) = (centre.x - far, centre.x + far, centre.y - far, centre.y + far);
+    let beyond = pts.iter().any(|q| q.u < x0 || q.u > x1 || q.v < y0 || q.v > y1);
+    if beyond {
+        let walls: [&dyn Fn(Vec3) -> f64; 4] =
+            [&|x| x.x - x1, &|x| x0 - x.x, &|x| x.y - y1, &|x| y0 - x.y];
+        for w in walls {
+            clip(out, w, None, tmp);
+            std::mem::swap(out, tmp);
+            if out.len() < 3 {
+                out.clear();
+                return;
+            }
+        }
+    }
+}
+
+/// Convex hull in place (Andrew's monotone chain with the exact `orient2d`),
+/// counter-clockwise seen from +z, no repeated or collinear points.
+pub(crate) fn hull(pts: &mut Vec<Point2>) {
+    pts.sort_by(|a, b| a.u.total_cmp(&b.u).then(a.v.total_cmp(&b.v)));
+    pts.dedup();
+    if pts.len() < 3 {
+        return;
+    }
+    let mut h: Vec<Point2> = Vec::with_capacity(pts.len() + 1);
+    for pass in 0..2 {
+        let start = h.len();
+        let iter: Box<dyn Iterator<Item = &Point2>> =
+            if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
+        for &q in iter {
+            while h.len() >= start + 2
+                && orient2d(h[h.len() - 2], h[h.len() - 1], q) != Sign::Positive
+            {
+                h.pop();
+            }
+            h.push(q);
+        }
+        h.pop();
+    }
+    *pts = h;
+}
+
+/// Light-space bounds of a polyhedron: two coordinates across the light
+/// and the extent along it (larger is nearer the light).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LightBox {
+    pub a: [f64; 2],
+    pub b: [f64; 2],
+    pub d: [f64; 2],
+}
+
+/// An orthonormal basis across the light.
+pub(crate) fn light_basis(l: Vec3) -> (Vec3, Vec3) {
+    let helper = if l.x.abs() < 0.6 { Vec3::X } else { Vec3::Y };
+    let e1 = l.cross(helper).normalized().unwrap_or(Vec3::Y);
+    let e2 = l.cross(e1).normalized().unwrap_or(Vec3::Z);
+    (e1, e2)
+}
+
+/// Light-space bounds of a set of points.
+pub(crate) fn light_box(pts: impl Iterator<Item = Vec3>, basis: (Vec3, Vec3), l: Vec3) -> LightBox {
+    let mut b = LightBox {
+        a: [f64::INFINITY, f64::NEG_INFINITY],
+        b: [f64::INFINITY, f64::NEG_INFINITY],
+        d: [f64::INFINITY, f64::NEG_INFINITY],
+    };
+    for p in pts {
+        let (x, y, z) = (p.dot(basis.0), p.dot(basis.1), p.dot(l));
+        b.a = [b.a[0].min(x), b.a[1].max(x)];
+        b.b = [b.b[0].min(y), b.b[1].max(y)];
+        b.d = [b.d[0].min(z), b.d[1].max(z)];
+    }
+    b
+}
+
+/// Whether the caster's box can shadow the receiver's: overlapping across
+/// the light, and part of the caster nearer the light than part of the
+/// receiver.
+pub(crate) fn may_shadow(caster: &LightBox, receiver: &LightBox) -> bool {
+    caster.a[0] <= receiver.a[1]
+        && receiver.a[0] <= caster.a[1]
+        && caster.b[0] <= receiver.b[1]
+        && receiver.b[0] <= caster.b[1]
+        && caster.d[1] > receiver.d[0]
+}
+
+/// All ordered pairs `(caster, receiver)` whose light boxes allow a shadow,
+/// found with a uniform grid over the plane across the light (no all-pairs
+/// loop: cost ~ n + pairs for boxes of similar size). `wanted(i)` says
+/// whether polyhedron `i` needs its received shadows.
+pub(crate) fn candidate_pairs(boxes: &[LightBox], wanted: &[bool]) -> Vec<(u32, u32)> {
+    let n = boxes.len();
+    let mut pairs = Vec::new();
+    if n < 2 {
+        return pairs;
+    }
+    let (mut x0, mut x1, mut y0, mut y1) =
+        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let mut mean = 0.0;
+    for b in boxes {
+        x0 = x0.min(b.a[0]);
+        x1 = x1.max(b.a[1]);
+        y0 = y0.min(b.b[0]);
+        y1 = y1.max(b.b[1]);
+        mean += (b.a[1] - b.a[0]).max(b.b[1] - b.b[0]);
+    }
+    mean /= n as f64;
+    let (w, h) = ((x1 - x0).max(0.0), (y1 - y0).max(0.0));
+    let by_count = (w * h / (4.0 * n as f64)).sqrt();
+    let mut cell = mean.max(by_count);
+    if !(cell > 0.0 && cell.is_finite()) {
+        cell = w.max(h).max(1.0);
+    }
+    let gx = ((w / cell).floor() as usize + 1).clamp(1, 4 * n + 1);
+    let gy = ((h / cell).floor() as usize + 1).clamp(1, 4 * n + 1);
+    let cx = |x: f64| (((x - x0) / cell).floor().max(0.0) as usize).min(gx - 1);
+    let cy = |y: f64| (((y - y0) / cell).floor().max(0.0) as usize).min(gy - 1);
+    // Compressed cell lists.
+    let mut count = vec![0u32; gx * gy + 1];
+    for b in boxes {
+        for j in cy(b.b[0])..=cy(b.b[1]) {
+            for i in cx(b.a[0])..=cx(b.a[1]) {
+                count[j * gx + i + 1] += 1;
+            }
+        }
+    }
+    for k in 1..count.len() {
+        count[k] += count[k - 1];
+    }
+    let mut fill = count.clone();
+    let mut items = vec![0u32; count[gx * gy] as usize];
+    for (k, b) in boxes.iter().enumerate() {
+        for j in cy(b.b[0])..=cy(b.b[1]) {
+            for i in cx(b.a[0])..=cx(b.a[1]) {
+                let c = j * gx + i;
+                items[fill[c] as usize] = k as u32;
+                fill[c] += 1;
+            }
+        }
+    }
+    for c in 0..gx * gy {
+        let list = &items[count[c] as usize..count[c + 1] as usize];
+        for (s, &i) in list.iter().enumerate() {
+            for &j in &list[s + 1..] {
+                let (bi, bj) = (&boxes[i as usize], &boxes[j as usize]);
+                // Report a pair once: in the cell of its overlap's corner.
+                let ox = bi.a[0].max(bj.a[0]);
+                let oy = bi.b[0].max(bj.b[0]);
+                if cy(oy) * gx + cx(ox) != c {
+                    continue;
+                }
+                if wanted[j as usize] && may_shadow(bi, bj) {
+                    pairs.push((i, j));
+                }
+                if wanted[i as usize] && may_shadow(bj, bi) {
+                    pairs.push((j, i));
+                }
+            }
+        }
+    }
+    pairs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hull_drops_inner_and_collinear_points() {
+        let mut pts = vec![
+            Point2::new(0.0, 0.0),
+            Point2::new(2.0, 0.0),
+            Point2::new(1.0, 0.0),
+            Point2::new(2.0, 2.0),
+            Point2::new(0.0, 2.0),
+            Point2::new(1.0, 1.0),
+            Point2::new(0.0, 0.0),
+        ];
+        hull(&mut pts);
+        assert_eq!(pts.len(), 4, "{pts:?}");
+    }
+
+    #[test]
+    fn grid_pairs_match_all_pairs() {
+        // Pseudo-random boxes; compare with the quadratic reference.
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let boxes: Vec<LightBox> = (0..300)
+            .map(|_| {
+                let (x, y, d) = (rnd() * 50.0, rnd() * 50.0, rnd() * 10.0);
+                let s = rnd() * rnd() * 8.0;
+                LightBox { a: [x, x + s], b: [y, y + s * rnd()], d: [d, d + s] }
+            })
+            .collect();
+        let wanted = vec![true; boxes.len()];
+        let mut got = candidate_pairs(&boxes, &wanted);
+        got.sort();
+        let mut want = Vec::new();
+        for i in 0..boxes.len() {
+            for j in 0..boxes.len() {
+                if i != j && may_shadow(&boxes[i], &boxes[j]) {
+                    want.push((i as u32, j as u32));
+                }
+            }
+        }
+        want.sort();
+        assert_eq!(got, want);
+    }
+}

@@ -1,0 +1,259 @@
+//! The view pass: polygons in space to convex polygons in the frame, clipped
+//! to the near plane `w >= w_near` before the perspective division, with
+//! every edge's frame line computed from its source segment in homogeneous
+//! coordinates (so that it does not depend on clipping) and canonically (so
+//! that two polygons sharing an edge get the bit-identical line).
+
+use super::clip::{clip, lex_less, PVert};
+use crate::geom::{Line2, Vec3};
+use crate::view::View;
+
+/// Frame coordinates are clamped to this magnitude (points just in front
+/// of the near plane, far off the frame, could otherwise overflow).
+const COORD_LIMIT: f64 = 1e200;
+
+/// One edge of a frame polygon: its end points and its line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Edge2 {
+    pub u0: f64,
+    pub v0: f64,
+    pub u1: f64,
+    pub v1: f64,
+    pub line: Line2,
+}
+
+/// The projection of a point: frame `(u, v)` and depth `w`.
+pub(crate) fn project(view: &View, p: Vec3) -> (f64, f64) {
+    let [uw, vw, w] = view.project_h(p);
+    let u = (uw / w).clamp(-COORD_LIMIT, COORD_LIMIT);
+    let v = (vw / w).clamp(-COORD_LIMIT, COORD_LIMIT);
+    (if u.is_nan() { 0.0 } else { u }, if v.is_nan() { 0.0 } else { v })
+}
+
+/// The frame line of the projection of the line through `a` and `b`:
+/// the cross product of their homogeneous images, normalised so that
+/// `a^2 + b^2 = 1`. Canonical in the order of `a` and `b`. `None` when the
+/// line passes through the eye (it projects to a point).
+pub(crate) fn line_of(view: &View, a: Vec3, b: Vec3) -> Option<Line2> {
+    let (a, b) = if lex_less(b, a) { (b, a) } else { (a, b) };
+    let p = view.project_h(a);
+    let q = view.project_h(b);
+    let la = p[1] * q[2] - p[2] * q[1];
+    let lb = p[2] * q[0] - p[0] * q[2];
+    let lc = p[0] * q[1] - p[1] * q[0];
+    let n = la.hypot(lb);
+    if n > 0.0 && n.is_finite() {
+        let (la, lb, lc) = (la / n, lb / n, lc / n);
+        if la.is_finite() && lb.is_finite() && lc.is_finite() {
+            return Some(Line2 { a: la, b: lb, c: lc });
+        }
+    }
+    None
+}
+
+/// The depth `w` of a point (the third row of the projection).
+pub(crate) fn depth(view: &View, p: Vec3) -> f64 {
+    view.project_h(p)[2]
+}
+
+/// Projects the convex polygon `poly` (in space) into the frame, after
+/// clipping it to `w >= w_near`; appends its edges to `edges` and returns
+/// the polygon's frame bounding box `[umin, umax, vmin, vmax]`, or `None`
+/// when nothing is left. `tmp` is scratch space.
+pub(crate) fn project_polygon(
+    view: &View,
+    w_near: f64,
+    poly: &[PVert],
+    tmp: &mut Vec<PVert>,
+    edges: &mut Vec<Edge2>,
+) -> Option<[f64; 4]> {
+    let all_in = poly.iter().all(|v| depth(view, v.p) >= w_near);
+    let poly: &[PVert] = if all_in {
+        poly
+    } else {
+        clip(poly, |p| w_near - depth(view, p), None, tmp);
+        tmp
+    };
+    if poly.len() < 3 {
+        return None;
+    }
+    let start = edges.len();
+    let mut bb = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+    let first = project(view, poly[0].p);
+    let mut cur = first;
+    for i in 0..poly.len() {
+        let next = if i + 1 == poly.len() { first } else { project(view, poly[i + 1].p) };
+        let (u0, v0) = cur;
+        let (u1, v1) = next;
+        bb = [bb[0].min(u0), bb[1].max(u0), bb[2].min(v0), bb[3].max(v0)];
+        let line = line_of(view, poly[i].src[0], poly[i].src[1])
+            .or_else(|| line_through(u0, v0, u1, v1));
+        if let Some(line) = line {
+            edges.push(Edge2 { u0, v0, u1, v1, line });
+        }
+        cur = next;
+    }
+    if edges.len() - start < 2 {
+        edges.truncate(start);
+        return None;
+    }
+    Some(bb)
+}
+
+/// The normalised line through two frame points, if they differ.
+fn line_through(u0: f64, v0: f64, u1: f64, v1: f64) -> Option<Line2> {
+    let a = v1 - v0;
+    let b = u0 - u1;
+    let n = a.hypot(b);
+    if !(n > 0.0 && n.is_finite()) {
+        return None;
+    }
+    let (a, b) = (a / n, b / n);
+    let c = -(a * u0 + b * v0);
+    c.is_finite().then_some(Line2 { a, b, c })
+}
+
+/// The interval a convex frame polygon (its edges) covers on the scanline
+/// `v`: `(x_left, line_left, x_right, line_right)`, or `None` when the
+/// scanline misses it. An edge end exactly on the scanline contributes its
+/// own `u` (shared by all polygons with that vertex); otherwise the edge's
+/// line gives `u`, clamped to the edge's `u` range.
+pub(crate) fn interval(edges: &[Edge2], v: f64) -> Option<(f64, Line2, f64, Line2)> {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    let mut llo = None;
+    let mut lhi = None;
+    let mut take = |x: f64, l: Line2| {
+        // On ties prefer the steeper line (the less horizontal one).
+        if x < lo || (x == lo && llo.is_some_and(|m: Line2| l.a.abs() > m.a.abs())) {
+            lo = x;
+            llo = Some(l);
+        }
+        if x > hi || (x == hi && lhi.is_some_and(|m: Line2| l.a.abs() > m.a.abs())) {
+            hi = x;
+            lhi = Some(l);
+        }
+    };
+    for e in edges {
+        let (vmin, vmax) = if e.v0 <= e.v1 { (e.v0, e.v1) } else { (e.v1, e.v0) };
+        if !(v >= vmin && v <= vmax) {
+            continue;
+        }
+        let mut hit = false;
+        if e.v0 == v {
+            take(e.u0, e.line);
+            hit = true;
+        }
+        if e.v1 == v {
+            take(e.u1, e.line);
+            hit = true;
+        }
+        if !hit {
+            let (umin, umax) = if e.u0 <= e.u1 { (e.u0, e.u1) } else { (e.u1, e.u0) };
+            let x = match e.line.u_at(v) {
+                Some(x) if x.is_finite() => x.clamp(umin, umax),
+                _ => {
+                    // Numerically horizontal line on a non-horizontal edge:
+                    // interpolate between the ends.
+                    let t = (v - e.v0) / (e.v1 - e.v0);
+                    let x = e.u0 + (e.u1 - e.u0) * t;
+                    if x.is_finite() {
+                        x.clamp(umin, umax)
+                    } else {
+                        umin
+                    }
+                }
+            };
+            take(x, e.line);
+        }
+    }
+    match (llo, lhi) {
+        (Some(a), Some(b)) => Some((lo, a, hi, b)),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Camera;
+    use crate::render::clip::polygon;
+    use crate::view::Frame;
+
+    fn view() -> View {
+        let cam = Camera {
+            eye: Vec3::new(0.0, -10.0, 0.0),
+            target: Vec3::ZERO,
+            up: Vec3::Z,
+            fov_deg: 60.0,
+        };
+        View::new(&cam, Frame::PRINTER)
+    }
+
+    #[test]
+    fn shared_edges_give_identical_lines() {
+        let v = view();
+        let a = Vec3::new(0.3, 1.0, 0.7);
+        let b = Vec3::new(-0.2, 2.0, -0.4);
+        assert_eq!(line_of(&v, a, b), line_of(&v, b, a));
+        let l = line_of(&v, a, b).unwrap();
+        let (u, w) = project(&v, a);
+        assert!((l.a * u + l.b * w + l.c).abs() < 1e-9);
+    }
+
+    #[test]
+    fn polygon_crossing_the_eye_plane_is_clipped() {
+        let v = view();
+        let mut poly = Vec::new();
+        // A floor quad reaching from behind the eye to far ahead.
+        polygon(
+            [
+                Vec3::new(-1.0, -20.0, -1.0),
+                Vec3::new(-1.0, 20.0, -1.0),
+                Vec3::new(1.0, 20.0, -1.0),
+                Vec3::new(1.0, -20.0, -1.0),
+            ],
+            &mut poly,
+        );
+        let mut tmp = Vec::new();
+        let mut edges = Vec::new();
+        let bb = project_polygon(&v, 1e-6, &poly, &mut tmp, &mut edges).unwrap();
+        assert!(bb.iter().all(|x| x.is_finite()));
+        // The far edge projects below the centre, the near side far below.
+        let (lo, _, hi, _) = interval(&edges, 100.0).unwrap();
+        assert!(lo < 67.5 && hi > 67.5, "{lo} {hi}");
+        // The edge lines are those of the unclipped edges.
+        let side = line_of(&v, poly[0].p, poly[1].p).unwrap();
+        assert!(edges.iter().any(|e| e.line == side));
+    }
+
+    #[test]
+    fn vertex_on_scanline_uses_the_vertex() {
+        let edges = [
+            Edge2 {
+                u0: 0.0,
+                v0: 0.0,
+                u1: 1.0,
+                v1: 1.0,
+                line: line_through(0.0, 0.0, 1.0, 1.0).unwrap(),
+            },
+            Edge2 {
+                u0: 1.0,
+                v0: 1.0,
+                u1: 0.0,
+                v1: 2.0,
+                line: line_through(1.0, 1.0, 0.0, 2.0).unwrap(),
+            },
+            Edge2 {
+                u0: 0.0,
+                v0: 2.0,
+                u1: 0.0,
+                v1: 0.0,
+                line: line_through(0.0, 2.0, 0.0, 0.0).unwrap(),
+            },
+        ];
+        let (lo, _, hi, _) = interval(&edges, 1.0).unwrap();
+        assert_eq!((lo, hi), (0.0, 1.0));
+        assert!(interval(&edges, 2.5).is_none());
+    }
+}

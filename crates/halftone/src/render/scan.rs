@@ -1,0 +1,514 @@
+//! The scanning pass (the paper's Fig. 3, Fig. 4): top to bottom over the
+//! plan's lines, with active lists by v-range. On a line, every active
+//! polyhedron's front faces give intervals that chain exactly (shared edges,
+//! shared lines); a sweep over the polyhedra's intervals, keeping them in
+//! front-to-back order by the pairwise order of `order`, gives the frontmost
+//! polyhedron between events; the ground (below the horizon) or the
+//! background fill the rest; then each visible face or ground piece gets its
+//! shadow intervals, where overlapping shadows go to the caster nearest the
+//! surface along the light.
+
+use super::order::{Order, Source};
+use super::project::interval;
+use super::{Renderer, ShadowPoly};
+use crate::geom::{Line2, Vec3};
+use crate::spans::{Light, ScanPlan, Span, Spans, Surface};
+
+/// An interval on a scanline, with the lines of its two ends.
+#[derive(Clone, Copy, Debug)]
+struct Iv {
+    lo: f64,
+    llo: Line2,
+    hi: f64,
+    lhi: Line2,
+    id: u32,
+}
+
+/// A maximal run of one frontmost interval.
+#[derive(Clone, Copy, Debug)]
+struct Run {
+    x0: f64,
+    x1: f64,
+    id: u32,
+    l0: Line2,
+    l1: Line2,
+}
+
+/// A face's piece of its polyhedron's interval.
+#[derive(Clone, Copy, Debug)]
+struct Piece {
+    x0: f64,
+    x1: f64,
+    l0: Line2,
+    face: u32,
+}
+
+/// Scratch buffers of one sweep.
+#[derive(Default)]
+struct Sweep {
+    events: Vec<(f64, bool, u32)>,
+    list: Vec<u32>,
+}
+
+impl Sweep {
+    /// The runs of the frontmost interval, `first(a, b)` saying whether `a`
+    /// is in front of `b` (called only for intervals with a common part).
+    /// Run ids are indices into `ivs`.
+    fn run(&mut self, ivs: &[Iv], runs: &mut Vec<Run>, mut first: impl FnMut(&Iv, &Iv) -> bool) {
+        runs.clear();
+        if ivs.len() == 1 {
+            let a = ivs[0];
+            if a.lo < a.hi {
+                runs.push(Run { x0: a.lo, x1: a.hi, id: 0, l0: a.llo, l1: a.lhi });
+            }
+            return;
+        }
+        let events = &mut self.events;
+        events.clear();
+        for (k, iv) in ivs.iter().enumerate() {
+            if iv.lo < iv.hi {
+                events.push((iv.lo, true, k as u32));
+                events.push((iv.hi, false, k as u32));
+            }
+        }
+        // Ends before starts at the same x.
+        events.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let list = &mut self.list;
+        list.clear();
+        let mut open: Option<(f64, Line2, u32)> = None;
+        let mut i = 0;
+        while i < events.len() {
+            let x = events[i].0;
+            let old = list.first().copied();
+            while i < events.len() && events[i].0 == x {
+                let (_, start, k) = events[i];
+                if start {
+                    let new = &ivs[k as usize];
+                    let pos = list.partition_point(|&e| first(&ivs[e as usize], new));
+                    list.insert(pos, k);
+                } else if let Some(pos) = list.iter().position(|&e| e == k) {
+                    list.remove(pos);
+                }
+                i += 1;
+            }
+            let new = list.first().copied();
+            if new == old {
+                continue;
+            }
+            let line = match (new, old) {
+                (Some(k), _) if ivs[k as usize].lo == x => ivs[k as usize].llo,
+                (_, Some(o)) => ivs[o as usize].lhi,
+                (Some(k), None) => ivs[k as usize].llo,
+                (None, None) => continue,
+            };
+            if let Some((x0, l0, k)) = open {
+                runs.push(Run { x0, x1: x, id: k, l0, l1: line });
+            }
+            open = new.map(|k| (x, line, k));
+        }
+    }
+}
+
+/// Per-scan state.
+struct Scan<'r, 'm> {
+    r: &'r Renderer<'m>,
+    view_order: Order,
+    light_order: Order,
+    sweep: Sweep,
+    active: Vec<u32>,
+    next_poly: usize,
+    active_ground: Vec<u32>,
+    next_ground: usize,
+    pieces: Vec<Piece>,
+    piece_ranges: Vec<[u32; 2]>,
+    ivs: Vec<Iv>,
+    runs: Vec<Run>,
+    shadow_ivs: Vec<Iv>,
+    shadow_runs: Vec<Run>,
+    ground_parts: Vec<Run>,
+    ground_next: usize,
+    face_stamp: Vec<u32>,
+    face_parts: Vec<[u32; 2]>,
+    parts: Vec<Run>,
+    stamp: u32,
+    out: Vec<Span>,
+    line_start: usize,
+    cursor: f64,
+}
+
+impl Renderer<'_> {
+    /// Scans the plan's lines. Lines need not be sorted (they are scanned
+    /// in increasing order and returned in the plan's order).
+    pub fn scan(&self, plan: &ScanPlan) -> Spans {
+        let mut order: Vec<usize> = (0..plan.lines.len()).collect();
+        let sorted = plan.lines.windows(2).all(|w| w[0] < w[1]);
+        if !sorted {
+            order.sort_by(|&a, &b| plan.lines[a].total_cmp(&plan.lines[b]));
+        }
+        let mut s = Scan {
+            r: self,
+            view_order: Order::default(),
+            light_order: Order::default(),
+            sweep: Sweep::default(),
+            active: Vec::new(),
+            next_poly: 0,
+            active_ground: Vec::new(),
+            next_ground: 0,
+            pieces: Vec::new(),
+            piece_ranges: Vec::new(),
+            ivs: Vec::new(),
+            runs: Vec::new(),
+            shadow_ivs: Vec::new(),
+            shadow_runs: Vec::new(),
+            ground_parts: Vec::new(),
+            ground_next: 0,
+            face_stamp: vec![u32::MAX; self.faces.len()],
+            face_parts: vec![[0, 0]; self.faces.len()],
+            parts: Vec::new(),
+            stamp: 0,
+            out: Vec::new(),
+            line_start: 0,
+            cursor: 0.0,
+        };
+        let mut ranges = vec![[0usize; 2]; plan.lines.len()];
+        for (n, &i) in order.iter().enumerate() {
+            s.stamp = n as u32;
+            let start = s.out.len();
+            s.line(plan.lines[i]);
+            ranges[i] = [start, s.out.len()];
+        }
+        let mut spans = Spans {
+            width: self.view.frame.width,
+            height: self.view.frame.height,
+            lines: plan.lines.clone(),
+            spans: Vec::new(),
+            starts: Vec::with_capacity(plan.lines.len() + 1),
+        };
+        if sorted {
+            spans.spans = s.out;
+            spans.starts.extend(ranges.iter().map(|r| r[0]));
+            spans.starts.push(spans.spans.len());
+        } else {
+            spans.spans.reserve(s.out.len());
+            spans.starts.push(0);
+            for r in &ranges {
+                spans.spans.extend_from_slice(&s.out[r[0]..r[1]]);
+                spans.starts.push(spans.spans.len());
+            }
+        }
+        spans
+    }
+}
+
+/// The point where the ray through `(u, v)` meets the plane `n.x = off`.
+fn on_plane(r: &Renderer, u: f64, v: f64, n: Vec3, off: f64) -> Vec3 {
+    let eye = r.view.camera.eye;
+    let d = r.view.ray(u, v);
+    let t = (off - n.dot(eye)) / n.dot(d);
+    let x = eye + d * t;
+    if x.is_finite() {
+        x
+    } else {
+        eye
+    }
+}
+
+/// The intervals of the shadow polygons `list` on the line `v`, resolved
+/// into runs of one caster each (run ids are casters): where shadows
+/// overlap, the caster a ray from the surface (plane `n.x = off`) towards
+/// the light meets first.
+#[allow(clippy::too_many_arguments)]
+fn shadow_runs(
+    r: &Renderer,
+    list: impl Iterator<Item = ShadowPoly>,
+    v: f64,
+    n: Vec3,
+    off: f64,
+    sweep: &mut Sweep,
+    order: &mut Order,
+    ivs: &mut Vec<Iv>,
+    runs: &mut Vec<Run>,
+) {
+    ivs.clear();
+    runs.clear();
+    for s in list {
+        if !(v >= s.vmin && v <= s.vmax) {
+            continue;
+        }
+        let edges = &r.edges[s.edges[0] as usize..s.edges[1] as usize];
+        if let Some((lo, llo, hi, lhi)) = interval(edges, v) {
+            if lo < hi {
+                ivs.push(Iv { lo, llo, hi, lhi, id: s.caster });
+            }
+        }
+    }
+    if ivs.is_empty() {
+        return;
+    }
+    let l = r.model.light;
+    let polys = &r.model.polyhedra;
+    sweep.run(ivs, runs, |a, b| {
+        let (x0, x1) = (a.lo.max(b.lo), a.hi.min(b.hi));
+        let probe = |s: f64| (on_plane(r, x0 + (x1 - x0) * s, v, n, off), l);
+        order.first(polys, a.id, b.id, Source::Direction(l), probe)
+    });
+    for run in runs.iter_mut() {
+        run.id = ivs[run.id as usize].id;
+    }
+}
+
+impl Scan<'_, '_> {
+    /// One scanline at `v`.
+    fn line(&mut self, v: f64) {
+        let r = self.r;
+        self.line_start = self.out.len();
+        self.cursor = 0.0;
+        self.parts.clear();
+
+        // Active polyhedra.
+        while self.next_poly < r.polys.len() && r.polys[self.next_poly].vmin <= v {
+            self.active.push(self.next_poly as u32);
+            self.next_poly += 1;
+        }
+        self.active.retain(|&k| r.polys[k as usize].vmax >= v);
+
+        // Each active polyhedron's interval, from its front faces' pieces.
+        self.ivs.clear();
+        self.pieces.clear();
+        self.piece_ranges.clear();
+        for &k in &self.active {
+            let vp = r.polys[k as usize];
+            let p0 = self.pieces.len();
+            let mut right: Option<(f64, Line2)> = None;
+            for g in vp.faces[0]..vp.faces[1] {
+                let f = &r.faces[g as usize];
+                if !(v >= f.vmin && v <= f.vmax) {
+                    continue;
+                }
+                let edges = &r.edges[f.edges[0] as usize..f.edges[1] as usize];
+                if let Some((x0, l0, x1, l1)) = interval(edges, v) {
+                    if x0 < x1 {
+                        self.pieces.push(Piece { x0, x1, l0, face: g });
+                        if right.is_none_or(|(x, _)| x1 > x) {
+                            right = Some((x1, l1));
+                        }
+                    }
+                }
+            }
+            let Some((_, lhi)) = right else { continue };
+            let ps = &mut self.pieces[p0..];
+            ps.sort_unstable_by(|a, b| a.x0.total_cmp(&b.x0).then(a.x1.total_cmp(&b.x1)));
+            // Chain exactly: each piece starts where the previous ended.
+            let (lo, llo) = (ps[0].x0, ps[0].l0);
+            let mut end = lo;
+            for p in ps.iter_mut() {
+                p.x0 = end;
+                p.x1 = p.x1.max(end);
+                end = p.x1;
+            }
+            self.piece_ranges.push([p0 as u32, self.pieces.len() as u32]);
+            self.ivs.push(Iv { lo, llo, hi: end, lhi, id: vp.index });
+        }
+
+        // Ground shadows on this line.
+        self.ground_parts.clear();
+        self.ground_next = 0;
+        if r.ground.is_some_and(|g| matches!(g.light, Light::Lit { .. })) {
+            while self.next_ground < r.ground_shadows.len()
+                && r.ground_shadows[self.next_ground].vmin <= v
+            {
+                self.active_ground.push(self.next_ground as u32);
+                self.next_ground += 1;
+            }
+            let gs = &r.ground_shadows;
+            self.active_ground.retain(|&k| gs[k as usize].vmax >= v);
+            shadow_runs(
+                r,
+                self.active_ground.iter().map(|&k| gs[k as usize]),
+                v,
+                Vec3::Z,
+                0.0,
+                &mut self.sweep,
+                &mut self.light_order,
+                &mut self.shadow_ivs,
+                &mut self.ground_parts,
+            );
+        }
+
+        // The visibility sweep.
+        let eye = r.view.camera.eye;
+        let view = &r.view;
+        let polys = &r.model.polyhedra;
+        let vo = &mut self.view_order;
+        self.sweep.run(&self.ivs, &mut self.runs, |a, b| {
+            let (x0, x1) = (a.lo.max(b.lo), a.hi.min(b.hi));
+            let probe = |s: f64| (eye, view.ray(x0 + (x1 - x0) * s, v));
+            vo.first(polys, a.id, b.id, Source::Point(eye), probe)
+        });
+
+        // Emit: gaps to the ground or background, runs to their faces.
+        let runs = std::mem::take(&mut self.runs);
+        let mut left: Option<Line2> = None;
+        for run in &runs {
+            self.empty(run.x0, v, left);
+            let [p0, p1] = self.piece_ranges[run.id as usize];
+            let mut l = Some(run.l0);
+            for pi in p0..p1 {
+                let p = self.pieces[pi as usize];
+                if p.x1 <= run.x0 {
+                    continue;
+                }
+                if p.x0 >= run.x1 {
+                    break;
+                }
+                if p.x0 > run.x0 {
+                    l = Some(p.l0);
+                }
+                self.face(p.face, p.x1.min(run.x1), v, l);
+            }
+            left = Some(run.l1);
+        }
+        self.runs = runs;
+        let w = r.view.frame.width;
+        self.empty(w, v, left);
+        if self.cursor < w {
+            // Only for a frame or plan with non-finite numbers.
+            self.emit(w, Surface::Background, Light::None, 0.0, left);
+        }
+    }
+
+    /// Appends a span from the cursor to `x` (clamped to the frame), merged
+    /// with the previous one when surface and light are the same.
+    fn emit(&mut self, x: f64, surface: Surface, light: Light, darkness: f64, left: Option<Line2>) {
+        let x = x.min(self.r.view.frame.width);
+        if !(x > self.cursor) {
+            return;
+        }
+        if self.out.len() > self.line_start {
+            let last = self.out.last_mut().expect("non-empty");
+            if last.surface == surface && last.light == light {
+                last.x1 = x;
+                self.cursor = x;
+                return;
+            }
+        }
+        let left = if self.cursor == 0.0 { None } else { left };
+        self.out.push(Span { x0: self.cursor, x1: x, surface, light, darkness, left_edge: left });
+        self.cursor = x;
+    }
+
+    /// Emits the surface `surface` (lit as `light`, `darkness`) up to `x`,
+    /// with the shadow runs `parts` over it.
+    #[allow(clippy::too_many_arguments)]
+    fn shaded(
+        &mut self,
+        x: f64,
+        surface: Surface,
+        light: Light,
+        darkness: f64,
+        mut left: Option<Line2>,
+        parts: &[Run],
+        next: &mut usize,
+    ) {
+        while *next < parts.len() && parts[*next].x1 <= self.cursor {
+            *next += 1;
+        }
+        let mut k = *next;
+        while k < parts.len() && parts[k].x0 < x {
+            let p = parts[k];
+            if p.x0 > self.cursor {
+                self.emit(p.x0, surface, light, darkness, left);
+                left = Some(p.l0);
+            }
+            self.emit(p.x1.min(x), surface, Light::Shadow { caster: p.id }, 1.0, left);
+            if p.x1 > x {
+                return;
+            }
+            left = Some(p.l1);
+            k += 1;
+        }
+        self.emit(x, surface, light, darkness, left);
+    }
+
+    /// Face `g` (an index into the renderer's faces) up to `x`.
+    fn face(&mut self, g: u32, x: f64, v: f64, left: Option<Line2>) {
+        let r = self.r;
+        let f = r.faces[g as usize];
+        let surface = Surface::Face { polyhedron: f.poly, face: f.face };
+        if !matches!(f.light, Light::Lit { .. }) || f.shadows[0] == f.shadows[1] {
+            self.emit(x, surface, f.light, f.darkness, left);
+            return;
+        }
+        if self.face_stamp[g as usize] != self.stamp {
+            self.face_stamp[g as usize] = self.stamp;
+            let plane = r.model.polyhedra[f.poly as usize].faces[f.face as usize].plane;
+            let mut runs = std::mem::take(&mut self.shadow_runs);
+            shadow_runs(
+                r,
+                r.shadows[f.shadows[0] as usize..f.shadows[1] as usize].iter().copied(),
+                v,
+                plane.normal,
+                plane.offset,
+                &mut self.sweep,
+                &mut self.light_order,
+                &mut self.shadow_ivs,
+                &mut runs,
+            );
+            let p0 = self.parts.len() as u32;
+            self.parts.extend_from_slice(&runs);
+            self.face_parts[g as usize] = [p0, self.parts.len() as u32];
+            self.shadow_runs = runs;
+        }
+        let [p0, p1] = self.face_parts[g as usize];
+        let parts = std::mem::take(&mut self.parts);
+        let mut next = 0;
+        self.shaded(x, surface, f.light, f.darkness, left, &parts[p0 as usize..p1 as usize], &mut next);
+        self.parts = parts;
+    }
+
+    /// No polyhedron up to `x`: the ground where rays meet it, else the
+    /// background.
+    fn empty(&mut self, x: f64, v: f64, left: Option<Line2>) {
+        let Some(g) = self.r.ground else {
+            self.emit(x, Surface::Background, Light::None, 0.0, left);
+            return;
+        };
+        let h = g.horizon;
+        let rest = h.b * v + h.c;
+        // z(u) = h.a u + rest; the ground is where z < 0.
+        let (ground_lo, ground_hi) = if h.a == 0.0 {
+            if rest < 0.0 {
+                (f64::NEG_INFINITY, f64::INFINITY)
+            } else {
+                (f64::INFINITY, f64::INFINITY)
+            }
+        } else {
+            let us = -rest / h.a;
+            if h.a > 0.0 {
+                (f64::NEG_INFINITY, us)
+            } else {
+                (us, f64::INFINITY)
+            }
+        };
+        let hl = normalized(h);
+        let mut left = left;
+        if ground_lo > self.cursor {
+            self.emit(ground_lo.min(x), Surface::Background, Light::None, 0.0, left);
+            left = hl;
+        }
+        if ground_lo < x && ground_hi > self.cursor {
+            let parts = std::mem::take(&mut self.ground_parts);
+            let mut next = self.ground_next;
+            self.shaded(ground_hi.min(x), Surface::Ground, g.light, g.darkness, left, &parts, &mut next);
+            self.ground_next = next;
+            self.ground_parts = parts;
+            left = hl;
+        }
+        self.emit(x, Surface::Background, Light::None, 0.0, left);
+    }
+}
+
+fn normalized(l: Line2) -> Option<Line2> {
+    let n = l.a.hypot(l.b);
+    (n > 0.0 && n.is_finite()).then(|| Line2 { a: l.a / n, b: l.b / n, c: l.c / n })
+}

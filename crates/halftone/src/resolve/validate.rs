@@ -1,0 +1,270 @@
+//! Checks of the built polyhedra against each other, the ground and the
+//! camera.
+//!
+//! # Contact tolerance
+//!
+//! Objects may touch (along a face, an edge or a vertex) but not share
+//! interior points. "Interior" is decided with the contact tolerance
+//! `tol = CONTACT_TOLERANCE * s`, where `s` is the largest of the two
+//! polyhedra's extents and absolute coordinates (so that rounding in
+//! transforms of far-away objects does not count as overlap): two polyhedra
+//! interpenetrate when some point lies deeper than `tol` inside both, i.e.
+//! farther than `tol` inside every face plane of each. The same `tol`
+//! (of one polyhedron) says how far below z = 0 a vertex may be and how
+//! close to a polyhedron the eye may come.
+//!
+//! # Interpenetration test
+//!
+//! - Broad phase: sort and sweep along the axis on which the fewest pairs
+//!   of bounding boxes overlap, the active set bucketed by cells (of the
+//!   median box size) along a second axis, so that a grid of touching boxes
+//!   costs O(n log n) rather than O(n^(5/3)). Only pairs whose boxes overlap
+//!   by more than `tol` on all three axes go on to the narrow phase.
+//! - Narrow phase: first the face-plane test — a face plane of one
+//!   polyhedron with every vertex of the other on or outside it (within
+//!   `tol`) separates them. It is skipped for pairs of large polyhedra
+//!   (faces x vertices over 2^20), where the second test is faster anyway.
+//! - Then a linear program decides: maximise `t` subject to
+//!   `n . x + t <= d` for every face plane of both (unit normals), by
+//!   Seidel's algorithm in (x, y, z, t), in coordinates normalised to the
+//!   boxes' overlap. The optimum `t` is the depth of the deepest common
+//!   point; they interpenetrate when it exceeds `tol`.
+
+use crate::error::{Error, ErrorKind, Result};
+use crate::geom::Vec3;
+use crate::model::Polyhedron;
+
+use super::lp;
+use std::collections::BTreeMap;
+
+/// Relative contact tolerance (see the module docs).
+pub const CONTACT_TOLERANCE: f64 = 1e-9;
+
+/// The scale a polyhedron's tolerances are relative to: its largest extent
+/// or absolute coordinate.
+fn scale(p: &Polyhedron) -> f64 {
+    (p.max - p.min).max_abs().max(p.min.max_abs()).max(p.max.max_abs())
+}
+
+/// The contact tolerance of one polyhedron.
+pub fn tolerance(p: &Polyhedron) -> f64 {
+    CONTACT_TOLERANCE * scale(p)
+}
+
+/// Refuses a polyhedron with a vertex below the ground plane.
+pub fn check_ground(p: &Polyhedron) -> Result<()> {
+    let tol = tolerance(p);
+    if p.min.z < -tol {
+        let (i, v) = p
+            .vertices
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.z.total_cmp(&b.1.z))
+            .map(|(i, v)| (i, *v))
+            .unwrap_or((0, p.min));
+        return Err(Error::new(
+            ErrorKind::BelowGround,
+            format!(
+                "is below the ground: vertex {i} at ({}, {}, {}) has z < 0 (turn the ground off with `ground off` to allow this)",
+                v.x, v.y, v.z
+            ),
+        )
+        .object(&p.name));
+    }
+    Ok(())
+}
+
+/// Refuses an eye inside (or within the tolerance of the inside of) a
+/// polyhedron.
+pub fn check_eye(eye: Vec3, polyhedra: &[Polyhedron]) -> Result<()> {
+    for p in polyhedra {
+        let tol = tolerance(p);
+        let outside_box = eye.x < p.min.x - tol
+            || eye.y < p.min.y - tol
+            || eye.z < p.min.z - tol
+            || eye.x > p.max.x + tol
+            || eye.y > p.max.y + tol
+            || eye.z > p.max.z + tol;
+        if outside_box {
+            continue;
+        }
+        if p.faces.iter().all(|f| f.plane.distance(eye) <= tol) {
+            return Err(Error::new(
+                ErrorKind::BadCamera,
+                format!("the camera's eye ({}, {}, {}) is inside or on this object", eye.x, eye.y, eye.z),
+            )
+            .object(&p.name));
+        }
+    }
+    Ok(())
+}
+
+/// Refuses any two polyhedra that share interior points, naming both.
+pub fn check_interpenetration(polyhedra: &[Polyhedron]) -> Result<()> {
+    if polyhedra.len() < 2 {
+        return Ok(());
+    }
+    let boxes: Vec<[f64; 6]> = polyhedra
+        .iter()
+        .map(|p| [p.min.x, p.min.y, p.min.z, p.max.x, p.max.y, p.max.z])
+        .collect();
+    let tols: Vec<f64> = polyhedra.iter().map(tolerance).collect();
+    let axis = sweep_axis(&boxes);
+    let (a1, a2) = ((axis + 1) % 3, (axis + 2) % 3);
+    let mut order: Vec<usize> = (0..boxes.len()).collect();
+    order.sort_by(|&a, &b| boxes[a][axis].total_cmp(&boxes[b][axis]));
+    // The active boxes (those whose interval on the sweep axis may still
+    // overlap the next one's), bucketed by cells along a second axis so a
+    // box meets only the active boxes near it there; a box spanning many
+    // cells goes to a list every box checks. Entries expire lazily: starts
+    // only grow, so an entry that ended before the current start is
+    // dropped when next seen.
+    let mut extents: Vec<f64> = boxes.iter().map(|b| b[a1 + 3] - b[a1]).collect();
+    extents.sort_by(f64::total_cmp);
+    let median = extents[extents.len() / 2];
+    let cell = if median > 0.0 && median.is_finite() { median } else { 1.0 };
+    let cell_of = |x: f64| (x / cell).floor().clamp(-1e15, 1e15) as i64;
+    const WIDE: i64 = 8;
+    let mut buckets: BTreeMap<i64, Vec<Entry>> = BTreeMap::new();
+    let mut wide: Vec<Entry> = Vec::new();
+    for &i in &order {
+        let b = &boxes[i];
+        let start = b[axis];
+        let (c0, c1) = (cell_of(b[a1]), cell_of(b[a1 + 3]));
+        let check = |list: &mut Vec<Entry>| -> Result<()> {
+            list.retain(|e| e.end > start);
+            for e in list.iter() {
+                let c = &boxes[e.id];
+                let tol = tols[i].max(e.tol);
+                let overlaps = |a: usize| b[a + 3].min(c[a + 3]) - b[a].max(c[a]) > tol;
+                if overlaps(a1) && overlaps(a2) && overlaps(axis) && interpenetrate(&polyhedra[e.id], &polyhedra[i], tol) {
+                    let (first, second) = (&polyhedra[i.min(e.id)], &polyhedra[i.max(e.id)]);
+                    return Err(Error::new(
+                        ErrorKind::Interpenetrating,
+                        format!(
+                            "objects '{}' and '{}' interpenetrate (they share interior points; objects may touch but not overlap)",
+                            first.name, second.name
+                        ),
+                    )
+                    .object(&first.name));
+                }
+            }
+            Ok(())
+        };
+        check(&mut wide)?;
+        if c1 - c0 < WIDE {
+            for c in c0..=c1 {
+                if let Some(list) = buckets.get_mut(&c) {
+                    check(list)?;
+                }
+            }
+        } else {
+            // A wide box meets every active box: all buckets.
+            for list in buckets.values_mut() {
+                check(list)?;
+            }
+        }
+        let entry = Entry { id: i, end: b[axis + 3] - tols[i], tol: tols[i] };
+        if c1 - c0 < WIDE {
+            for c in c0..=c1 {
+                buckets.entry(c).or_default().push(entry);
+            }
+        } else {
+            wide.push(entry);
+        }
+    }
+    Ok(())
+}
+
+/// An active box: which, where it ends on the sweep axis (less its
+/// tolerance), and its tolerance.
+#[derive(Clone, Copy)]
+struct Entry {
+    id: usize,
+    end: f64,
+    tol: f64,
+}
+
+/// The axis along which the fewest pairs of boxes overlap (counted in
+/// O(n log n) from the sorted starts and ends), so the sweep meets the
+/// fewest candidate pairs.
+fn sweep_axis(boxes: &[[f64; 6]]) -> usize {
+    let mut best = (u128::MAX, 0);
+    for a in 0..3 {
+        let mut starts: Vec<f64> = boxes.iter().map(|b| b[a]).collect();
+        let mut ends: Vec<f64> = boxes.iter().map(|b| b[a + 3]).collect();
+        starts.sort_by(f64::total_cmp);
+        ends.sort_by(f64::total_cmp);
+        // For each start, the boxes begun before it and not yet ended.
+        let mut pairs: u128 = 0;
+        let mut e = 0;
+        for (n, &s) in starts.iter().enumerate() {
+            while e < ends.len() && ends[e] <= s {
+                e += 1;
+            }
+            pairs += n.saturating_sub(e) as u128;
+        }
+        if pairs < best.0 {
+            best = (pairs, a);
+        }
+    }
+    best.1
+}
+
+/// Whether a face plane of `a` has all of `b` on or outside it.
+fn separated_by_face(a: &Polyhedron, b: &Polyhedron, tol: f64) -> bool {
+    let centre = (b.min + b.max) / 2.0;
+    let half = (b.max - b.min) / 2.0;
+    a.faces.iter().any(|f| {
+        let n = f.plane.normal;
+        // The lowest point of b's box along n first: a quick yes.
+        let reach = n.x.abs() * half.x + n.y.abs() * half.y + n.z.abs() * half.z;
+        if f.plane.distance(centre) - reach >= -tol {
+            return true;
+        }
+        b.vertices.iter().all(|&v| f.plane.distance(v) >= -tol)
+    })
+}
+
+/// Whether `a` and `b` have a common point deeper than `tol` inside both.
+pub fn interpenetrate(a: &Polyhedron, b: &Polyhedron, tol: f64) -> bool {
+    let cheap = |x: &Polyhedron, y: &Polyhedron| (x.faces.len() * y.vertices.len()) <= 1 << 20;
+    if cheap(a, b) && separated_by_face(a, b, tol) {
+        return false;
+    }
+    if cheap(b, a) && separated_by_face(b, a, tol) {
+        return false;
+    }
+    deepest_common_point(a, b) > tol
+}
+
+/// The depth of the deepest point inside both polyhedra (negative when they
+/// are apart), by the linear program of the module docs. When they are
+/// apart the value is negative but not necessarily their distance.
+pub fn deepest_common_point(a: &Polyhedron, b: &Polyhedron) -> f64 {
+    // The boxes' overlap (or, when they are apart, the gap between them).
+    let (p, q) = (a.min.max(b.min), a.max.min(b.max));
+    let (lo, hi) = (p.min(q), p.max(q));
+    let c0 = (lo + hi) / 2.0;
+    let s = (hi - lo).max_abs();
+    if !(s > 0.0) {
+        return 0.0;
+    }
+    let rows: Vec<Vec<f64>> = a
+        .faces
+        .iter()
+        .chain(&b.faces)
+        .map(|f| {
+            let n = f.plane.normal;
+            vec![n.x, n.y, n.z, 1.0, (f.plane.offset - n.dot(c0)) / s]
+        })
+        .collect();
+    let half = (hi - lo) / (2.0 * s);
+    let m = 0.01;
+    let blo = [-half.x - m, -half.y - m, -half.z - m, -1e12];
+    let bhi = [half.x + m, half.y + m, half.z + m, 1.0];
+    match lp::maximize(&[0.0, 0.0, 0.0, 1.0], &rows, &blo, &bhi, 0x5eed) {
+        Some(x) => x[3] * s,
+        None => f64::NEG_INFINITY,
+    }
+}

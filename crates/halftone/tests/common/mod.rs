@@ -1,0 +1,402 @@
+//! Test helpers shared by the integration tests and the benches: scene
+//! builders (boxes, tetrahedra, prisms, pyramids, random scenes of
+//! non-interpenetrating polyhedra), the spans invariants check and the
+//! oracle agreement check.
+
+#![allow(dead_code)]
+
+use halftone::raycast;
+use halftone::{Camera, Ground, Light, Model, Polyhedron, Spans, Surface, Vec3, View};
+
+/// SplitMix64: a tiny seeded generator, so every scene is reproducible
+/// from its seed.
+#[derive(Clone, Debug)]
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    pub fn f(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn range(&mut self, a: f64, b: f64) -> f64 {
+        a + (b - a) * self.f()
+    }
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+    pub fn unit(&mut self) -> Vec3 {
+        loop {
+            let v = Vec3::new(self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0));
+            let l = v.length();
+            if l > 0.1 && l <= 1.0 {
+                return v / l;
+            }
+        }
+    }
+}
+
+/// An axis-aligned box.
+pub fn cuboid(name: &str, min: Vec3, max: Vec3) -> Polyhedron {
+    let v = |x: bool, y: bool, z: bool| {
+        Vec3::new(if x { max.x } else { min.x }, if y { max.y } else { min.y }, if z { max.z } else { min.z })
+    };
+    Polyhedron::new(
+        name,
+        0.5,
+        vec![
+            v(false, false, false),
+            v(true, false, false),
+            v(true, true, false),
+            v(false, true, false),
+            v(false, false, true),
+            v(true, false, true),
+            v(true, true, true),
+            v(false, true, true),
+        ],
+        box_faces(),
+    )
+    .expect("valid box")
+}
+
+fn box_faces() -> Vec<Vec<u32>> {
+    vec![vec![0, 3, 2, 1], vec![4, 5, 6, 7], vec![0, 1, 5, 4], vec![1, 2, 6, 5], vec![2, 3, 7, 6], vec![3, 0, 4, 7]]
+}
+
+/// A rotation matrix (rows) from a random axis and angle.
+pub fn rotation(axis: Vec3, angle: f64) -> [Vec3; 3] {
+    let (s, c) = angle.sin_cos();
+    let Vec3 { x, y, z } = axis;
+    let t = 1.0 - c;
+    [
+        Vec3::new(t * x * x + c, t * x * y - s * z, t * x * z + s * y),
+        Vec3::new(t * x * y + s * z, t * y * y + c, t * y * z - s * x),
+        Vec3::new(t * x * z - s * y, t * y * z + s * x, t * z * z + c),
+    ]
+}
+
+fn apply(r: &[Vec3; 3], p: Vec3) -> Vec3 {
+    Vec3::new(r[0].dot(p), r[1].dot(p), r[2].dot(p))
+}
+
+/// A random convex shape inside the ball of radius `radius` about the
+/// origin: a rotated box, a tetrahedron, a prism or a pyramid over a random
+/// convex polygon.
+pub fn random_shape(rng: &mut Rng, name: &str, radius: f64) -> Polyhedron {
+    let k = rng.range(0.2, 1.0);
+    let rot = rotation(rng.unit(), rng.range(0.0, std::f64::consts::TAU));
+    let (verts, faces): (Vec<Vec3>, Vec<Vec<u32>>) = match rng.below(4) {
+        0 => {
+            let h = Vec3::new(rng.range(0.2, 0.57), rng.range(0.2, 0.57), rng.range(0.2, 0.57)) * radius;
+            let v = |x: f64, y: f64, z: f64| Vec3::new(x * h.x, y * h.y, z * h.z);
+            (
+                vec![
+                    v(-1.0, -1.0, -1.0),
+                    v(1.0, -1.0, -1.0),
+                    v(1.0, 1.0, -1.0),
+                    v(-1.0, 1.0, -1.0),
+                    v(-1.0, -1.0, 1.0),
+                    v(1.0, -1.0, 1.0),
+                    v(1.0, 1.0, 1.0),
+                    v(-1.0, 1.0, 1.0),
+                ],
+                box_faces(),
+            )
+        }
+        1 => loop {
+            let p: Vec<Vec3> = (0..4).map(|_| rng.unit() * (radius * rng.range(0.5, 1.0))).collect();
+            let vol = (p[1] - p[0]).cross(p[2] - p[0]).dot(p[3] - p[0]).abs();
+            if vol > 0.05 * radius.powi(3) {
+                break (p, vec![vec![0, 1, 2], vec![0, 1, 3], vec![1, 2, 3], vec![0, 2, 3]]);
+            }
+        },
+        kind => {
+            // A convex polygon: points on an ellipse at sorted random angles.
+            let n = 3 + rng.below(5);
+            let mut ang: Vec<f64> = (0..n).map(|_| rng.range(0.0, std::f64::consts::TAU)).collect();
+            ang.sort_by(f64::total_cmp);
+            ang.dedup_by(|a, b| (*a - *b).abs() < 0.3);
+            while ang.len() < 3 {
+                let a = ang.last().copied().unwrap_or(0.0) + 2.1;
+                ang.push(a % std::f64::consts::TAU);
+                ang.sort_by(f64::total_cmp);
+                ang.dedup_by(|a, b| (*a - *b).abs() < 0.3);
+            }
+            let (rx, ry) = (radius * rng.range(0.4, 0.7), radius * rng.range(0.4, 0.7));
+            let hz = radius * rng.range(0.2, 0.6);
+            let base: Vec<Vec3> = ang.iter().map(|a| Vec3::new(rx * a.cos(), ry * a.sin(), -hz)).collect();
+            let n = base.len() as u32;
+            let mut verts = base.clone();
+            let mut faces = vec![(0..n).collect::<Vec<u32>>()];
+            if kind == 2 {
+                verts.extend(base.iter().map(|b| Vec3::new(b.x, b.y, hz)));
+                faces.push((n..2 * n).collect());
+                for i in 0..n {
+                    let j = (i + 1) % n;
+                    faces.push(vec![i, j, j + n, i + n]);
+                }
+            } else {
+                verts.push(Vec3::new(rx * rng.range(-0.3, 0.3), ry * rng.range(-0.3, 0.3), hz));
+                for i in 0..n {
+                    faces.push(vec![i, (i + 1) % n, n]);
+                }
+            }
+            (verts, faces)
+        }
+    };
+    let verts = verts.into_iter().map(|p| apply(&rot, p)).collect();
+    Polyhedron::new(name, k, verts, faces).expect("valid random shape")
+}
+
+/// Moves a polyhedron by `d`.
+pub fn translated(p: &Polyhedron, d: Vec3) -> Polyhedron {
+    let faces = p.faces.iter().map(|f| f.vertices.clone()).collect();
+    Polyhedron::new(&p.name, p.k, p.vertices.iter().map(|&v| v + d).collect(), faces).expect("valid")
+}
+
+/// A random scene: a grid of cells, each holding a random shape, a stack
+/// of two touching boxes or a pair of boxes touching side by side, or
+/// nothing; ground on or off; light above the horizon; a camera outside
+/// everything.
+pub fn random_scene(seed: u64) -> Model {
+    let mut rng = Rng(seed);
+    let ground = rng.f() < 0.7;
+    let (nx, ny) = (1 + rng.below(3), 1 + rng.below(3));
+    let cell = 2.0;
+    let mut polyhedra = Vec::new();
+    for i in 0..nx {
+        for j in 0..ny {
+            let c = Vec3::new(i as f64 * cell, j as f64 * cell, if ground { 0.0 } else { rng.range(-1.0, 1.0) });
+            let name = format!("p{i}_{j}");
+            match rng.below(10) {
+                0 => {}
+                1 => {
+                    // Stacked: a box on a box, sharing the plane z = h.
+                    let h = rng.range(0.2, 0.8);
+                    let b = Vec3::new(c.x - 0.6, c.y - 0.5, c.z.max(0.0));
+                    polyhedra.push(cuboid(&format!("{name}a"), b, Vec3::new(c.x + 0.6, c.y + 0.5, b.z + h)));
+                    polyhedra.push(cuboid(
+                        &format!("{name}b"),
+                        Vec3::new(c.x - 0.3, c.y - 0.4, b.z + h),
+                        Vec3::new(c.x + 0.2, c.y + 0.3, b.z + h + rng.range(0.2, 0.7)),
+                    ));
+                }
+                2 => {
+                    // Touching side by side along the plane x = c.x.
+                    let z0 = c.z.max(0.0);
+                    polyhedra.push(cuboid(
+                        &format!("{name}a"),
+                        Vec3::new(c.x - 0.7, c.y - 0.4, z0),
+                        Vec3::new(c.x, c.y + 0.5, z0 + rng.range(0.3, 0.9)),
+                    ));
+                    polyhedra.push(cuboid(
+                        &format!("{name}b"),
+                        Vec3::new(c.x, c.y - 0.6, z0),
+                        Vec3::new(c.x + 0.5, c.y + 0.2, z0 + rng.range(0.3, 0.9)),
+                    ));
+                }
+                _ => {
+                    let radius = rng.range(0.5, 0.95);
+                    let s = random_shape(&mut rng, &name, radius);
+                    let mut d = c;
+                    if ground {
+                        // On the ground, or floating above it.
+                        d.z = -s.min.z + if rng.f() < 0.5 { 0.0 } else { rng.range(0.0, 0.8) };
+                    }
+                    let s = translated(&s, d);
+                    polyhedra.push(if ground { clamp_to_ground(s) } else { s });
+                }
+            }
+        }
+    }
+    if polyhedra.is_empty() {
+        polyhedra.push(cuboid("lone", Vec3::new(-0.5, -0.5, 0.0), Vec3::new(0.5, 0.5, 1.0)));
+    }
+    let (mut lo, mut hi) = (polyhedra[0].min, polyhedra[0].max);
+    for p in &polyhedra {
+        lo = lo.min(p.min);
+        hi = hi.max(p.max);
+    }
+    let centre = (lo + hi) * 0.5;
+    let radius = (hi - lo).length() * 0.5;
+    let eye = loop {
+        let mut dir = rng.unit();
+        if ground {
+            dir.z = dir.z.abs().max(0.15);
+        }
+        let e = centre + dir.normalized().unwrap() * radius * rng.range(1.3, 4.0);
+        if !ground || e.z > 0.05 {
+            break e;
+        }
+    };
+    let target = centre + rng.unit() * radius * 0.3;
+    let up = if rng.f() < 0.7 { Vec3::Z } else { (Vec3::Z + rng.unit() * 0.5).normalized().unwrap() };
+    let fov_deg = rng.range(30.0, 80.0);
+    let light = loop {
+        let l = rng.unit();
+        if l.z > 0.05 {
+            break l;
+        }
+    };
+    Model {
+        polyhedra,
+        ground: ground.then_some(Ground { k: rng.range(0.2, 1.0) }),
+        light,
+        camera: Camera { eye, target, up, fov_deg },
+        lines: Vec::new(),
+    }
+}
+
+/// A polyhedron whose lowest vertex may have rounded below z = 0 is
+/// snapped to z >= 0 (the vertex at the bottom is exactly on the ground).
+fn clamp_to_ground(p: Polyhedron) -> Polyhedron {
+    if p.min.z >= 0.0 {
+        return p;
+    }
+    translated(&p, Vec3::new(0.0, 0.0, -p.min.z))
+}
+
+/// A scene of boxes in a `n` x `n` grid on the ground, separated.
+pub fn box_grid(count: usize) -> Model {
+    let n = (count as f64).sqrt().ceil() as usize;
+    let mut polyhedra = Vec::with_capacity(count);
+    let mut rng = Rng(7);
+    'outer: for i in 0..n {
+        for j in 0..n {
+            if polyhedra.len() == count {
+                break 'outer;
+            }
+            let (x, y) = (i as f64 * 2.0, j as f64 * 2.0);
+            let h = rng.range(0.3, 1.8);
+            polyhedra.push(cuboid(&format!("b{i}_{j}"), Vec3::new(x, y, 0.0), Vec3::new(x + 1.0, y + 1.2, h)));
+        }
+    }
+    let extent = n as f64 * 2.0;
+    let centre = Vec3::new(extent / 2.0, extent / 2.0, 0.0);
+    Model {
+        polyhedra,
+        ground: Some(Ground { k: 0.6 }),
+        light: Vec3::new(-0.4, -0.5, 0.75).normalized().unwrap(),
+        camera: Camera {
+            eye: centre + Vec3::new(extent * 0.9, -extent * 1.1, extent * 0.8),
+            target: centre,
+            up: Vec3::Z,
+            fov_deg: 50.0,
+        },
+        lines: Vec::new(),
+    }
+}
+
+/// Checks the guarantees of [`Spans`] (partition of [0, width], order,
+/// x0 < x1, shared endpoints, finiteness, darkness in [0, 1]) and that
+/// adjacent spans differ in surface or light.
+pub fn check_spans(spans: &Spans, lines: usize) {
+    assert_eq!(spans.len(), lines);
+    assert_eq!(spans.starts.len(), lines + 1);
+    assert_eq!(spans.starts[0], 0);
+    assert_eq!(*spans.starts.last().unwrap(), spans.spans.len());
+    for (i, (v, s)) in spans.iter().enumerate() {
+        assert!(v.is_finite());
+        assert!(!s.is_empty(), "line {i} has no spans");
+        assert_eq!(s[0].x0, 0.0, "line {i}");
+        assert_eq!(s[s.len() - 1].x1, spans.width, "line {i}");
+        assert!(s[0].left_edge.is_none());
+        for (k, sp) in s.iter().enumerate() {
+            assert!(sp.x0 < sp.x1, "line {i} span {k}: {sp:?}");
+            assert!(sp.x0.is_finite() && sp.x1.is_finite());
+            assert!((0.0..=1.0).contains(&sp.darkness), "{sp:?}");
+            if let Some(l) = sp.left_edge {
+                assert!(l.a.is_finite() && l.b.is_finite() && l.c.is_finite());
+            }
+            if k > 0 {
+                let p = &s[k - 1];
+                assert_eq!(p.x1, sp.x0, "line {i} span {k}");
+                assert!(p.surface != sp.surface || p.light != sp.light, "unmerged at line {i} span {k}");
+            }
+            match (sp.surface, sp.light) {
+                (Surface::Background, Light::None) => assert_eq!(sp.darkness, 0.0),
+                (Surface::Background, _) | (_, Light::None) => panic!("bad light {sp:?}"),
+                (_, Light::Shade | Light::Shadow { .. }) => assert_eq!(sp.darkness, 1.0),
+                (_, Light::Lit { cos }) => assert!(cos > 0.0),
+            }
+        }
+    }
+}
+
+/// Counts of an agreement check.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Agreement {
+    pub checked: usize,
+    pub skipped: usize,
+}
+
+/// Distance from `(u, v)` to the boundaries of the span at `k` of line `s`:
+/// horizontally to its ends, and perpendicular to the lines of its left and
+/// right edges.
+fn boundary_distance(s: &[halftone::Span], k: usize, u: f64, v: f64, width: f64) -> f64 {
+    let sp = &s[k];
+    let mut d = f64::INFINITY;
+    if sp.x0 > 0.0 {
+        d = d.min(u - sp.x0);
+    }
+    if sp.x1 < width {
+        d = d.min(sp.x1 - u);
+    }
+    let mut lines = vec![sp.left_edge];
+    if k + 1 < s.len() {
+        lines.push(s[k + 1].left_edge);
+    }
+    for l in lines.into_iter().flatten() {
+        let n = l.a.hypot(l.b);
+        if n > 0.0 {
+            d = d.min((l.a * u + l.b * v + l.c).abs() / n);
+        }
+    }
+    d
+}
+
+/// Compares every sample point with the oracle: the `columns` cell centres
+/// of every line plus `extra` random points per line. Points within `tol`
+/// (frame units) of a span boundary are skipped and counted.
+pub fn agree(model: &Model, view: &View, spans: &Spans, columns: usize, extra: usize, rng: &mut Rng, tol: f64, what: &str) -> Agreement {
+    let mut a = Agreement::default();
+    let w = spans.width;
+    for i in 0..spans.len() {
+        let (v, s) = spans.line(i);
+        let us: Vec<f64> = (0..columns)
+            .map(|c| (c as f64 + 0.5) * w / columns as f64)
+            .chain((0..extra).map(|_| rng.f() * w))
+            .collect();
+        for u in us {
+            let k = s.partition_point(|sp| sp.x1 <= u).min(s.len() - 1);
+            let sp = &s[k];
+            if boundary_distance(s, k, u, v, w) < tol {
+                a.skipped += 1;
+                continue;
+            }
+            let o = raycast::sample(model, view, u, v);
+            let ok = o.surface == sp.surface && o.light == sp.light && (o.darkness - sp.darkness).abs() <= 1e-9;
+            assert!(
+                ok,
+                "{what}: disagreement at line {i} (v = {v}), u = {u}:\n  oracle {o:?}\n  span   {sp:?}\n  line:\n{}",
+                compact(s)
+            );
+            a.checked += 1;
+        }
+    }
+    a
+}
+
+/// One line per span, for failure messages.
+pub fn compact(s: &[halftone::Span]) -> String {
+    s.iter()
+        .map(|sp| format!("    {:>12.6} .. {:>12.6}  {:?}  {:?}", sp.x0, sp.x1, sp.surface, sp.light))
+        .collect::<Vec<_>>()
+        .join("\n")
+}

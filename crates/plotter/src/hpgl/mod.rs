@@ -1,0 +1,8 @@
+//! HP-GL: the writer of umbra's plots ([`write`]) and a lenient reader for
+//! the subset plotters accept and other programs emit ([`parse`]).
+
+mod read;
+mod write;
+
+pub use read::{parse, Plot, PlotStroke, ReadError, Warning, MAX_BYTES, MAX_POINTS, MAX_WARNINGS};
+pub use write::{to_bytes, write, MAX_PAIRS};
