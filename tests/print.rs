@@ -1,1 +1,241 @@
-//! End-to-end tests of `umbra print`.
+//! End-to-end tests of `umbra print` and `umbra emulate` on ASA files.
+
+use crate::util::{fails, fixture, golden, ok, run, tempdir};
+use lineprinter::asa::DEFAULT_PRINT_POSITIONS;
+use lineprinter::{AsaDocument, EmulatorOptions, Ramp};
+
+const TABLE1: [&str; 6] = ["fig7a", "fig7b", "fig7c", "fig7d", "fig7e", "fig7f"];
+
+fn scene(name: &str) -> String {
+    fixture(&format!("paper/{name}.scene"))
+        .display()
+        .to_string()
+}
+
+/// Checks the ASA invariants and returns the picture lines' count.
+fn check_asa(text: &str) -> usize {
+    let mut picture = 0;
+    for (i, line) in text.lines().enumerate() {
+        assert!(
+            line.len() <= 136,
+            "line {}: {} characters",
+            i + 1,
+            line.len()
+        );
+        let control = line.as_bytes().first().copied();
+        assert!(
+            matches!(control, Some(b' ' | b'+' | b'1')),
+            "line {}: control {control:?}",
+            i + 1
+        );
+        assert!(
+            line.len() == 1 || !line.ends_with(' '),
+            "line {}: trailing blank",
+            i + 1
+        );
+        if control != Some(b'+') {
+            picture += 1;
+        }
+    }
+    picture
+}
+
+#[test]
+fn table1_asa_goldens() {
+    let dir = tempdir();
+    for name in TABLE1 {
+        let out = ok(
+            dir.path(),
+            &["print", &scene(name), "-o", "-", "--format", "asa"],
+        );
+        assert_eq!(check_asa(&out), 180, "{name}");
+        golden(&format!("print/{name}.asa"), out.as_bytes());
+    }
+}
+
+#[test]
+fn asa_invariants_with_pages_sizes_and_tones() {
+    let dir = tempdir();
+    let s = scene("fig7a");
+    let out = ok(
+        dir.path(),
+        &["print", &s, "--format", "asa", "--page-lines", "60"],
+    );
+    assert_eq!(check_asa(&out), 180);
+    let tops = out.lines().filter(|l| l.starts_with('1')).count();
+    assert_eq!(tops, 3);
+    let out = ok(
+        dir.path(),
+        &[
+            "print",
+            &s,
+            "--format",
+            "asa",
+            "--columns",
+            "60",
+            "--lines",
+            "40",
+            "--tones",
+            "7",
+            "--lpi",
+            "8",
+        ],
+    );
+    assert_eq!(check_asa(&out), 40);
+    assert!(out.lines().all(|l| l.len() <= 61));
+    // Without pages, no '1' at all; a pipe gets ASA by default.
+    let out = ok(dir.path(), &["print", &s]);
+    assert_eq!(check_asa(&out), 180);
+    assert!(!out.lines().any(|l| l.starts_with('1')));
+}
+
+#[test]
+fn formats_by_flag_and_extension() {
+    let dir = tempdir();
+    let s = scene("fig7b");
+    ok(
+        dir.path(),
+        &["print", &s, "-o", "mesh.pgm", "--samples", "1"],
+    );
+    let pgm = std::fs::read_to_string(dir.path().join("mesh.pgm")).unwrap();
+    let mut it = pgm.lines().filter(|l| !l.starts_with('#'));
+    assert_eq!(
+        (it.next(), it.next(), it.next()),
+        (Some("P2"), Some("135 180"), Some("19"))
+    );
+    let px: Vec<u32> = it
+        .flat_map(|l| l.split_whitespace().map(|x| x.parse::<u32>().unwrap()))
+        .collect();
+    assert_eq!(px.len(), 135 * 180);
+    assert!(px.iter().all(|&p| p <= 19));
+    ok(dir.path(), &["print", &s, "-o", "page.png"]);
+    assert_eq!(
+        &std::fs::read(dir.path().join("page.png")).unwrap()[1..4],
+        b"PNG"
+    );
+    let over = ok(dir.path(), &["print", &s, "--format", "overstrike"]);
+    assert_eq!(over.matches('\n').count(), 180);
+    assert!(over.contains('\r'));
+    let ascii = ok(dir.path(), &["print", &s, "--format", "ascii"]);
+    assert_eq!(ascii.lines().count(), 180);
+    assert!(!ascii.contains('\r'));
+}
+
+/// The ASA file, emulated at the measuring resolution and read back cell by
+/// cell, gives the same tone mesh as the PGM.
+#[test]
+fn asa_round_trips_through_the_emulator_to_the_pgm_mesh() {
+    let dir = tempdir();
+    let s = scene("fig7a");
+    let args = ["--columns", "60", "--lines", "50", "--samples", "1"];
+    let asa = ok(
+        dir.path(),
+        &[&["print", s.as_str(), "--format", "asa"][..], &args].concat(),
+    );
+    let pgm = ok(
+        dir.path(),
+        &[&["print", s.as_str(), "--format", "pgm"][..], &args].concat(),
+    );
+    let tones: Vec<u32> = pgm
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .skip(3)
+        .flat_map(|l| l.split_whitespace().map(|x| 19 - x.parse::<u32>().unwrap()))
+        .collect();
+    assert_eq!(tones.len(), 60 * 50);
+    assert!(tones.iter().any(|&t| t > 0), "the picture is blank");
+    let (doc, warnings) = AsaDocument::parse(asa.as_bytes(), DEFAULT_PRINT_POSITIONS);
+    assert!(warnings.is_empty(), "{warnings:?}");
+    let page = lineprinter::render_page(&doc, &EmulatorOptions::DEFAULT.with_dpi(300.0)).unwrap();
+    let ramp = Ramp::overstrike(20);
+    let coverages = ramp.measure(&page.layout.model);
+    for r in 0..50 {
+        for c in 0..60 {
+            let t = Ramp::nearest(&coverages, page.cell_ink(0, c, r));
+            assert_eq!(t, tones[r * 60 + c], "cell {c},{r}");
+        }
+    }
+}
+
+#[test]
+fn emulate_reads_anyones_asa_with_warnings() {
+    let dir = tempdir();
+    let file = dir.path().join("listing.txt");
+    std::fs::write(
+        &file,
+        " HELLO\n+_____\n0WORLD\n9odd control\n1page two\t!\n",
+    )
+    .unwrap();
+    let o = run(
+        dir.path(),
+        &[
+            "emulate",
+            "listing.txt",
+            "-o",
+            "page.png",
+            "--greenbar",
+            "--dpi",
+            "50",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("listing.txt:line 4: unknown carriage control '9'"),
+        "{err}"
+    );
+    assert_eq!(
+        &std::fs::read(dir.path().join("page.png")).unwrap()[1..4],
+        b"PNG"
+    );
+    let e = fails(dir.path(), &["emulate", "missing.txt", "-o", "x.png"]);
+    assert!(e.contains("missing.txt"), "{e}");
+    let e = fails(
+        dir.path(),
+        &["emulate", "listing.txt", "-o", "x.png", "--dpi", "0"],
+    );
+    assert!(e.contains("--dpi"), "{e}");
+}
+
+#[test]
+fn bad_settings_fail_cleanly() {
+    let dir = tempdir();
+    let s = scene("fig7a");
+    for (args, needle) in [
+        (&["--columns", "0"][..], "--columns 0"),
+        (&["--lines", "0"][..], "--lines 0"),
+        (&["--lines", "100001"][..], "--lines 100001"),
+        (&["--tones", "0"][..], "--tones 0"),
+        (&["--tones", "1"][..], "--tones 1"),
+        (&["--tones", "65"][..], "--tones 65"),
+        (&["--samples", "0"][..], "--samples 0"),
+        (&["--samples", "1025"][..], "--samples 1025"),
+        (&["--cpi", "0"][..], "--cpi 0"),
+        (&["--page-lines", "0"][..], "--page-lines 0"),
+        (&["--format", "png"][..], "-o FILE.png"),
+        (
+            &["-o", "/nonexistent/dir/x.txt"][..],
+            "cannot write /nonexistent/dir/x.txt",
+        ),
+    ] {
+        let e = fails(dir.path(), &[&["print", s.as_str()][..], args].concat());
+        assert!(e.contains(needle), "{args:?}: {e}");
+    }
+}
+
+#[test]
+fn a_failed_run_leaves_a_good_output_intact() {
+    let dir = tempdir();
+    ok(dir.path(), &["print", &scene("fig7a"), "-o", "out.txt"]);
+    let good = std::fs::read(dir.path().join("out.txt")).unwrap();
+    std::fs::write(dir.path().join("bad.scene"), "box { size 1 1 }} nonsense").unwrap();
+    fails(dir.path(), &["print", "bad.scene", "-o", "out.txt"]);
+    fails(dir.path(), &["print", "no-such.scene", "-o", "out.txt"]);
+    assert_eq!(std::fs::read(dir.path().join("out.txt")).unwrap(), good);
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains("umbra-tmp"))
+        .collect();
+    assert!(leftovers.is_empty());
+}

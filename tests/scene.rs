@@ -205,7 +205,7 @@ fn refuses(text: &str, needles: &[&str]) -> String {
 #[test]
 fn syntax_errors_name_file_line_and_column() {
     refuses("box { size 1 1 1 }\n  boks { size 1 }\n", &["bad.scene:2:3", "boks"]);
-    refuses("box { size 1 x 1 }\n", &["bad.scene:1:14", "number"]);
+    refuses("box { size 1 2 x }\n", &["bad.scene:1:16", "number"]);
     refuses("box { size 1 1 nan }\n", &["bad.scene:1:", "nan"]);
     refuses("box { size 1 1 inf }\n", &["bad.scene:1:", "inf"]);
     refuses("box { size 1 1 1e999 }\n", &["bad.scene:1:", "1e999"]);
@@ -251,8 +251,7 @@ fn bad_sizes_are_refused() {
 #[test]
 fn absurd_sizes_are_refused_before_allocation() {
     let t = std::time::Instant::now();
-    let err = refuses("repeat \"many\" { count 1000000000 step 1 0 0 box { size 0.5 } }\n", &["many"]);
-    assert!(err.to_lowercase().contains("too"), "{err}");
+    refuses("repeat \"many\" { count 1000000000 step 1 0 0 box { size 0.5 } }\n", &["bad.scene:1:", "count"]);
     refuses(
         "grid \"cube\" { count 1000 1000 1000 step 2 0 0 step 0 2 0 step 0 0 2 box { size 0.5 } }\n",
         &["cube"],

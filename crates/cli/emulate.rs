@@ -41,6 +41,12 @@ pub struct EmulateArgs {
     /// Plotter: pen colours, comma-separated, pen 1 first (CSS names or #rrggbb).
     #[arg(long, default_value = "black")]
     pub pens: String,
+    /// Plotter: the page is this device's paper (default 7475a-a4).
+    #[arg(long)]
+    pub device: Option<String>,
+    /// Plotter: the page is the drawing's bounding box with a 5 mm margin.
+    #[arg(long)]
+    pub fit: bool,
 }
 
 pub fn run(args: EmulateArgs) -> Result<()> {

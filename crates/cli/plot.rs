@@ -1,20 +1,189 @@
-//! `umbra plot` (owned by the plotter work, issue 5).
+//! `umbra plot` and the HPGL side of `umbra emulate` (issue 5).
 
-use anyhow::Result;
-use clap::Args;
-use std::path::PathBuf;
+use crate::common::{load_model, write_output};
+use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
+use halftone::{Frame, ResolveOptions, View};
+use plotter::emulate::{self, Page};
+use plotter::{hpgl, svg, Device, PlotOptions};
+use std::path::{Path, PathBuf};
+
+/// The output format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// HP-GL for a pen plotter (the default, and what standard output gets).
+    Hpgl,
+    /// SVG, one Inkscape layer per tone.
+    Svg,
+}
 
 #[derive(Args, Debug)]
 pub struct PlotArgs {
     /// The scene file (default: the embedded default scene).
     pub scene: Option<PathBuf>,
+    /// Write to this file (`-`: standard output, the default).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Output format (default: from the output's extension, .svg is SVG, else HPGL).
+    #[arg(long, value_enum)]
+    pub format: Option<Format>,
+    /// Frame size in mm, WxH.
+    #[arg(long, default_value = "250x180")]
+    pub size: String,
+    /// Scanlines per mm of frame height (0.2 mm spacing by default: boundaries within 0.1 mm).
+    #[arg(long, default_value_t = plotter::DEFAULT_DENSITY)]
+    pub density: f64,
+    /// Tone steps.
+    #[arg(long, default_value_t = 10)]
+    pub tones: u32,
+    /// Also draw silhouettes against the background where the tones are equal.
+    #[arg(long)]
+    pub outline: bool,
+    /// Fill each tone with hatch lines, darker tones denser.
+    #[arg(long)]
+    pub hatch: bool,
+    /// One pen per tone (pens 1..8, cycling); default: pen 1 for everything.
+    #[arg(long)]
+    pub pen_per_tone: bool,
+    /// Plotter and paper: 7475a-a4, 7475a-a3, 7550a-a4, 7550a-a3.
+    #[arg(long, default_value = "7475a-a4")]
+    pub device: String,
+    /// Pen width in mm (SVG stroke width, hatch spacing).
+    #[arg(long, default_value_t = 0.3)]
+    pub pen_width: f64,
+    /// Print pen-down and pen-up distances to standard error.
+    #[arg(long)]
+    pub stats: bool,
+    /// Verbose: as --stats, plus the placement on the plotter.
+    #[arg(short, long)]
+    pub verbose: bool,
 }
 
-pub fn run(_args: PlotArgs) -> Result<()> {
-    anyhow::bail!("umbra plot is not wired in yet")
+/// Parses `WxH` (mm).
+fn parse_size(s: &str) -> Result<(f64, f64)> {
+    let (w, h) = s.split_once(['x', 'X']).with_context(|| format!("--size must be WxH in mm, like 250x180, not {s:?}"))?;
+    let w: f64 = w.trim().parse().with_context(|| format!("--size: bad width {w:?}"))?;
+    let h: f64 = h.trim().parse().with_context(|| format!("--size: bad height {h:?}"))?;
+    if !(w.is_finite() && h.is_finite() && w >= 1.0 && h >= 1.0 && w <= 10_000.0 && h <= 10_000.0) {
+        bail!("--size must be between 1 and 10000 mm each way, not {s}");
+    }
+    Ok((w, h))
 }
+
+pub fn run(args: PlotArgs) -> Result<()> {
+    let (w, h) = parse_size(&args.size)?;
+    if !(2..=256).contains(&args.tones) {
+        bail!("--tones must be between 2 and 256, not {}", args.tones);
+    }
+    if !(args.density.is_finite() && args.density > 0.0 && h * args.density <= plotter::MAX_SCANLINES as f64) {
+        bail!("--density must be positive and give at most {} scanlines, not {}", plotter::MAX_SCANLINES, args.density);
+    }
+    if !(args.pen_width.is_finite() && args.pen_width > 0.0 && args.pen_width <= 10.0) {
+        bail!("--pen-width must be in (0, 10] mm, not {}", args.pen_width);
+    }
+    let device = Device::by_name(&args.device)
+        .with_context(|| format!("unknown --device {:?}; known: {}", args.device, Device::names()))?;
+    let output = args.output.clone().unwrap_or_else(|| PathBuf::from("-"));
+    let format = args.format.unwrap_or_else(|| {
+        let svg = output.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("svg"));
+        if svg {
+            Format::Svg
+        } else {
+            Format::Hpgl
+        }
+    });
+    let frame = Frame::plotter(w, h);
+    let model = load_model(args.scene.as_deref(), &ResolveOptions { frame, tones: args.tones })?;
+    let view = View::new(&model.camera, frame);
+    let options = PlotOptions::DEFAULT
+        .with_tones(args.tones)
+        .with_outline(args.outline)
+        .with_density(args.density)
+        .with_hatch(args.hatch)
+        .with_pen_per_tone(args.pen_per_tone)
+        .with_pen_width(args.pen_width);
+    let drawing = plotter::plot(&model, &view, &options);
+    let placement = device.place(w, h);
+    if format == Format::Hpgl && placement.scale < 1.0 {
+        eprintln!(
+            "umbra: warning: a {w} x {h} mm frame does not fit the {} hard-clip area ({:.1} x {:.1} mm); scaled by {:.4}",
+            device.description,
+            device.clip_x as f64 / 40.0,
+            device.clip_y as f64 / 40.0,
+            placement.scale
+        );
+    }
+    if args.stats || args.verbose {
+        let s = drawing.stats;
+        eprintln!("strokes {}\npen-down {:.1} mm\npen-up {:.1} mm", s.strokes, s.pen_down, s.pen_up);
+    }
+    if args.verbose {
+        eprintln!(
+            "device {} origin {},{} scale {} scanlines {}",
+            device.name,
+            placement.x0,
+            placement.y0,
+            placement.scale,
+            plotter::scan_plan(h, args.density).lines.len()
+        );
+    }
+    let bytes = match format {
+        Format::Hpgl => hpgl::to_bytes(&drawing, &placement),
+        Format::Svg => svg::to_bytes(&drawing),
+    };
+    write_output(&output, &bytes)
+}
+
+/// Largest HPGL file read, bytes.
+const MAX_FILE: u64 = 256 << 20;
 
 /// Emulates an HPGL file (called by `umbra emulate`).
-pub fn emulate(_args: &crate::emulate::EmulateArgs) -> Result<()> {
-    anyhow::bail!("the plot emulator is not wired in yet")
+pub fn emulate(args: &crate::emulate::EmulateArgs) -> Result<()> {
+    let bytes = read_capped(&args.file)?;
+    let (plot, warnings) = hpgl::parse(&bytes).map_err(|e| anyhow::anyhow!("{}: {e}", args.file.display()))?;
+    for w in &warnings {
+        eprintln!("umbra: warning: {}: {w}", args.file.display());
+    }
+    let pens = args
+        .pens
+        .split(',')
+        .map(|p| emulate::parse_color(p).with_context(|| format!("--pens: unknown colour {p:?} (use CSS names or #rrggbb)")))
+        .collect::<Result<Vec<_>>>()?;
+    let page = if args.fit {
+        Page::Fit { margin_mm: 5.0 }
+    } else {
+        let name = args.device.as_deref().unwrap_or(Device::DEFAULT.name);
+        Page::Device(
+            Device::by_name(name).with_context(|| format!("unknown --device {name:?}; known: {}", Device::names()))?,
+        )
+    };
+    let options = emulate::Options { dpi: args.dpi, pen_width: args.pen_width, pens, page };
+    let pixmap = emulate::render(&plot, &options)?;
+    let png = emulate::png(&pixmap)?;
+    write_output(&args.output, &png)
+}
+
+fn read_capped(path: &Path) -> Result<Vec<u8>> {
+    use std::io::Read;
+    let f = std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut bytes = Vec::new();
+    f.take(MAX_FILE + 1).read_to_end(&mut bytes).with_context(|| format!("cannot read {}", path.display()))?;
+    if bytes.len() as u64 > MAX_FILE {
+        bail!("{}: larger than {MAX_FILE} bytes; refusing it", path.display());
+    }
+    Ok(bytes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes() {
+        assert_eq!(parse_size("250x180").unwrap(), (250.0, 180.0));
+        assert_eq!(parse_size("100X50.5").unwrap(), (100.0, 50.5));
+        assert!(parse_size("0x10").is_err());
+        assert!(parse_size("10").is_err());
+        assert!(parse_size("nanx10").is_err());
+    }
 }

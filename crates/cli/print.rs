@@ -89,16 +89,30 @@ fn check(a: &PrintArgs) -> Result<Settings> {
         }
     }
     if a.columns * a.lines > MAX_CELLS {
-        bail!("--columns {} x --lines {} is more than {MAX_CELLS} cells", a.columns, a.lines);
+        bail!(
+            "--columns {} x --lines {} is more than {MAX_CELLS} cells",
+            a.columns,
+            a.lines
+        );
     }
     if !(2..=64).contains(&a.tones) {
-        bail!("--tones {} is out of range: a picture needs 2..=64 tone steps", a.tones);
+        bail!(
+            "--tones {} is out of range: a picture needs 2..=64 tone steps",
+            a.tones
+        );
     }
     if !(1..=1024).contains(&a.samples) {
-        bail!("--samples {} is out of range: it must be 1..=1024 scanlines per line", a.samples);
+        bail!(
+            "--samples {} is out of range: it must be 1..=1024 scanlines per line",
+            a.samples
+        );
     }
     if a.lines * a.samples > MAX_SCANLINES {
-        bail!("--lines {} x --samples {} is more than {MAX_SCANLINES} scanlines", a.lines, a.samples);
+        bail!(
+            "--lines {} x --samples {} is more than {MAX_SCANLINES} scanlines",
+            a.lines,
+            a.samples
+        );
     }
     for (name, v) in [("cpi", a.cpi), ("lpi", a.lpi)] {
         if !(v.is_finite() && (1.0..=30.0).contains(&v)) {
@@ -121,7 +135,12 @@ fn check(a: &PrintArgs) -> Result<Settings> {
 
 /// The format for an output path: `.pgm`, `.png`, else ASA.
 fn format_for(path: &Path) -> Format {
-    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
         Some("pgm") => Format::Pgm,
         Some("png") => Format::Png,
         _ => Format::Asa,
@@ -129,9 +148,15 @@ fn format_for(path: &Path) -> Format {
 }
 
 /// Renders the scene to a tone mesh.
-pub fn mesh(scene: Option<&Path>, s: &Settings, cpi: f64, lpi: f64) -> Result<ToneMesh> {
+fn mesh(scene: Option<&Path>, s: &Settings, cpi: f64, lpi: f64) -> Result<ToneMesh> {
     let frame = Frame::printer(s.columns, s.lines, cpi, lpi);
-    let model = load_model(scene, &ResolveOptions { frame, tones: s.tones })?;
+    let model = load_model(
+        scene,
+        &ResolveOptions {
+            frame,
+            tones: s.tones,
+        },
+    )?;
     let view = View::new(&model.camera, frame);
     let plan = if s.samples == 1 {
         ScanPlan::cell_centres(s.lines)
@@ -139,7 +164,10 @@ pub fn mesh(scene: Option<&Path>, s: &Settings, cpi: f64, lpi: f64) -> Result<To
         ScanPlan::per_row(s.lines, s.samples)
     };
     let spans = halftone::render(&model, &view, &plan);
-    Ok(lineprinter::tone_mesh(&spans, &MeshOptions::for_samples(s.tones, s.samples)))
+    Ok(lineprinter::tone_mesh(
+        &spans,
+        &MeshOptions::for_samples(s.tones, s.samples),
+    ))
 }
 
 pub fn run(args: PrintArgs) -> Result<()> {
@@ -166,8 +194,12 @@ pub fn run(args: PrintArgs) -> Result<()> {
     let asa_options = AsaOptions::default().with_page_lines(s.page_lines);
     let mut out = Vec::new();
     match format {
-        Format::Asa => lineprinter::write_asa(&mut out, &mesh, &Ramp::overstrike(s.tones), &asa_options)?,
-        Format::Overstrike => lineprinter::write_overstrike(&mut out, &mesh, &Ramp::overstrike(s.tones))?,
+        Format::Asa => {
+            lineprinter::write_asa(&mut out, &mesh, &Ramp::overstrike(s.tones), &asa_options)?
+        }
+        Format::Overstrike => {
+            lineprinter::write_overstrike(&mut out, &mesh, &Ramp::overstrike(s.tones))?
+        }
         Format::Ascii => lineprinter::write_ascii(&mut out, &mesh, &Ramp::ascii(s.tones))?,
         Format::Pgm => lineprinter::write_pgm(&mut out, &mesh)?,
         Format::Png => {
@@ -189,14 +221,19 @@ pub fn emulate(args: &crate::emulate::EmulateArgs) -> Result<()> {
         .with_lpi(args.lpi)
         .with_greenbar(args.greenbar);
     options.validate()?;
-    let bytes = std::fs::read(&args.file).with_context(|| format!("cannot read {}", args.file.display()))?;
+    let bytes = std::fs::read(&args.file)
+        .with_context(|| format!("cannot read {}", args.file.display()))?;
     let (doc, warnings) = AsaDocument::parse(&bytes, DEFAULT_PRINT_POSITIONS);
     const SHOWN: usize = 20;
     for w in warnings.iter().take(SHOWN) {
         eprintln!("umbra: warning: {}:{w}", args.file.display());
     }
     if warnings.len() > SHOWN {
-        eprintln!("umbra: warning: {}: {} more warnings", args.file.display(), warnings.len() - SHOWN);
+        eprintln!(
+            "umbra: warning: {}: {} more warnings",
+            args.file.display(),
+            warnings.len() - SHOWN
+        );
     }
     let page = lineprinter::render_page(&doc, &options)?;
     let png = page.encode_png()?;

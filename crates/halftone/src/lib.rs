@@ -30,6 +30,7 @@
 #![forbid(unsafe_code)]
 
 pub mod error;
+pub mod exact;
 pub mod geom;
 pub mod lang;
 pub mod model;
@@ -43,7 +44,7 @@ pub mod view;
 
 pub use error::{Error, ErrorKind, Result};
 pub use geom::{Line2, Plane, Point2, Vec3};
-pub use model::{Camera, Edge, Face, Ground, Model, Polyhedron, Stats};
+pub use model::{Camera, Curved, CurvedKind, Edge, Face, Ground, Model, Polyhedron, Stats};
 pub use scene::{Location, Scene};
 pub use spans::{Light, ScanPlan, Span, Spans, Surface};
 pub use view::{Frame, FrameUnit, View};

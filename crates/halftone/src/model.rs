@@ -54,6 +54,33 @@ pub struct Polyhedron {
     /// Axis-aligned bounding box.
     pub min: Vec3,
     pub max: Vec3,
+    /// The true curved solid this polyhedron approximates, when it is a
+    /// faceted sphere, cylinder or cone; `None` for plane-faced solids. The
+    /// renderer never looks at it: it serves the exact reference
+    /// ([`crate::exact`]) and the choice of facet counts.
+    pub curved: Option<Curved>,
+}
+
+/// Which canonical curved solid, in its own frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CurvedKind {
+    /// The unit ball `x^2 + y^2 + z^2 <= 1`.
+    Sphere,
+    /// The unit cylinder `x^2 + y^2 <= 1`, `0 <= z <= 1`.
+    Cylinder,
+    /// The cone (or truncated cone) `x^2 + y^2 <= (1 - (1 - top) z)^2`,
+    /// `0 <= z <= 1`, with `top` the top radius over the bottom radius,
+    /// in [0, 1).
+    Cone { top: f64 },
+}
+
+/// A curved solid: a canonical solid mapped to the world by an affine map.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Curved {
+    pub kind: CurvedKind,
+    /// Rows of the 3 x 4 matrix `[L | t]` taking canonical coordinates to
+    /// world coordinates (`p' = L p + t`); `L` is invertible.
+    pub to_world: [[f64; 4]; 3],
 }
 
 impl Polyhedron {
@@ -144,8 +171,15 @@ impl Polyhedron {
             }
             out_faces.push(Face { vertices: f, plane, edges: Vec::new() });
         }
-        // Convexity: every vertex inside every face plane.
+        // Convexity: every vertex inside every face plane. Large polyhedra
+        // (faceted spheres) test each plane against a box tree of the
+        // vertices, skipping boxes that lie wholly inside; the verdict and
+        // the message are those of the plain double loop.
+        let tree = (vertices.len() * out_faces.len() > 1 << 14).then(|| BoxTree::new(&vertices));
         for (fi, f) in out_faces.iter().enumerate() {
+            if tree.as_ref().is_some_and(|t| !t.any_outside(&vertices, &f.plane, tol)) {
+                continue;
+            }
             for (vi, v) in vertices.iter().enumerate() {
                 let d = f.plane.distance(*v);
                 if d > tol {
@@ -208,12 +242,101 @@ impl Polyhedron {
         if euler != 2 {
             return Err(bad(format!("the faces do not form one closed convex surface (V - E + F = {euler}, not 2)")));
         }
-        Ok(Polyhedron { name: name.to_string(), k, vertices, faces: out_faces, edges, min, max })
+        Ok(Polyhedron { name: name.to_string(), k, vertices, faces: out_faces, edges, min, max, curved: None })
+    }
+
+    /// The same polyhedron, recorded as the facets of a curved solid.
+    pub fn with_curved(mut self, curved: Curved) -> Polyhedron {
+        self.curved = Some(curved);
+        self
     }
 
     /// Whether `p` is strictly inside (all face planes, signed distance < 0).
     pub fn contains_strictly(&self, p: Vec3) -> bool {
         self.faces.iter().all(|f| f.plane.distance(p) < 0.0)
+    }
+}
+
+/// A bounding-box tree over a polyhedron's vertices (leaves of at most
+/// [`BoxTree::LEAF`] vertices, split at the median of the longest axis), to
+/// find quickly whether any vertex lies outside a plane.
+struct BoxTree {
+    /// Vertex indices, grouped by leaf.
+    order: Vec<u32>,
+    /// Nodes: box, range of `order`, children (0 for a leaf).
+    nodes: Vec<BoxNode>,
+}
+
+struct BoxNode {
+    lo: Vec3,
+    hi: Vec3,
+    start: usize,
+    end: usize,
+    children: [usize; 2],
+}
+
+impl BoxTree {
+    const LEAF: usize = 16;
+
+    fn new(vertices: &[Vec3]) -> BoxTree {
+        let mut t = BoxTree { order: (0..vertices.len() as u32).collect(), nodes: Vec::new() };
+        t.build(vertices, 0, vertices.len());
+        t
+    }
+
+    fn build(&mut self, v: &[Vec3], start: usize, end: usize) -> usize {
+        let first = v[self.order[start] as usize];
+        let (mut lo, mut hi) = (first, first);
+        for &i in &self.order[start..end] {
+            lo = lo.min(v[i as usize]);
+            hi = hi.max(v[i as usize]);
+        }
+        let id = self.nodes.len();
+        self.nodes.push(BoxNode { lo, hi, start, end, children: [0, 0] });
+        if end - start > Self::LEAF {
+            let e = hi - lo;
+            let key: fn(Vec3) -> f64 = if e.x >= e.y && e.x >= e.z {
+                |p| p.x
+            } else if e.y >= e.z {
+                |p| p.y
+            } else {
+                |p| p.z
+            };
+            let mid = start + (end - start) / 2;
+            self.order[start..end]
+                .select_nth_unstable_by(mid - start, |&a, &b| key(v[a as usize]).total_cmp(&key(v[b as usize])));
+            let l = self.build(v, start, mid);
+            let r = self.build(v, mid, end);
+            self.nodes[id].children = [l, r];
+        }
+        id
+    }
+
+    /// Whether some vertex may lie more than `tol` outside `plane`: false
+    /// only when every vertex is certainly within `tol` (boxes are
+    /// bounded with a slack for rounding).
+    fn any_outside(&self, v: &[Vec3], plane: &Plane, tol: f64) -> bool {
+        let n = plane.normal;
+        let mut stack = vec![0usize];
+        while let Some(id) = stack.pop() {
+            let node = &self.nodes[id];
+            let c = (node.lo + node.hi) / 2.0;
+            let h = (node.hi - node.lo) / 2.0;
+            let reach = n.x.abs() * h.x + n.y.abs() * h.y + n.z.abs() * h.z;
+            let centre = plane.distance(c);
+            let slack = 1e-12 * (centre.abs() + reach + plane.offset.abs() + c.max_abs());
+            if centre + reach + slack <= tol {
+                continue;
+            }
+            if node.children[0] == 0 {
+                if self.order[node.start..node.end].iter().any(|&i| plane.distance(v[i as usize]) > tol) {
+                    return true;
+                }
+            } else {
+                stack.extend_from_slice(&node.children);
+            }
+        }
+        false
     }
 }
 

@@ -86,7 +86,7 @@ impl AsaDocument {
                 b'-' => 3,
                 b'+' => 0,
                 b'1' => {
-                    let page = pages.last().map_or(true, |p| p.lines.is_empty());
+                    let page = pages.last().is_none_or(|p| p.lines.is_empty());
                     if !page {
                         pages.push(AsaPage::default());
                     }
@@ -217,7 +217,10 @@ mod tests {
         let (doc, _) = parse("+X\n");
         assert_eq!(strikes(&doc, 0, 0), ["X"]);
         let (doc, w) = parse("");
-        assert_eq!((doc.pages.len(), doc.pages[0].lines.len(), w.len()), (1, 0, 0));
+        assert_eq!(
+            (doc.pages.len(), doc.pages[0].lines.len(), w.len()),
+            (1, 0, 0)
+        );
     }
 
     #[test]

@@ -60,9 +60,14 @@ mod tests {
             v.sort_unstable();
             v.dedup();
             assert_eq!(v.len(), chain.len(), "repeated character");
-            assert!(chain.iter().all(|c| c.is_ascii_graphic() && !c.is_ascii_lowercase()));
+            assert!(chain
+                .iter()
+                .all(|c| c.is_ascii_graphic() && !c.is_ascii_lowercase()));
         }
         // PN holds every AN and HN graphic.
-        assert!(AN_CHAIN.iter().chain(HN_CHAIN).all(|c| PN_CHAIN.contains(c)));
+        assert!(AN_CHAIN
+            .iter()
+            .chain(HN_CHAIN)
+            .all(|c| PN_CHAIN.contains(c)));
     }
 }

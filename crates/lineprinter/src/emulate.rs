@@ -81,8 +81,12 @@ pub struct EmulatorOptions {
 
 impl EmulatorOptions {
     /// 100 dpi, 10 cpi, 6 lpi, white paper.
-    pub const DEFAULT: EmulatorOptions =
-        EmulatorOptions { dpi: 100.0, cpi: 10.0, lpi: 6.0, greenbar: false };
+    pub const DEFAULT: EmulatorOptions = EmulatorOptions {
+        dpi: 100.0,
+        cpi: 10.0,
+        lpi: 6.0,
+        greenbar: false,
+    };
 
     /// With `dpi`.
     pub fn with_dpi(mut self, dpi: f64) -> Self {
@@ -111,7 +115,9 @@ impl EmulatorOptions {
             if v.is_finite() && (lo..=hi).contains(&v) {
                 Ok(())
             } else {
-                Err(EmulateError::BadOption(format!("--{name} {v} is not in {lo}..={hi}")))
+                Err(EmulateError::BadOption(format!(
+                    "--{name} {v} is not in {lo}..={hi}"
+                )))
             }
         };
         check("dpi", self.dpi, 10.0, 1200.0)?;
@@ -185,7 +191,9 @@ impl Layout {
     pub fn cell_rect(&self, p: usize, c: usize, l: usize) -> (u32, u32, u32, u32) {
         let x = |c: usize| self.margin as f64 + (c as f64 * self.model.cell_width).round();
         let y = |l: usize| {
-            self.page_tops[p] as f64 + self.margin as f64 + (l as f64 * self.model.cell_height).round()
+            self.page_tops[p] as f64
+                + self.margin as f64
+                + (l as f64 * self.model.cell_height).round()
         };
         let clip = |v: f64, hi: u32| (v.max(0.0) as u32).min(hi);
         (
@@ -236,7 +244,9 @@ pub struct EmulatedPage {
 impl EmulatedPage {
     /// The picture as PNG.
     pub fn encode_png(&self) -> Result<Vec<u8>, EmulateError> {
-        self.pixmap.encode_png().map_err(|e| EmulateError::Encode(e.to_string()))
+        self.pixmap
+            .encode_png()
+            .map_err(|e| EmulateError::Encode(e.to_string()))
     }
 
     /// The mean ink of cell `(c, l)` of page `p`, read back from the
@@ -262,7 +272,10 @@ impl EmulatedPage {
 }
 
 /// Draws the document as printed.
-pub fn render_page(doc: &AsaDocument, options: &EmulatorOptions) -> Result<EmulatedPage, EmulateError> {
+pub fn render_page(
+    doc: &AsaDocument,
+    options: &EmulatorOptions,
+) -> Result<EmulatedPage, EmulateError> {
     options.validate()?;
     let layout = Layout::new(doc, options)?;
     let (w, h) = (layout.width as usize, layout.height as usize);
@@ -295,8 +308,11 @@ pub fn render_page(doc: &AsaDocument, options: &EmulatorOptions) -> Result<Emula
             }
         }
     }
-    let mut pixmap = Pixmap::new(layout.width.max(1), layout.height.max(1))
-        .ok_or(EmulateError::TooLarge { width: w as u64, height: h as u64 })?;
+    let mut pixmap =
+        Pixmap::new(layout.width.max(1), layout.height.max(1)).ok_or(EmulateError::TooLarge {
+            width: w as u64,
+            height: h as u64,
+        })?;
     {
         let data = pixmap.data_mut();
         for y in 0..h {
@@ -322,7 +338,10 @@ pub fn render_page(doc: &AsaDocument, options: &EmulatorOptions) -> Result<Emula
 fn draw_tractor_holes(pixmap: &mut Pixmap, layout: &Layout, dpi: f64) {
     let r = (5.0 / 64.0 * dpi) as f32;
     let mut pb = PathBuilder::new();
-    let xs = [layout.margin as f32 / 2.0, layout.width as f32 - layout.margin as f32 / 2.0];
+    let xs = [
+        layout.margin as f32 / 2.0,
+        layout.width as f32 - layout.margin as f32 / 2.0,
+    ];
     for p in 0..layout.page_tops.len() {
         let top = layout.page_tops[p] as f64;
         let bottom = top + layout.page_height(p) as f64;
@@ -338,7 +357,13 @@ fn draw_tractor_holes(pixmap: &mut Pixmap, layout: &Layout, dpi: f64) {
         let mut paint = Paint::default();
         paint.set_color_rgba8(GAP[0], GAP[1], GAP[2], 255);
         paint.anti_alias = true;
-        pixmap.fill_path(&path, &paint, FillRule::Winding, Transform::identity(), None);
+        pixmap.fill_path(
+            &path,
+            &paint,
+            FillRule::Winding,
+            Transform::identity(),
+            None,
+        );
     }
 }
 
@@ -355,7 +380,9 @@ mod tests {
         // A gradient of every tone, in spans.
         let lines: Vec<(f64, Vec<(f64, f64)>)> = (0..6)
             .map(|r| {
-                let parts = (0..40).map(|c| (c as f64 + 1.0, ((c + r * 7) % 40) as f64 / 40.0)).collect();
+                let parts = (0..40)
+                    .map(|c| (c as f64 + 1.0, ((c + r * 7) % 40) as f64 / 40.0))
+                    .collect();
                 (r as f64 + 0.5, parts)
             })
             .collect();
@@ -418,7 +445,10 @@ mod tests {
             EmulatorOptions::DEFAULT.with_cpi(-1.0),
             EmulatorOptions::DEFAULT.with_lpi(1e9),
         ] {
-            assert!(matches!(render_page(&doc, &o), Err(EmulateError::BadOption(_))), "{o:?}");
+            assert!(
+                matches!(render_page(&doc, &o), Err(EmulateError::BadOption(_))),
+                "{o:?}"
+            );
         }
         let text = " X\n".repeat(100_000);
         let (doc, _) = AsaDocument::parse(text.as_bytes(), DEFAULT_PRINT_POSITIONS);

@@ -55,7 +55,11 @@ pub struct InkMask {
 impl InkMask {
     /// An empty (blank) mask.
     pub fn blank(width: u32, height: u32) -> InkMask {
-        InkMask { width, height, data: vec![0; width as usize * height as usize] }
+        InkMask {
+            width,
+            height,
+            data: vec![0; width as usize * height as usize],
+        }
     }
 
     /// The union with `other` (same size): per-pixel maximum.
@@ -95,12 +99,20 @@ impl GlyphModel {
         let font_pixel_width = cell_width / FONT_PIXELS_PER_PITCH;
         let font_pixel_height =
             (font_pixel_width * FONT_PIXEL_ASPECT).min(cell_height / FONT_PIXELS_PER_PITCH);
-        GlyphModel { cell_width, cell_height, font_pixel_width, font_pixel_height }
+        GlyphModel {
+            cell_width,
+            cell_height,
+            font_pixel_width,
+            font_pixel_height,
+        }
     }
 
     /// The size of a glyph mask: the cell rounded up to whole pixels.
     pub fn mask_size(&self) -> (u32, u32) {
-        (self.cell_width.ceil().max(1.0) as u32, self.cell_height.ceil().max(1.0) as u32)
+        (
+            self.cell_width.ceil().max(1.0) as u32,
+            self.cell_height.ceil().max(1.0) as u32,
+        )
     }
 
     /// The cell area in device pixels.
@@ -132,7 +144,9 @@ impl GlyphModel {
                 let x1 = ox + c as f64 * fx + s;
                 let y0 = oy + r as f64 * fy - s;
                 let y1 = oy + (r + 1) as f64 * fy + s;
-                push_round_rect(&mut pb, x0 as f32, y0 as f32, x1 as f32, y1 as f32, s as f32);
+                push_round_rect(
+                    &mut pb, x0 as f32, y0 as f32, x1 as f32, y1 as f32, s as f32,
+                );
             }
         }
         pb.finish()
@@ -148,7 +162,11 @@ impl GlyphModel {
             return InkMask::blank(w, h);
         };
         mask.fill_path(&path, FillRule::Winding, true, Transform::identity());
-        InkMask { width: w, height: h, data: mask.take() }
+        InkMask {
+            width: w,
+            height: h,
+            data: mask.take(),
+        }
     }
 }
 
@@ -178,7 +196,10 @@ pub struct GlyphCache {
 impl GlyphCache {
     /// An empty cache for `model`.
     pub fn new(model: GlyphModel) -> GlyphCache {
-        GlyphCache { model, masks: vec![None; 256] }
+        GlyphCache {
+            model,
+            masks: vec![None; 256],
+        }
     }
 
     /// The model.
@@ -226,7 +247,11 @@ mod tests {
                 assert!(row[0] <= 64 && row[w - 1] <= 64, "{}: {row:?}", b as char);
             }
             let last = g.data.len() - w;
-            assert!(g.data[..w].iter().chain(&g.data[last..]).all(|&a| a == 0), "{}", b as char);
+            assert!(
+                g.data[..w].iter().chain(&g.data[last..]).all(|&a| a == 0),
+                "{}",
+                b as char
+            );
         }
     }
 
@@ -248,7 +273,10 @@ mod tests {
         let lo = GlyphModel::new(150.0, 10.0, 6.0);
         let hi = GlyphModel::new(600.0, 10.0, 6.0);
         for b in [b'.', b'A', b'M', b'#', b'@'] {
-            let (cl, ch) = (lo.render(b).ink() / lo.cell_area(), hi.render(b).ink() / hi.cell_area());
+            let (cl, ch) = (
+                lo.render(b).ink() / lo.cell_area(),
+                hi.render(b).ink() / hi.cell_area(),
+            );
             assert!((cl - ch).abs() < 0.01, "{}: {cl} vs {ch}", b as char);
         }
     }

@@ -37,4 +37,4 @@ pub use emulate::{render_page, EmulateError, EmulatedPage, EmulatorOptions};
 pub use glyph::{GlyphModel, InkMask};
 pub use mesh::{darkness_mesh, tone_mesh, MeshOptions, Sampling, ToneMesh};
 pub use ramp::{Ramp, Step, Strikes};
-pub use write::{write_ascii, write_asa, write_overstrike, write_pgm, AsaOptions};
+pub use write::{write_asa, write_ascii, write_overstrike, write_pgm, AsaOptions};

@@ -45,12 +45,19 @@ pub struct MeshOptions {
 
 impl MeshOptions {
     /// 20 tones, area sampling.
-    pub const DEFAULT: MeshOptions = MeshOptions { tones: 20, sampling: Sampling::Area };
+    pub const DEFAULT: MeshOptions = MeshOptions {
+        tones: 20,
+        sampling: Sampling::Area,
+    };
 
     /// The options for `samples` scanlines per row: one sample means a
     /// point sample at the cell centre, more mean area averaging.
     pub fn for_samples(tones: u32, samples: u32) -> MeshOptions {
-        let sampling = if samples <= 1 { Sampling::Centre } else { Sampling::Area };
+        let sampling = if samples <= 1 {
+            Sampling::Centre
+        } else {
+            Sampling::Area
+        };
         MeshOptions { tones, sampling }
     }
 
@@ -143,7 +150,11 @@ pub fn darkness_mesh(spans: &Spans, sampling: Sampling) -> DarknessMesh {
     let w = columns as usize;
     let mut cells = vec![0.0; w * lines as usize];
     if spans.is_empty() || w == 0 {
-        return Mesh { columns, lines, cells };
+        return Mesh {
+            columns,
+            lines,
+            cells,
+        };
     }
     // Scanlines of each row (scanlines are in increasing v).
     let mut groups: Vec<(usize, usize)> = vec![(0, 0); lines as usize];
@@ -173,7 +184,9 @@ pub fn darkness_mesh(spans: &Spans, sampling: Sampling) -> DarknessMesh {
             Sampling::Centre => {
                 let k = (start..end)
                     .min_by(|&a, &b| {
-                        (spans.lines[a] - centre).abs().total_cmp(&(spans.lines[b] - centre).abs())
+                        (spans.lines[a] - centre)
+                            .abs()
+                            .total_cmp(&(spans.lines[b] - centre).abs())
                     })
                     .unwrap_or(start);
                 sample_centres(spans.line(k).1, out);
@@ -189,7 +202,11 @@ pub fn darkness_mesh(spans: &Spans, sampling: Sampling) -> DarknessMesh {
             }
         }
     }
-    Mesh { columns, lines, cells }
+    Mesh {
+        columns,
+        lines,
+        cells,
+    }
 }
 
 /// The tone mesh of the spans: [`darkness_mesh`], then [`tone_of`] per
@@ -198,7 +215,14 @@ pub fn tone_mesh(spans: &Spans, options: &MeshOptions) -> ToneMesh {
     let tones = options.tones.clamp(2, 64);
     let d = darkness_mesh(spans, options.sampling);
     let cells = d.cells.iter().map(|&x| tone_of(x, tones)).collect();
-    ToneMesh { mesh: Mesh { columns: d.columns, lines: d.lines, cells }, tones }
+    ToneMesh {
+        mesh: Mesh {
+            columns: d.columns,
+            lines: d.lines,
+            cells,
+        },
+        tones,
+    }
 }
 
 fn frame_size(x: f64) -> u32 {
@@ -266,7 +290,11 @@ pub(crate) mod tests {
 
     /// Spans from per-scanline lists of (x1, darkness); x0 follows.
     pub(crate) fn spans_from(width: f64, height: f64, lines: &[(f64, Vec<(f64, f64)>)]) -> Spans {
-        let mut s = Spans { width, height, ..Default::default() };
+        let mut s = Spans {
+            width,
+            height,
+            ..Default::default()
+        };
         s.starts.push(0);
         for (v, parts) in lines {
             s.lines.push(*v);
@@ -275,9 +303,21 @@ pub(crate) mod tests {
                 let (surface, light) = if darkness == 0.0 {
                     (Surface::Background, Light::None)
                 } else {
-                    (Surface::Ground, Light::Lit { cos: 1.0 - darkness })
+                    (
+                        Surface::Ground,
+                        Light::Lit {
+                            cos: 1.0 - darkness,
+                        },
+                    )
                 };
-                s.spans.push(Span { x0, x1, surface, light, darkness, left_edge: None });
+                s.spans.push(Span {
+                    x0,
+                    x1,
+                    surface,
+                    light,
+                    darkness,
+                    left_edge: None,
+                });
                 x0 = x1;
             }
             s.starts.push(s.spans.len());
@@ -312,7 +352,10 @@ pub(crate) mod tests {
         let s = spans_from(
             2.0,
             1.0,
-            &[(0.25, vec![(0.25, 1.0), (2.0, 0.0)]), (0.75, vec![(1.5, 0.5), (2.0, 1.0)])],
+            &[
+                (0.25, vec![(0.25, 1.0), (2.0, 0.0)]),
+                (0.75, vec![(1.5, 0.5), (2.0, 1.0)]),
+            ],
         );
         let m = darkness_mesh(&s, Sampling::Area);
         // Cell 0: (0.25 + 0.5) / 2; cell 1: (0 + 0.25 + 0.5) / 2.
@@ -322,10 +365,19 @@ pub(crate) mod tests {
 
     #[test]
     fn rows_without_scanlines_take_the_nearest() {
-        let s = spans_from(1.0, 3.0, &[(0.5, vec![(1.0, 0.3)]), (2.5, vec![(1.0, 0.9)])]);
+        let s = spans_from(
+            1.0,
+            3.0,
+            &[(0.5, vec![(1.0, 0.3)]), (2.5, vec![(1.0, 0.9)])],
+        );
         let m = darkness_mesh(&s, Sampling::Area);
         assert_eq!(m.cells, vec![0.3, 0.3, 0.9]);
-        let empty = Spans { width: 4.0, height: 2.0, starts: vec![0], ..Default::default() };
+        let empty = Spans {
+            width: 4.0,
+            height: 2.0,
+            starts: vec![0],
+            ..Default::default()
+        };
         let m = tone_mesh(&empty, &MeshOptions::DEFAULT);
         assert_eq!((m.columns(), m.lines()), (4, 2));
         assert!(m.mesh.cells.iter().all(|&t| t == 0));
@@ -337,10 +389,16 @@ pub(crate) mod tests {
     #[test]
     fn area_mean_equals_weighted_span_darkness() {
         let mut runner = TestRunner::new_with_rng(
-            Config { cases: 200, ..Config::default() },
+            Config {
+                cases: 200,
+                ..Config::default()
+            },
             TestRng::from_seed(RngAlgorithm::ChaCha, &[11; 32]),
         );
-        let strat = (1u32..20, prop::collection::vec((0.01f64..1.0, 0.0f64..=1.0), 1..12));
+        let strat = (
+            1u32..20,
+            prop::collection::vec((0.01f64..1.0, 0.0f64..=1.0), 1..12),
+        );
         runner
             .run(&strat, |(width, parts)| {
                 let total: f64 = parts.iter().map(|p| p.0).sum();

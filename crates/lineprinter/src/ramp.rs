@@ -45,7 +45,10 @@ pub struct Strikes {
 
 impl Strikes {
     /// No strike: blank paper.
-    pub const BLANK: Strikes = Strikes { len: 0, chars: [b' '; MAX_STRIKES] };
+    pub const BLANK: Strikes = Strikes {
+        len: 0,
+        chars: [b' '; MAX_STRIKES],
+    };
 
     /// The strikes of `chars` (any order, repeats and blanks ignored), or
     /// `None` when a byte is not an ASCII graphic or more than
@@ -152,7 +155,9 @@ impl Ramp {
         if tones == 20 {
             return Ramp::committed_20();
         }
-        Ramp { steps: select(overstrike_candidates(), tones, true) }
+        Ramp {
+            steps: select(overstrike_candidates(), tones, true),
+        }
     }
 
     /// A ramp of single printable ASCII characters (one strike per cell),
@@ -160,7 +165,9 @@ impl Ramp {
     /// a character may repeat when the tones outnumber distinct darknesses.
     pub fn ascii(tones: u32) -> Ramp {
         let tones = tones.clamp(MIN_TONES, MAX_TONES);
-        Ramp { steps: select(ascii_candidates(), tones, false) }
+        Ramp {
+            steps: select(ascii_candidates(), tones, false),
+        }
     }
 
     fn committed_20() -> Ramp {
@@ -191,7 +198,11 @@ impl Ramp {
 
     /// The most strikes any tone needs.
     pub fn max_strikes(&self) -> usize {
-        self.steps.iter().map(|s| s.strikes.len()).max().unwrap_or(0)
+        self.steps
+            .iter()
+            .map(|s| s.strikes.len())
+            .max()
+            .unwrap_or(0)
     }
 
     /// The tone whose coverage is nearest to `coverage` (the lighter on a
@@ -210,7 +221,10 @@ impl Ramp {
     /// resolution, pitch or line spacing): what an emulated page at that
     /// model shows per cell.
     pub fn measure(&self, model: &GlyphModel) -> Vec<f64> {
-        self.steps.iter().map(|s| s.strikes.ink(model).ink() / model.cell_area()).collect()
+        self.steps
+            .iter()
+            .map(|s| s.strikes.ink(model).ink() / model.cell_area())
+            .collect()
     }
 }
 
@@ -283,12 +297,18 @@ pub fn measure_combinations(set: &[u8], max: usize) -> Vec<Step> {
 /// `penalty` is [`STRIKE_PENALTY`] per strike beyond the first.
 pub fn select(candidates: &[Step], tones: u32, strict: bool) -> Vec<Step> {
     let n = tones.max(MIN_TONES) as usize - 1;
-    let blank = Step { strikes: Strikes::BLANK, coverage: 0.0 };
+    let blank = Step {
+        strikes: Strikes::BLANK,
+        coverage: 0.0,
+    };
     let Some(max_cov) = candidates.iter().map(|c| c.coverage).reduce(f64::max) else {
         return vec![blank; n + 1];
     };
     // Densest, with the fewest strikes (candidates are sorted that way).
-    let darkest = *candidates.iter().find(|c| c.coverage == max_cov).unwrap_or(&blank);
+    let darkest = *candidates
+        .iter()
+        .find(|c| c.coverage == max_cov)
+        .unwrap_or(&blank);
     let middle = if strict {
         dp_middle(candidates, n, max_cov, true).or_else(|| dp_middle(candidates, n, max_cov, false))
     } else {
@@ -314,8 +334,8 @@ fn dp_middle(candidates: &[Step], n: usize, max_cov: f64, strict: bool) -> Optio
     let cost = |k: usize, i: usize| {
         let target = max_cov * k as f64 / n as f64;
         let c = pool[i];
-        let e = (c.coverage - target).abs()
-            + STRIKE_PENALTY * c.strikes.len().saturating_sub(1) as f64;
+        let e =
+            (c.coverage - target).abs() + STRIKE_PENALTY * c.strikes.len().saturating_sub(1) as f64;
         e * e
     };
     let mut prev: Vec<f64> = (0..m).map(|i| cost(1, i)).collect();
@@ -382,8 +402,17 @@ mod tests {
         let measured = select(overstrike_candidates(), 20, true);
         let committed = Ramp::committed_20();
         for (t, (m, c)) in measured.iter().zip(committed.steps()).enumerate() {
-            assert_eq!(m.strikes, c.strikes, "tone {t}: measured {} committed {}", m.strikes, c.strikes);
-            assert!((m.coverage - c.coverage).abs() < 5e-5, "tone {t}: {} vs {}", m.coverage, c.coverage);
+            assert_eq!(
+                m.strikes, c.strikes,
+                "tone {t}: measured {} committed {}",
+                m.strikes, c.strikes
+            );
+            assert!(
+                (m.coverage - c.coverage).abs() < 5e-5,
+                "tone {t}: {} vs {}",
+                m.coverage,
+                c.coverage
+            );
         }
         assert_eq!(measured.len(), 20);
     }
@@ -416,7 +445,11 @@ mod tests {
                 .enumerate()
                 .map(|(k, s)| (s.coverage - top * k as f64 / (t - 1) as f64).abs())
                 .collect();
-            let gap = r.steps().windows(2).map(|w| w[1].coverage - w[0].coverage).fold(1.0, f64::min);
+            let gap = r
+                .steps()
+                .windows(2)
+                .map(|w| w[1].coverage - w[0].coverage)
+                .fold(1.0, f64::min);
             let mean = errs.iter().sum::<f64>() / errs.len() as f64;
             let max = errs.iter().copied().fold(0.0, f64::max);
             println!("T={t} mean err {mean:.4} max err {max:.4} min gap {gap:.4}");
@@ -426,7 +459,10 @@ mod tests {
     #[test]
     fn darkest_tone_is_the_densest_combination() {
         let r = Ramp::overstrike(20);
-        let densest = overstrike_candidates().iter().map(|c| c.coverage).fold(0.0, f64::max);
+        let densest = overstrike_candidates()
+            .iter()
+            .map(|c| c.coverage)
+            .fold(0.0, f64::max);
         assert!((r.step(19).coverage - densest).abs() < 5e-5);
         assert_eq!(r.step(0).strikes, Strikes::BLANK);
         assert!(r.max_strikes() <= MAX_STRIKES);
@@ -465,7 +501,10 @@ mod tests {
     #[test]
     fn overstrike_ramp_is_strictly_monotonic_for_every_tone_count() {
         let mut runner = TestRunner::new_with_rng(
-            Config { cases: 64, ..Config::default() },
+            Config {
+                cases: 64,
+                ..Config::default()
+            },
             TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]),
         );
         runner

@@ -32,12 +32,24 @@ impl AsaOptions {
 /// trimmed. At least one (possibly empty) line.
 fn strike_lines(mesh: &ToneMesh, ramp: &Ramp, r: u32, out: &mut Vec<Vec<u8>>) {
     let row = mesh.row(r);
-    let depth = row.iter().map(|&t| ramp.step(t as u32).strikes.len()).max().unwrap_or(0).max(1);
+    let depth = row
+        .iter()
+        .map(|&t| ramp.step(t as u32).strikes.len())
+        .max()
+        .unwrap_or(0)
+        .max(1);
     out.clear();
     for k in 0..depth {
         let mut line: Vec<u8> = row
             .iter()
-            .map(|&t| ramp.step(t as u32).strikes.as_bytes().get(k).copied().unwrap_or(b' '))
+            .map(|&t| {
+                ramp.step(t as u32)
+                    .strikes
+                    .as_bytes()
+                    .get(k)
+                    .copied()
+                    .unwrap_or(b' ')
+            })
             .collect();
         while line.last() == Some(&b' ') {
             line.pop();
@@ -50,7 +62,12 @@ fn strike_lines(mesh: &ToneMesh, ramp: &Ramp, r: u32, out: &mut Vec<Vec<u8>>) {
 /// ' ' (or '1' at the top of a page when pages are enabled) holding the
 /// first strike of every cell, followed by one '+' line per further strike
 /// (overprint, no advance). Exactly `mesh.lines()` non-'+' lines.
-pub fn write_asa<W: Write>(w: &mut W, mesh: &ToneMesh, ramp: &Ramp, options: &AsaOptions) -> io::Result<()> {
+pub fn write_asa<W: Write>(
+    w: &mut W,
+    mesh: &ToneMesh,
+    ramp: &Ramp,
+    options: &AsaOptions,
+) -> io::Result<()> {
     let mut lines = Vec::new();
     for r in 0..mesh.lines() {
         strike_lines(mesh, ramp, r, &mut lines);
@@ -93,7 +110,14 @@ pub fn write_ascii<W: Write>(w: &mut W, mesh: &ToneMesh, ramp: &Ramp) -> io::Res
         let mut line: Vec<u8> = mesh
             .row(r)
             .iter()
-            .map(|&t| ramp.step(t as u32).strikes.as_bytes().first().copied().unwrap_or(b' '))
+            .map(|&t| {
+                ramp.step(t as u32)
+                    .strikes
+                    .as_bytes()
+                    .first()
+                    .copied()
+                    .unwrap_or(b' ')
+            })
             .collect();
         while line.last() == Some(&b' ') {
             line.pop();
@@ -110,7 +134,11 @@ pub fn write_ascii<W: Write>(w: &mut W, mesh: &ToneMesh, ramp: &Ramp) -> io::Res
 pub fn write_pgm<W: Write>(w: &mut W, mesh: &ToneMesh) -> io::Result<()> {
     let max = mesh.tones.saturating_sub(1);
     writeln!(w, "P2")?;
-    writeln!(w, "# umbra tone mesh: {} tones, pixel = {} - tone", mesh.tones, max)?;
+    writeln!(
+        w,
+        "# umbra tone mesh: {} tones, pixel = {} - tone",
+        mesh.tones, max
+    )?;
     writeln!(w, "{} {}", mesh.columns(), mesh.lines())?;
     writeln!(w, "{max}")?;
     let mut line = String::new();
@@ -145,7 +173,14 @@ mod tests {
                 cells.push(f(c, r));
             }
         }
-        ToneMesh { mesh: Mesh { columns, lines, cells }, tones: 20 }
+        ToneMesh {
+            mesh: Mesh {
+                columns,
+                lines,
+                cells,
+            },
+            tones: 20,
+        }
     }
 
     fn text(f: impl FnOnce(&mut Vec<u8>) -> io::Result<()>) -> String {
@@ -193,7 +228,14 @@ mod tests {
     fn pages_start_with_a_form_feed_control() {
         let ramp = Ramp::overstrike(20);
         let m = mesh(3, 5, |_, _| 0);
-        let out = text(|w| write_asa(w, &m, &ramp, &AsaOptions::default().with_page_lines(Some(2))));
+        let out = text(|w| {
+            write_asa(
+                w,
+                &m,
+                &ramp,
+                &AsaOptions::default().with_page_lines(Some(2)),
+            )
+        });
         assert_eq!(out, "1\n \n1\n \n1\n");
         let out = text(|w| write_asa(w, &m, &ramp, &AsaOptions::default()));
         assert_eq!(out, " \n \n \n \n \n");
@@ -228,7 +270,9 @@ mod tests {
         assert_eq!(it.next(), Some("P2"));
         assert_eq!(it.next(), Some("4 2"));
         assert_eq!(it.next(), Some("19"));
-        let px: Vec<u32> = it.flat_map(|l| l.split_whitespace().map(|x| x.parse().unwrap())).collect();
+        let px: Vec<u32> = it
+            .flat_map(|l| l.split_whitespace().map(|x| x.parse().unwrap()))
+            .collect();
         let expect: Vec<u32> = m.mesh.cells.iter().map(|&t| 19 - t as u32).collect();
         assert_eq!(px, expect);
         let wide = mesh(135, 1, |_, _| 0);

@@ -1,1 +1,65 @@
-fn main() {}
+//! Plotter benchmarks: a Table 1 (e)-sized scene (27 prisms in a town, as
+//! `fixtures/paper/fig7e.scene`) plotted to HPGL at the default density,
+//! built as a `Model` directly so the benchmark does not depend on the
+//! scene language.
+//!
+//! `cargo bench -p plotter`
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use halftone::{Camera, Frame, Ground, Model, Polyhedron, Vec3, View};
+use plotter::{hpgl, Device, PlotOptions};
+use std::hint::black_box;
+
+/// A prism of `n` sides, radius `r`, height `h`, standing at (x, y).
+fn prism(name: &str, n: u32, r: f64, h: f64, x: f64, y: f64) -> Polyhedron {
+    let mut v = Vec::new();
+    for z in [0.0, h] {
+        for i in 0..n {
+            let a = std::f64::consts::TAU * (i as f64 + 0.5) / n as f64;
+            v.push(Vec3::new(x + r * a.cos(), y + r * a.sin(), z));
+        }
+    }
+    let mut f: Vec<Vec<u32>> = vec![(0..n).collect(), (n..2 * n).collect()];
+    for i in 0..n {
+        let j = (i + 1) % n;
+        f.push(vec![i, j, n + j, n + i]);
+    }
+    Polyhedron::new(name, 0.7, v, f).unwrap()
+}
+
+/// 27 polyhedra, about Table 1 (e)'s 218 vertices and 163 planes.
+fn town() -> Model {
+    let mut polyhedra = Vec::new();
+    for i in 0..27u32 {
+        let (gx, gy) = ((i % 6) as f64, (i / 6) as f64);
+        let sides = [4, 4, 4, 6, 3, 4][(i % 6) as usize];
+        let h = 0.8 + ((i * 7) % 5) as f64 * 0.6;
+        polyhedra.push(prism(&format!("b{i}"), sides, 0.6, h, gx * 2.0 - 5.0, gy * 2.0 - 4.0));
+    }
+    let camera = Camera { eye: Vec3::new(22.0, -30.0, 18.0), target: Vec3::new(0.0, 0.0, 1.0), up: Vec3::Z, fov_deg: 40.0 };
+    Model { polyhedra, ground: Some(Ground { k: 0.5 }), light: Vec3::new(-2.0, -3.0, 4.0).normalized().unwrap(), camera, lines: Vec::new() }
+}
+
+fn bench(c: &mut Criterion) {
+    let model = town();
+    let view = View::new(&model.camera, Frame::PLOTTER);
+    let options = PlotOptions::DEFAULT;
+    let place = Device::DEFAULT.place(250.0, 180.0);
+    let plan = plotter::scan_plan(180.0, options.density);
+    let spans = halftone::render(&model, &view, &plan);
+    c.bench_function("fig7e-sized: render + plot + HPGL", |b| {
+        b.iter(|| {
+            let d = plotter::plot(black_box(&model), &view, &options);
+            black_box(hpgl::to_bytes(&d, &place))
+        })
+    });
+    c.bench_function("fig7e-sized: plot + HPGL from spans", |b| {
+        b.iter(|| {
+            let d = plotter::plot_spans(black_box(&spans), &options, Vec::new());
+            black_box(hpgl::to_bytes(&d, &place))
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -388,8 +388,12 @@ fn apexes(
                 .iter()
                 .enumerate()
                 .filter(|(j, c)| done_other[*j].is_none() && c.left == a.left && c.right == b.right)
+                .filter(|(_, c)| match c.line.as_ref().and_then(normal) {
+                    // The vertex lies on the third boundary's line too.
+                    Some((na, nb, nc)) => (na * p.u + nb * p.v + nc).abs() <= 0.05 * h,
+                    None => (c.x - p.u).abs() <= 2.0 * h,
+                })
                 .map(|(j, c)| ((c.x - p.u).abs(), j))
-                .filter(|(d, _)| *d <= 2.0 * h)
                 .min_by(|x, y| x.0.total_cmp(&y.0));
             match near {
                 Some((_, j)) => Some(j),

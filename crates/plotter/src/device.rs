@@ -58,8 +58,8 @@ impl Device {
     pub fn place(&self, width: f64, height: f64) -> Placement {
         let (w, h) = (width * UNITS_PER_MM, height * UNITS_PER_MM);
         let scale = (self.clip_x as f64 / w).min(self.clip_y as f64 / h).min(1.0);
-        let x0 = ((self.clip_x as f64 - w * scale) / 2.0).floor() as i64;
-        let y0 = ((self.clip_y as f64 - h * scale) / 2.0).floor() as i64;
+        let x0 = ((self.clip_x as f64 - w * scale) / 2.0).max(0.0).floor() as i64;
+        let y0 = ((self.clip_y as f64 - h * scale) / 2.0).max(0.0).floor() as i64;
         Placement { x0, y0, scale, height }
     }
 }

@@ -174,10 +174,10 @@ mod tests {
     #[test]
     fn a_line_is_inked_where_it_should_be() {
         let plot = Plot { strokes: vec![PlotStroke { pen: 2, points: vec![(400.0, 400.0), (4400.0, 400.0)] }] };
-        let o = Options { pens: vec![[0, 0, 0], [255, 0, 0]], page: Page::Fit { margin_mm: 10.0 }, ..Options::default() };
+        let o = Options { pens: vec![[0, 0, 0], [255, 0, 0]], page: Page::Fit { margin_mm: 10.0 }, pen_width: 1.0, ..Options::default() };
         let pm = render(&plot, &o).unwrap();
         // 100 mm + 20 mm margin + pen at 100 dpi.
-        assert_eq!(pm.width(), ((120.3f64) * 100.0 / 25.4).ceil() as u32);
+        assert_eq!(pm.width(), ((121.0f64) * 100.0 / 25.4).ceil() as u32);
         let mid = pm.pixel(pm.width() / 2, pm.height() / 2).unwrap().demultiply();
         assert_eq!((mid.red(), mid.green(), mid.blue()), (255, 0, 0));
         let corner = pm.pixel(1, 1).unwrap().demultiply();

@@ -274,6 +274,9 @@ struct Fields<'a> {
     counts: Vec<u64>,
     steps: Vec<Vec3>,
     children: Vec<Object>,
+    /// The property just read when it could have taken more numbers
+    /// (`size 1` could have been `size 1 2 3`), for messages.
+    more_numbers: Option<&'static str>,
 }
 
 fn is_non_finite_word(w: &str) -> bool {
@@ -462,7 +465,7 @@ impl<'a> Grammar<'_, 'a> {
             _ => failure(
                 start,
                 above,
-                format!("`{what}` must be at most {max}, found {text}"),
+                format!("`{what}` {text} is too large (at most {max})"),
             ),
         }
     }
@@ -503,14 +506,15 @@ impl<'a> Grammar<'_, 'a> {
     }
 
     /// `S` or `SX SY SZ`, all > 0.
-    fn one_or_three(&self, i: &'a str, what: &str) -> PResult<'a, Vec3> {
+    /// Returns the vector and whether it was written as one number.
+    fn one_or_three(&self, i: &'a str, what: &str) -> PResult<'a, (Vec3, bool)> {
         let (i, (x, _)) = self.positive(i, what)?;
         if !is_numeric(peek(i).0) {
-            return Ok((i, Vec3::new(x, x, x)));
+            return Ok((i, (Vec3::new(x, x, x), true)));
         }
         let (i, (y, _)) = self.positive(i, what)?;
         let (i, (z, _)) = self.positive(i, what)?;
-        Ok((i, Vec3::new(x, y, z)))
+        Ok((i, (Vec3::new(x, y, z), false)))
     }
 
     /// A block of fields `{ name value ... }` with each name at most once:
@@ -891,10 +895,19 @@ impl<'a> Grammar<'_, 'a> {
             i = rest;
         }
         let mut f = Fields::default();
+        // Errors inside a named object name it (the innermost name wins).
+        let named = |e: nom::Err<PError<'a>>| {
+            e.map(|mut p| {
+                if p.object.is_none() {
+                    p.object.clone_from(&name);
+                }
+                p
+            })
+        };
         if kind != Kind::Use || peek(i).0 == Tok::Open {
-            i = self.body(kw, kind, i, depth, &mut f)?.0;
+            i = self.body(kw, kind, i, depth, &mut f).map_err(named)?.0;
         }
-        let shape = self.shape(kw, kind, def_name, &mut f)?;
+        let shape = self.shape(kw, kind, def_name, &mut f).map_err(named)?;
         Ok((
             i,
             Object {
@@ -926,14 +939,17 @@ impl<'a> Grammar<'_, 'a> {
                 Tok::Eof => return self.missing_close(word, kw),
                 Tok::Ident(w) => w,
                 t => {
+                    let number = f
+                        .more_numbers
+                        .map_or_else(String::new, |p| format!(", another number after `{p}`"));
                     return failure(
                         start,
                         ErrorKind::Syntax,
                         format!(
-                            "expected a property of `{word}` or `}}`, found {}",
+                            "expected a property of `{word}`{number} or `}}`, found {}",
                             describe(t)
                         ),
-                    )
+                    );
                 }
             };
             if let Some(p) = Prop::from_word(w) {
@@ -966,6 +982,7 @@ impl<'a> Grammar<'_, 'a> {
                     );
                 }
                 let (r, o) = self.object(start, child, rest, depth + 1)?;
+                f.more_numbers = None;
                 f.children.push(o);
                 i = r;
             } else {
@@ -979,11 +996,14 @@ impl<'a> Grammar<'_, 'a> {
                 } else {
                     ""
                 };
+                let number = f
+                    .more_numbers
+                    .map_or_else(String::new, |p| format!(", or another number after `{p}`"));
                 return failure(
                     start,
                     ErrorKind::Syntax,
                     format!(
-                        "unknown property `{w}` in {word} (expected one of: {}{objects}){}",
+                        "unknown property `{w}` in {word} (expected one of: {}{objects}{number}){}",
                         allowed.join(", "),
                         did_you_mean(w, allowed.iter().copied())
                     ),
@@ -995,6 +1015,7 @@ impl<'a> Grammar<'_, 'a> {
     /// The value of property `p` (its keyword already read).
     fn property(&self, p: Prop, kind: Kind, i: &'a str, f: &mut Fields<'a>) -> PResult<'a, ()> {
         let what = p.word();
+        f.more_numbers = None;
         let i = match p {
             Prop::K => {
                 let (i, (v, _)) =
@@ -1004,6 +1025,9 @@ impl<'a> Grammar<'_, 'a> {
             }
             Prop::Detail => {
                 let (i, d) = self.detail(i)?;
+                if let Detail::Fixed { bands: None, .. } = d {
+                    f.more_numbers = Some("detail");
+                }
                 f.detail = Some(d);
                 i
             }
@@ -1018,12 +1042,14 @@ impl<'a> Grammar<'_, 'a> {
                 i
             }
             Prop::Scale => {
-                let (i, v) = self.one_or_three(i, what)?;
+                let (i, (v, single)) = self.one_or_three(i, what)?;
+                f.more_numbers = single.then_some("scale");
                 f.transforms.push(Transform::Scale(v));
                 i
             }
             Prop::Size => {
-                let (i, v) = self.one_or_three(i, what)?;
+                let (i, (v, single)) = self.one_or_three(i, what)?;
+                f.more_numbers = single.then_some("size");
                 f.size = Some(v);
                 i
             }
@@ -1074,6 +1100,9 @@ impl<'a> Grammar<'_, 'a> {
                     let (r, (n, _)) = self.integer(i, what, 1, MAX_COUNT, ErrorKind::TooLarge)?;
                     f.counts.push(n);
                     i = r;
+                }
+                if f.counts.len() < axes {
+                    f.more_numbers = Some("count");
                 }
                 if kind == Kind::Grid {
                     if let (Tok::Number(_), start, _) = peek(i) {

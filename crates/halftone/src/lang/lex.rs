@@ -24,7 +24,14 @@ pub(crate) struct PError<'a> {
     /// The text from the offending token on.
     pub input: &'a str,
     pub kind: ErrorKind,
-    pub message: String,
+    /// The message; empty for a failure inside one of nom's own parsers,
+    /// whose message [`PError::message`] writes only when it is shown
+    /// (nom fails and backtracks on every token while skipping blanks, so
+    /// those failures must cost nothing).
+    message: String,
+    nom: Option<nom::error::ErrorKind>,
+    /// The named object the failure is in, if any.
+    pub object: Option<String>,
 }
 
 impl<'a> PError<'a> {
@@ -33,24 +40,37 @@ impl<'a> PError<'a> {
             input,
             kind,
             message: message.into(),
+            nom: None,
+            object: None,
+        }
+    }
+
+    /// The message for the user.
+    pub(crate) fn message(&self) -> String {
+        match self.nom {
+            Some(kind) if self.message.is_empty() => {
+                let found = match self.input.chars().next() {
+                    None => "end of file".to_string(),
+                    Some(c) => describe(Tok::Other(c)),
+                };
+                format!("unexpected {found} ({})", kind.description())
+            }
+            _ => self.message.clone(),
         }
     }
 }
 
 impl<'a> nom::error::ParseError<&'a str> for PError<'a> {
-    /// A failure inside nom's own parsers. These are called while skipping
-    /// blanks and while peeking, so this must not peek itself: it names
-    /// the character where the parser stopped.
+    /// A failure inside nom's own parsers (cheap: no message is written
+    /// until [`PError::message`] is asked for).
     fn from_error_kind(input: &'a str, kind: nom::error::ErrorKind) -> Self {
-        let found = match input.chars().next() {
-            None => "end of file".to_string(),
-            Some(c) => describe(Tok::Other(c)),
-        };
-        PError::new(
+        PError {
             input,
-            ErrorKind::Syntax,
-            format!("unexpected {found} ({})", kind.description()),
-        )
+            kind: ErrorKind::Syntax,
+            message: String::new(),
+            nom: Some(kind),
+            object: None,
+        }
     }
 
     fn append(_: &'a str, _: nom::error::ErrorKind, other: Self) -> Self {
@@ -321,15 +341,28 @@ mod tests {
         );
         assert_eq!(string(r#""""#), Ok(("", String::new())));
         let e = string("\"abc\nd\"").unwrap_err();
-        assert!(
-            matches!(e, nom::Err::Failure(PError { ref message, .. }) if message.contains("unterminated"))
-        );
+        assert!(matches!(e, nom::Err::Failure(ref p) if p.message().contains("unterminated")));
         let e = string(r#""a\n""#).unwrap_err();
         assert!(
-            matches!(e, nom::Err::Failure(PError { ref message, .. }) if message.contains("unknown escape `\\n`"))
+            matches!(e, nom::Err::Failure(ref p) if p.message().contains("unknown escape `\\n`"))
         );
         assert!(string("\"abc").is_err());
         assert!(string("\"abc\\").is_err());
+    }
+
+    #[test]
+    fn nom_failures_are_described_when_shown() {
+        use nom::error::ParseError;
+        let e = PError::from_error_kind("@x", nom::error::ErrorKind::Char);
+        assert_eq!(e.message(), "unexpected `@` (Char)");
+        let e = PError::from_error_kind("", nom::error::ErrorKind::Digit);
+        assert_eq!(e.message(), "unexpected end of file (Digit)");
+        let (far, near) = (
+            PError::new("b", ErrorKind::Syntax, "far"),
+            PError::new("ab", ErrorKind::Syntax, "near"),
+        );
+        assert_eq!(near.clone().or(far.clone()), far);
+        assert_eq!(far.clone().or(near), far);
     }
 
     #[test]

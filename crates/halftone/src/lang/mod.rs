@@ -11,7 +11,7 @@
 //!
 //! # How it is built
 //!
-//! - [`lex`](self) (nom): blanks, comments and tokens; the grammar peeks one
+//! - `lex` (nom): blanks, comments and tokens; the grammar peeks one
 //!   token at a time and commits, so every failure is reported at the token
 //!   where it happened, naming what was expected and what was found.
 //! - `grammar`: one source text to a list of statements, every value checked

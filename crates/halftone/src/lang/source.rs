@@ -5,6 +5,7 @@
 use super::lex::PError;
 use crate::error::{Error, ErrorKind};
 use crate::scene::Location;
+use std::cell::Cell;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -14,6 +15,10 @@ pub(crate) struct Source<'a> {
     pub file: Arc<PathBuf>,
     /// Byte offset of the start of each line.
     line_starts: Vec<usize>,
+    /// The last position located: (byte offset, 0-based line, column).
+    /// Locations are mostly asked for in text order, so counting the
+    /// characters of a column from here keeps long lines linear.
+    last: Cell<(usize, usize, usize)>,
 }
 
 impl<'a> Source<'a> {
@@ -25,6 +30,7 @@ impl<'a> Source<'a> {
             text,
             file,
             line_starts,
+            last: Cell::new((0, 0, 1)),
         }
     }
 
@@ -46,12 +52,14 @@ impl<'a> Source<'a> {
     pub(crate) fn location(&self, at: &str) -> Location {
         let offset = self.offset(at);
         let line = self.line_index(offset);
-        let start = self.line_starts[line];
-        let column = self
-            .text
-            .get(start..offset)
-            .map_or(0, |s| s.chars().count())
-            + 1;
+        let (last_offset, last_line, last_column) = self.last.get();
+        let (from, base) = if last_line == line && last_offset <= offset {
+            (last_offset, last_column)
+        } else {
+            (self.line_starts[line], 1)
+        };
+        let column = base + self.text.get(from..offset).map_or(0, |s| s.chars().count());
+        self.last.set((offset, line, column));
         Location {
             file: self.file.clone(),
             line: u32::try_from(line + 1).unwrap_or(u32::MAX),
@@ -89,7 +97,11 @@ impl<'a> Source<'a> {
 
     /// Converts a parse failure.
     pub(crate) fn error(&self, e: PError<'_>) -> Error {
-        self.error_at(e.input, e.kind, e.message)
+        let error = self.error_at(e.input, e.kind, e.message());
+        match e.object {
+            Some(name) => error.object(name),
+            None => error,
+        }
     }
 
     /// The position just after the last non-blank character: where "end of
@@ -122,6 +134,31 @@ mod tests {
         assert_eq!((l.line, l.column), (3, 2));
         assert_eq!(s.line_text(3), "}");
         assert_eq!(s.line_text(9), "");
+    }
+
+    #[test]
+    fn locations_asked_in_any_order_agree() {
+        let text = "ab é\ncd\n\n  éé x";
+        let boundaries: Vec<usize> = (0..=text.len())
+            .filter(|&n| text.is_char_boundary(n))
+            .collect();
+        let fresh = |n: usize| {
+            let l = src(text).location(&text[n..]);
+            (l.line, l.column)
+        };
+        let s = src(text);
+        let forward: Vec<(u32, u32)> = boundaries
+            .iter()
+            .map(|&n| s.location(&text[n..]))
+            .map(|l| (l.line, l.column))
+            .collect();
+        for (k, &n) in boundaries.iter().enumerate().rev() {
+            let l = s.location(&text[n..]);
+            assert_eq!((l.line, l.column), fresh(n));
+            assert_eq!(forward[k], fresh(n));
+        }
+        assert_eq!(forward[..4], [(1, 1), (1, 2), (1, 3), (1, 4)]);
+        assert_eq!(forward.last(), Some(&(4, 7)));
     }
 
     #[test]

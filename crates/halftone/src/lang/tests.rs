@@ -536,12 +536,43 @@ fn property_errors() {
     bad!(MissingField 1:1, "`frustum` needs `top`", "frustum { sides 4 bottom 1 height 1 }");
     bad!(MissingField 1:1, "`prism` needs `sides`", "prism { radius 1 height 1 }");
     bad!(Syntax 1:7, "unknown property `siz` in box (expected one of: size, k, translate, at, rotate, scale); did you mean `size`?", "box { siz 1 }");
-    bad!(Syntax 1:13, "expected a property of `box` or `}`, found `,`", "box { size 1, }");
+    bad!(Syntax 1:13, "expected a property of `box`, another number after `size` or `}`, found `,`", "box { size 1, }");
     bad!(Syntax 1:14, "`sphere` cannot be nested inside box", "box { size 1 sphere { radius 1 } }");
     bad!(Syntax 1:5, "expected `{` after `box`, found `size`", "box size 1");
     bad!(Syntax 1:5, "name cannot be empty", "box \"\" { size 1 }");
     bad!(Syntax 1:5, "unterminated string", "box \"a\nb\" { size 1 }");
     bad!(Syntax 1:7, "unknown escape `\\t`", "box \"a\\tb\" { size 1 }");
+}
+
+#[test]
+fn a_short_vector_hints_at_the_missing_numbers() {
+    bad!(Syntax 1:14, "unknown property `x` in box (expected one of: size, k, translate, at, rotate, scale, or another number after `size`)", "box { size 1 x 1 }");
+    bad!(Syntax 1:27, "or another number after `scale`)", "box { size 1 2 3  scale 2 y 1 }");
+    bad!(Syntax 1:28, "or another number after `detail`)", "sphere { radius 1 detail 8 m }");
+    bad!(Syntax 1:18, "or another number after `count`)", "grid { count 2 2 setp 1 0 0 }");
+    let e = bad!(Syntax 1:20, "unknown property `x` in box (expected one of: size, k, translate, at, rotate, scale)", "box { size 1 2 3  x 1 }");
+    assert!(!e.message.contains("number"), "{e}");
+    let e = bad!(Syntax 1:18, "unknown property `y` in repeat", "repeat { count 2 y 1 }");
+    assert!(!e.message.contains("number"), "{e}");
+}
+
+#[test]
+fn errors_inside_named_objects_name_them() {
+    let e = bad!(TooLarge 1:23, "`count` 1000000000 is too large", "repeat \"many\" { count 1000000000 step 1 0 0 box { size 0.5 } }");
+    assert_eq!(e.object.as_deref(), Some("many"));
+    assert!(
+        e.to_string()
+            .starts_with("t.scene:1:23: object 'many': `count`"),
+        "{e}"
+    );
+    let e = bad!(BadNumber 1:28, "`size` must be > 0", "group \"g\" { box \"b\" { size 0 } }");
+    assert_eq!(e.object.as_deref(), Some("b"));
+    let e = bad!(BadNumber 1:24, "`size` must be > 0", "group \"g\" { box { size 0 } }");
+    assert_eq!(e.object.as_deref(), Some("g"));
+    let e = bad!(MissingField 1:1, "`box` needs `size`", "box \"b\" { k 0.5 }");
+    assert_eq!(e.object.as_deref(), Some("b"));
+    let e = bad!(BadNumber 1:12, "`size` must be > 0", "box { size 0 }");
+    assert_eq!(e.object, None);
 }
 
 #[test]
@@ -560,7 +591,7 @@ fn integers_where_integers_are_required() {
     bad!(BadNumber 1:15, "needs an integer", "prism { sides 6e0 radius 1 height 1 }");
     bad!(BadNumber 1:15, "`sides` must be at least 3, found 2", "prism { sides 2 radius 1 height 1 }");
     bad!(BadNumber 1:15, "at least 3, found -4", "prism { sides -4 radius 1 height 1 }");
-    bad!(TooLarge 1:15, "`sides` must be at most 100000", "prism { sides 100001 radius 1 height 1 }");
+    bad!(TooLarge 1:15, "`sides` 100001 is too large (at most 100000)", "prism { sides 100001 radius 1 height 1 }");
     bad!(TooLarge 1:15, "at most 100000", "prism { sides 99999999999999999999999 radius 1 height 1 }");
     assert_eq!(
         shape("prism { sides +100000 radius 1 height 1 }"),
@@ -693,7 +724,7 @@ fn repeat_errors() {
     bad!(MissingField 1:1, "`repeat` needs `step`", "repeat { count 2 box { size 1 } }");
     bad!(MissingField 1:1, "needs at least one object", "repeat { count 2 step 1 0 0 }");
     bad!(BadNumber 1:16, "`count` must be at least 1", "repeat { count 0 step 1 0 0 box { size 1 } }");
-    bad!(TooLarge 1:16, "`count` must be at most 1000000", "repeat { count 1000001 step 1 0 0 box { size 1 } }");
+    bad!(TooLarge 1:16, "`count` 1000001 is too large (at most 1000000)", "repeat { count 1000001 step 1 0 0 box { size 1 } }");
     bad!(BadNumber 1:16, "needs an integer", "repeat { count 2.5 step 1 0 0 box { size 1 } }");
     bad!(Syntax 1:18, "found `3`", "repeat { count 2 3 step 1 0 0 box { size 1 } }");
     bad!(Syntax 1:29, "`step` is already set", "repeat { count 2 step 1 0 0 step 1 0 0 box { size 1 } }");
@@ -1043,6 +1074,25 @@ fn the_fixtures_parse() {
         }
     }
     assert!(n >= 1);
+}
+
+/// The language fixtures are physically sensible scenes: they resolve
+/// (objects on or above the ground, disjoint, camera outside).
+#[test]
+fn the_language_fixtures_resolve() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/lang");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "scene") {
+            let scene = parse_file(&p).unwrap_or_else(|e| panic!("{e}"));
+            if let Err(e) = crate::resolve(&scene, &crate::ResolveOptions::default()) {
+                panic!("{}: {e}", p.display());
+            }
+            n += 1;
+        }
+    }
+    assert!(n >= 5, "{n} fixtures");
 }
 
 #[test]

@@ -159,20 +159,21 @@ pub(crate) fn hull(pts: &mut Vec<Point2>) {
         return;
     }
     let mut h: Vec<Point2> = Vec::with_capacity(pts.len() + 1);
-    for pass in 0..2 {
-        let start = h.len();
-        let iter: Box<dyn Iterator<Item = &Point2>> =
-            if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
-        for &q in iter {
-            while h.len() >= start + 2
-                && orient2d(h[h.len() - 2], h[h.len() - 1], q) != Sign::Positive
-            {
-                h.pop();
-            }
-            h.push(q);
+    let add = |h: &mut Vec<Point2>, start: usize, q: Point2| {
+        while h.len() >= start + 2 && orient2d(h[h.len() - 2], h[h.len() - 1], q) != Sign::Positive {
+            h.pop();
         }
-        h.pop();
+        h.push(q);
+    };
+    for &q in pts.iter() {
+        add(&mut h, 0, q);
     }
+    h.pop();
+    let start = h.len();
+    for &q in pts.iter().rev() {
+        add(&mut h, start, q);
+    }
+    h.pop();
     *pts = h;
 }
 

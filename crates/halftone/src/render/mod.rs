@@ -82,6 +82,8 @@ struct GroundView {
     /// `z(u, v) = a u + b v + c` is the z component of the ray through
     /// `(u, v)`; the ground is where it is negative.
     horizon: Line2,
+    /// The horizon, normalised, as a span's left edge.
+    edge: Option<Line2>,
 }
 
 /// A model prepared for one view: everything but the scanlines. Build it
@@ -140,21 +142,37 @@ impl<'m> Renderer<'m> {
         };
         let mut poly3: Vec<PVert> = Vec::new();
         let mut tmp: Vec<PVert> = Vec::new();
+        let mut hv: Vec<[f64; 3]> = Vec::new();
+        let mut line_cache: Vec<Option<Option<Line2>>> = Vec::new();
         let in_frame = |bb: [f64; 4]| bb[1] >= 0.0 && bb[0] <= w && bb[3] >= 0.0 && bb[2] <= h;
 
         // View pass: front faces (eq. 1, exact), near clipping, projection.
         for (pi, p) in model.polyhedra.iter().enumerate() {
             let first = r.faces.len() as u32;
             let (mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY);
+            // Fast path: the whole polyhedron in front of the near plane;
+            // vertices projected and edge lines computed once.
+            let whole = p.vertices.iter().all(|&x| project::depth(view, x) >= w_near);
+            if whole {
+                hv.clear();
+                hv.extend(p.vertices.iter().map(|&x| view.project_h(x)));
+                line_cache.clear();
+                line_cache.resize(p.edges.len(), None);
+            }
             for (fi, f) in p.faces.iter().enumerate() {
                 let [a, b, c] = order::face_triple(p, f);
                 if side_of_plane(a, b, c, eye) != Sign::Positive {
                     continue;
                 }
-                clip::polygon(f.vertices.iter().map(|&i| p.vertices[i as usize]), &mut poly3);
                 let e0 = r.edges.len() as u32;
-                let Some(bb) = project::project_polygon(view, w_near, &poly3, &mut tmp, &mut r.edges)
-                else {
+                let bb = if whole {
+                    r.face_edges(p, f, &hv, &mut line_cache)
+                } else {
+                    clip::polygon(f.vertices.iter().map(|&i| p.vertices[i as usize]), &mut poly3);
+                    project::project_polygon(view, w_near, &poly3, &mut tmp, &mut r.edges)
+                };
+                let Some(bb) = bb else {
+                    r.edges.truncate(e0 as usize);
                     continue;
                 };
                 if !in_frame(bb) {
@@ -194,7 +212,10 @@ impl<'m> Renderer<'m> {
             let (light, darkness) =
                 if l.z > 0.0 { (Light::Lit { cos: l.z }, 1.0 - g.k * l.z) } else { (Light::Shade, 1.0) };
             let horizon = ground_line(view);
-            r.ground = Some(GroundView { light, darkness, horizon });
+            let n = horizon.a.hypot(horizon.b);
+            let edge = (n > 0.0 && n.is_finite())
+                .then(|| Line2 { a: horizon.a / n, b: horizon.b / n, c: horizon.c / n });
+            r.ground = Some(GroundView { light, darkness, horizon, edge });
             if l.z > 0.0 {
                 let far = FAR_RELATIVE * scale;
                 let centre = Vec3::new(eye.x, eye.y, 0.0);
@@ -231,6 +252,39 @@ impl<'m> Renderer<'m> {
     /// ground shadow polygons, for statistics and benchmarks.
     pub fn counts(&self) -> (usize, usize, usize) {
         (self.faces.len(), self.shadows.len(), self.ground_shadows.len())
+    }
+
+    /// The frame edges of face `f` of `p` (entirely in front of the near
+    /// plane) from the homogeneous images `hv` of its vertices, with each
+    /// edge's line computed once per polyhedron (`cache`, by edge index).
+    fn face_edges(
+        &mut self,
+        p: &crate::model::Polyhedron,
+        f: &crate::model::Face,
+        hv: &[[f64; 3]],
+        cache: &mut [Option<Option<Line2>>],
+    ) -> Option<[f64; 4]> {
+        let n = f.vertices.len();
+        let start = self.edges.len();
+        let mut bb = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+        for i in 0..n {
+            let (ia, ib) = (f.vertices[i] as usize, f.vertices[(i + 1) % n] as usize);
+            let (u0, v0) = project::from_h(hv[ia]);
+            let (u1, v1) = project::from_h(hv[ib]);
+            bb = [bb[0].min(u0), bb[1].max(u0), bb[2].min(v0), bb[3].max(v0)];
+            let line = *cache[f.edges[i] as usize].get_or_insert_with(|| {
+                let (pa, pb) = (p.vertices[ia], p.vertices[ib]);
+                if clip::lex_less(pb, pa) {
+                    project::line_h(hv[ib], hv[ia])
+                } else {
+                    project::line_h(hv[ia], hv[ib])
+                }
+            });
+            if let Some(line) = line.or_else(|| project::line_through(u0, v0, u1, v1)) {
+                self.edges.push(Edge2 { u0, v0, u1, v1, line });
+            }
+        }
+        (self.edges.len() - start >= 2).then_some(bb)
     }
 
     fn face_shadows(&mut self, poly3: &mut Vec<PVert>, tmp: &mut Vec<PVert>) {

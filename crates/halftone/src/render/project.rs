@@ -22,9 +22,13 @@ pub(crate) struct Edge2 {
     pub line: Line2,
 }
 
-/// The projection of a point: frame `(u, v)` and depth `w`.
+/// The frame position of a point: `(u, v)`.
 pub(crate) fn project(view: &View, p: Vec3) -> (f64, f64) {
-    let [uw, vw, w] = view.project_h(p);
+    from_h(view.project_h(p))
+}
+
+/// The frame position of homogeneous image `(u w, v w, w)`, clamped.
+pub(crate) fn from_h([uw, vw, w]: [f64; 3]) -> (f64, f64) {
     let u = (uw / w).clamp(-COORD_LIMIT, COORD_LIMIT);
     let v = (vw / w).clamp(-COORD_LIMIT, COORD_LIMIT);
     (if u.is_nan() { 0.0 } else { u }, if v.is_nan() { 0.0 } else { v })
@@ -36,12 +40,21 @@ pub(crate) fn project(view: &View, p: Vec3) -> (f64, f64) {
 /// line passes through the eye (it projects to a point).
 pub(crate) fn line_of(view: &View, a: Vec3, b: Vec3) -> Option<Line2> {
     let (a, b) = if lex_less(b, a) { (b, a) } else { (a, b) };
-    let p = view.project_h(a);
-    let q = view.project_h(b);
+    line_h(view.project_h(a), view.project_h(b))
+}
+
+/// [`line_of`] from the homogeneous images of the lexicographically
+/// smaller end `p` and the larger end `q` (the same numbers, so the same
+/// line bit for bit).
+pub(crate) fn line_h(p: [f64; 3], q: [f64; 3]) -> Option<Line2> {
     let la = p[1] * q[2] - p[2] * q[1];
     let lb = p[2] * q[0] - p[0] * q[2];
     let lc = p[0] * q[1] - p[1] * q[0];
-    let n = la.hypot(lb);
+    let mut n = (la * la + lb * lb).sqrt();
+    if !(n > 0.0 && n.is_finite()) {
+        // Under- or overflow of the squares: the careful norm.
+        n = la.hypot(lb);
+    }
     if n > 0.0 && n.is_finite() {
         let (la, lb, lc) = (la / n, lb / n, lc / n);
         if la.is_finite() && lb.is_finite() && lc.is_finite() {
@@ -101,7 +114,7 @@ pub(crate) fn project_polygon(
 }
 
 /// The normalised line through two frame points, if they differ.
-fn line_through(u0: f64, v0: f64, u1: f64, v1: f64) -> Option<Line2> {
+pub(crate) fn line_through(u0: f64, v0: f64, u1: f64, v1: f64) -> Option<Line2> {
     let a = v1 - v0;
     let b = u0 - u1;
     let n = a.hypot(b);

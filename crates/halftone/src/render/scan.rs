@@ -490,7 +490,7 @@ impl Scan<'_, '_> {
                 (us, f64::INFINITY)
             }
         };
-        let hl = normalized(h);
+        let hl = g.edge;
         let mut left = left;
         if ground_lo > self.cursor {
             self.emit(ground_lo.min(x), Surface::Background, Light::None, 0.0, left);
@@ -506,9 +506,4 @@ impl Scan<'_, '_> {
         }
         self.emit(x, Surface::Background, Light::None, 0.0, left);
     }
-}
-
-fn normalized(l: Line2) -> Option<Line2> {
-    let n = l.a.hypot(l.b);
-    (n > 0.0 && n.is_finite()).then(|| Line2 { a: l.a / n, b: l.b / n, c: l.c / n })
 }

@@ -41,15 +41,33 @@ pub fn default_camera(bounds: Option<(Vec3, Vec3)>, frame: &Frame) -> Camera {
         Some((lo, hi)) => ((lo + hi) / 2.0, ((hi - lo) / 2.0).length()),
         None => (Vec3::ZERO, 1.0),
     };
-    let radius = if radius > 0.0 && radius.is_finite() { radius } else { 1.0 };
+    let radius = if radius > 0.0 && radius.is_finite() {
+        radius
+    } else {
+        1.0
+    };
     let dir = DEFAULT_VIEW_DIRECTION.normalized().unwrap_or(Vec3::Z);
     let half_h = (DEFAULT_FOV_DEG.to_radians() / 2.0).tan();
     let aspect = (frame.height * frame.unit_height_mm) / (frame.width * frame.unit_width_mm);
-    let half_v = half_h * if aspect.is_finite() && aspect > 0.0 { aspect } else { 1.0 };
+    let half_v = half_h
+        * if aspect.is_finite() && aspect > 0.0 {
+            aspect
+        } else {
+            1.0
+        };
     let half = half_h.min(half_v).atan();
     let distance = radius / half.sin();
-    let up = if parallel(dir, Vec3::Z) { Vec3::Y } else { Vec3::Z };
-    Camera { eye: centre + dir * distance, target: centre, up, fov_deg: DEFAULT_FOV_DEG }
+    let up = if parallel(dir, Vec3::Z) {
+        Vec3::Y
+    } else {
+        Vec3::Z
+    };
+    Camera {
+        eye: centre + dir * distance,
+        target: centre,
+        up,
+        fov_deg: DEFAULT_FOV_DEG,
+    }
 }
 
 /// Validates a `camera` statement: finite numbers, eye not at the look-at
@@ -61,7 +79,10 @@ pub fn camera_from_spec(spec: &CameraSpec) -> Result<Camera> {
         return Err(bad("the camera has a coordinate that is not finite".into()));
     }
     if !(spec.fov_deg.is_finite() && spec.fov_deg > 0.0 && spec.fov_deg < 180.0) {
-        return Err(bad(format!("field of view {} degrees is not between 0 and 180", spec.fov_deg)));
+        return Err(bad(format!(
+            "field of view {} degrees is not between 0 and 180",
+            spec.fov_deg
+        )));
     }
     let view = spec.look_at - spec.eye;
     if view.normalized().is_none() {
@@ -71,9 +92,16 @@ pub fn camera_from_spec(spec: &CameraSpec) -> Result<Camera> {
         return Err(bad("the camera's up vector is zero".into()));
     };
     if parallel(view, up) {
-        return Err(bad("the camera's up vector is parallel to the view direction".into()));
+        return Err(bad(
+            "the camera's up vector is parallel to the view direction".into(),
+        ));
     }
-    Ok(Camera { eye: spec.eye, target: spec.look_at, up, fov_deg: spec.fov_deg })
+    Ok(Camera {
+        eye: spec.eye,
+        target: spec.look_at,
+        up,
+        fov_deg: spec.fov_deg,
+    })
 }
 
 /// The unit vector towards the light.
@@ -81,7 +109,11 @@ pub fn light(spec: Option<&LightSpec>) -> Result<Vec3> {
     match spec {
         None => Ok(DEFAULT_LIGHT.normalized().unwrap_or(Vec3::Z)),
         Some(l) => l.direction.normalized().ok_or_else(|| {
-            Error::new(ErrorKind::BadLight, "the light direction must be a non-zero, finite vector").at(l.at.clone())
+            Error::new(
+                ErrorKind::BadLight,
+                "the light direction must be a non-zero, finite vector",
+            )
+            .at(l.at.clone())
         }),
     }
 }
@@ -89,7 +121,9 @@ pub fn light(spec: Option<&LightSpec>) -> Result<Vec3> {
 /// The ground: on with the default k unless the scene turns it off.
 pub fn ground(spec: Option<&GroundSpec>) -> Result<Option<Ground>> {
     match spec {
-        None => Ok(Some(Ground { k: DEFAULT_GROUND_K })),
+        None => Ok(Some(Ground {
+            k: DEFAULT_GROUND_K,
+        })),
         Some(g) if !g.on => Ok(None),
         Some(g) => {
             if !(0.0..=1.0).contains(&g.k) {
@@ -110,7 +144,13 @@ mod tests {
     use crate::view::View;
 
     fn spec(eye: Vec3, look_at: Vec3, up: Vec3, fov_deg: f64) -> CameraSpec {
-        CameraSpec { eye, look_at, up, fov_deg, at: Default::default() }
+        CameraSpec {
+            eye,
+            look_at,
+            up,
+            fov_deg,
+            at: Default::default(),
+        }
     }
 
     #[test]
@@ -132,7 +172,10 @@ mod tests {
                     if i & 4 == 0 { lo.z } else { hi.z },
                 );
                 let q = v.project(p).unwrap();
-                assert!(q.u > 0.0 && q.u < frame.width && q.v > 0.0 && q.v < frame.height, "{q:?}");
+                assert!(
+                    q.u > 0.0 && q.u < frame.width && q.v > 0.0 && q.v < frame.height,
+                    "{q:?}"
+                );
             }
         }
         let c = default_camera(None, &Frame::PRINTER);
@@ -155,7 +198,11 @@ mod tests {
             spec(e, Vec3::ZERO, z, f64::NAN),
             spec(Vec3::new(f64::INFINITY, 0.0, 0.0), Vec3::ZERO, z, 40.0),
         ] {
-            assert_eq!(camera_from_spec(&s).unwrap_err().kind, ErrorKind::BadCamera, "{s:?}");
+            assert_eq!(
+                camera_from_spec(&s).unwrap_err().kind,
+                ErrorKind::BadCamera,
+                "{s:?}"
+            );
         }
         let c = camera_from_spec(&spec(e, Vec3::ZERO, Vec3::new(0.0, 0.0, 7.0), 30.0)).unwrap();
         assert_eq!(c.up, Vec3::Z);
@@ -165,14 +212,35 @@ mod tests {
     fn light_and_ground() {
         let l = light(None).unwrap();
         assert!((l.length() - 1.0).abs() < 1e-15 && l.z > 0.0 && l.x < 0.0);
-        let s = LightSpec { direction: Vec3::new(0.0, 0.0, 4.0), at: Default::default() };
+        let s = LightSpec {
+            direction: Vec3::new(0.0, 0.0, 4.0),
+            at: Default::default(),
+        };
         assert_eq!(light(Some(&s)).unwrap(), Vec3::Z);
-        let s = LightSpec { direction: Vec3::ZERO, at: Default::default() };
+        let s = LightSpec {
+            direction: Vec3::ZERO,
+            at: Default::default(),
+        };
         assert_eq!(light(Some(&s)).unwrap_err().kind, ErrorKind::BadLight);
-        assert_eq!(ground(None).unwrap(), Some(Ground { k: DEFAULT_GROUND_K }));
-        let g = |on, k| GroundSpec { on, k, at: Default::default() };
+        assert_eq!(
+            ground(None).unwrap(),
+            Some(Ground {
+                k: DEFAULT_GROUND_K
+            })
+        );
+        let g = |on, k| GroundSpec {
+            on,
+            k,
+            at: Default::default(),
+        };
         assert_eq!(ground(Some(&g(false, 0.5))).unwrap(), None);
-        assert_eq!(ground(Some(&g(true, 0.3))).unwrap(), Some(Ground { k: 0.3 }));
-        assert_eq!(ground(Some(&g(true, 1.5))).unwrap_err().kind, ErrorKind::BadNumber);
+        assert_eq!(
+            ground(Some(&g(true, 0.3))).unwrap(),
+            Some(Ground { k: 0.3 })
+        );
+        assert_eq!(
+            ground(Some(&g(true, 1.5))).unwrap_err().kind,
+            ErrorKind::BadNumber
+        );
     }
 }

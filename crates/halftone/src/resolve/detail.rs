@@ -40,19 +40,32 @@ pub const AUTO_BANDS_MAX: u32 = 128;
 /// a non-finite size, gets the minimum.
 pub fn auto_detail(projected_radius: f64, k: f64, tones: u32) -> Facets {
     let r = projected_radius;
-    let min = Facets { around: AUTO_AROUND_MIN, bands: AUTO_BANDS_MIN };
+    let min = Facets {
+        around: AUTO_AROUND_MIN,
+        bands: AUTO_BANDS_MIN,
+    };
     if !(r.is_finite() && r > 0.0) {
         return min;
     }
     // 1. Sagitta under half a unit.
-    let silhouette = if 0.5 / r >= 2.0 { 0.0 } else { PI / (1.0 - 0.5 / r).acos() };
+    let silhouette = if 0.5 / r >= 2.0 {
+        0.0
+    } else {
+        PI / (1.0 - 0.5 / r).acos()
+    };
     // 2. Tone step, only while facets are wider than a unit.
     let tone = (2.0 * PI * k.clamp(0.0, 1.0) * tones as f64).ceil();
-    let narrow = if 2.0 * r <= 1.0 { 0.0 } else { PI / (1.0 / (2.0 * r)).asin() };
+    let narrow = if 2.0 * r <= 1.0 {
+        0.0
+    } else {
+        PI / (1.0 / (2.0 * r)).asin()
+    };
     let n = silhouette.floor() + 1.0;
     let n = n.max(tone.min(narrow.ceil()));
     let around = n.clamp(AUTO_AROUND_MIN as f64, AUTO_AROUND_MAX as f64) as u32;
-    let bands = (n / 2.0).ceil().clamp(AUTO_BANDS_MIN as f64, AUTO_BANDS_MAX as f64) as u32;
+    let bands = (n / 2.0)
+        .ceil()
+        .clamp(AUTO_BANDS_MIN as f64, AUTO_BANDS_MAX as f64) as u32;
     Facets { around, bands }
 }
 
@@ -67,14 +80,38 @@ mod tests {
 
     #[test]
     fn tiny_objects_get_the_minimum() {
-        assert_eq!(auto_detail(0.3, 0.8, 20), Facets { around: 6, bands: 3 });
-        assert_eq!(auto_detail(-1.0, 0.8, 20), Facets { around: 6, bands: 3 });
-        assert_eq!(auto_detail(f64::NAN, 0.8, 20), Facets { around: 6, bands: 3 });
+        assert_eq!(
+            auto_detail(0.3, 0.8, 20),
+            Facets {
+                around: 6,
+                bands: 3
+            }
+        );
+        assert_eq!(
+            auto_detail(-1.0, 0.8, 20),
+            Facets {
+                around: 6,
+                bands: 3
+            }
+        );
+        assert_eq!(
+            auto_detail(f64::NAN, 0.8, 20),
+            Facets {
+                around: 6,
+                bands: 3
+            }
+        );
     }
 
     #[test]
     fn huge_objects_get_the_maximum() {
-        assert_eq!(auto_detail(1e9, 0.8, 20), Facets { around: 256, bands: 128 });
+        assert_eq!(
+            auto_detail(1e9, 0.8, 20),
+            Facets {
+                around: 256,
+                bands: 128
+            }
+        );
     }
 
     #[test]
@@ -95,7 +132,10 @@ mod tests {
                     let sag_fail = sagitta(r, m) >= 0.5;
                     let tone_fail = k * 2.0 * PI / m as f64 > 1.0 / tones as f64
                         && 2.0 * r * (PI / m as f64).sin() > 1.0;
-                    assert!(sag_fail || tone_fail, "r {r} k {k} tones {tones}: {m} would do");
+                    assert!(
+                        sag_fail || tone_fail,
+                        "r {r} k {k} tones {tones}: {m} would do"
+                    );
                 }
                 assert!(f.bands >= AUTO_BANDS_MIN && f.bands <= AUTO_BANDS_MAX);
             }

@@ -63,7 +63,10 @@ pub struct Leaf<'a> {
 /// The facets a `Detail::Fixed` stands for: bands default to half the
 /// facets around, at least 2.
 pub fn fixed_facets(around: u32, bands: Option<u32>) -> Facets {
-    Facets { around, bands: bands.unwrap_or((around / 2).max(2)) }
+    Facets {
+        around,
+        bands: bands.unwrap_or((around / 2).max(2)),
+    }
 }
 
 /// The label of an object (see the module docs).
@@ -126,8 +129,16 @@ impl<'a> Expander<'a> {
             ));
         }
         let default_detail = scene.defaults.detail.unwrap_or(Detail::Auto);
-        check_detail(default_detail).map_err(|m| Error::new(ErrorKind::BadNumber, format!("default {m}")))?;
-        Ok(Expander { scene, defs, memo: HashMap::new(), stack: Vec::new(), default_k, default_detail })
+        check_detail(default_detail)
+            .map_err(|m| Error::new(ErrorKind::BadNumber, format!("default {m}")))?;
+        Ok(Expander {
+            scene,
+            defs,
+            memo: HashMap::new(),
+            stack: Vec::new(),
+            default_k,
+            default_detail,
+        })
     }
 
     /// Validates the whole scene and counts (polyhedra, vertices), refusing
@@ -144,22 +155,37 @@ impl<'a> Expander<'a> {
 
     /// Counts one object whose enclosing detail is `inherited`; `over` is
     /// a `use`'s detail override for this object.
-    fn count(&mut self, obj: &'a Object, inherited: Detail, over: Option<Detail>) -> Result<Counts> {
+    fn count(
+        &mut self,
+        obj: &'a Object,
+        inherited: Detail,
+        over: Option<Detail>,
+    ) -> Result<Counts> {
         let detail = over.or(obj.detail).unwrap_or(inherited);
-        let key = (obj as *const Object as usize, detail_key(detail), over.map(detail_key));
+        let key = (
+            obj as *const Object as usize,
+            detail_key(detail),
+            over.map(detail_key),
+        );
         if let Some(&c) = self.memo.get(&key) {
             return Ok(c);
         }
         let name = label(obj);
         if let Some(k) = obj.k {
             if !(0.0..=1.0).contains(&k) {
-                return Err(err(ErrorKind::BadNumber, obj, &name, format!("reflection coefficient k = {k} is not in [0, 1]")));
+                return Err(err(
+                    ErrorKind::BadNumber,
+                    obj,
+                    &name,
+                    format!("reflection coefficient k = {k} is not in [0, 1]"),
+                ));
             }
         }
         if let Some(d) = obj.detail {
             check_detail(d).map_err(|m| err(ErrorKind::BadNumber, obj, &name, m))?;
         }
-        Affine::from_transforms(&obj.transforms).map_err(|m| err(ErrorKind::BadNumber, obj, &name, m))?;
+        Affine::from_transforms(&obj.transforms)
+            .map_err(|m| err(ErrorKind::BadNumber, obj, &name, m))?;
         let c: Counts = match &obj.shape {
             Shape::Group { children } => {
                 let mut t: Counts = (0, 0);
@@ -172,31 +198,52 @@ impl<'a> Expander<'a> {
             }
             Shape::Use { name: def_name } => {
                 let Some(&di) = self.defs.get(def_name.as_str()) else {
-                    return Err(err(ErrorKind::UnknownName, obj, &name, format!("there is no definition named '{def_name}'")));
-                };
-                if self.stack.contains(&di) {
-                    let chain: Vec<&str> = self.stack.iter().map(|&i| self.scene.definitions[i].name.as_str()).collect();
                     return Err(err(
                         ErrorKind::UnknownName,
                         obj,
                         &name,
-                        format!("definition '{def_name}' uses itself ({} -> {def_name})", chain.join(" -> ")),
+                        format!("there is no definition named '{def_name}'"),
+                    ));
+                };
+                if self.stack.contains(&di) {
+                    let chain: Vec<&str> = self
+                        .stack
+                        .iter()
+                        .map(|&i| self.scene.definitions[i].name.as_str())
+                        .collect();
+                    return Err(err(
+                        ErrorKind::UnknownName,
+                        obj,
+                        &name,
+                        format!(
+                            "definition '{def_name}' uses itself ({} -> {def_name})",
+                            chain.join(" -> ")
+                        ),
                     ));
                 }
                 self.stack.push(di);
                 let body = &self.scene.definitions[di].body;
-                let r = self.count(body, detail, obj.detail.or(over));
+                let r = self.count(body, detail, over.or(obj.detail));
                 self.stack.pop();
                 r?
             }
             Shape::Repeat { count, step, body } => {
                 if !step.is_finite() {
-                    return Err(err(ErrorKind::BadNumber, obj, &name, "repeat step is not finite"));
+                    return Err(err(
+                        ErrorKind::BadNumber,
+                        obj,
+                        &name,
+                        "repeat step is not finite",
+                    ));
                 }
                 let c = self.count(body, detail, None)?;
                 mul(c, *count).ok_or_else(|| too_large(obj))?
             }
-            Shape::Grid { counts, steps, body } => {
+            Shape::Grid {
+                counts,
+                steps,
+                body,
+            } => {
                 if counts.is_empty() || counts.len() > 3 || counts.len() != steps.len() {
                     return Err(err(
                         ErrorKind::BadNumber,
@@ -206,7 +253,12 @@ impl<'a> Expander<'a> {
                     ));
                 }
                 if steps.iter().any(|s| !s.is_finite()) {
-                    return Err(err(ErrorKind::BadNumber, obj, &name, "grid step is not finite"));
+                    return Err(err(
+                        ErrorKind::BadNumber,
+                        obj,
+                        &name,
+                        "grid step is not finite",
+                    ));
                 }
                 let mut c = self.count(body, detail, None)?;
                 for &n in counts {
@@ -225,7 +277,10 @@ impl<'a> Expander<'a> {
             shape => {
                 primitives::check(shape).map_err(|m| err(ErrorKind::BadNumber, obj, &name, m))?;
                 let facets = match detail {
-                    Detail::Auto => Facets { around: AUTO_AROUND_MIN, bands: AUTO_BANDS_MIN },
+                    Detail::Auto => Facets {
+                        around: AUTO_AROUND_MIN,
+                        bands: AUTO_BANDS_MIN,
+                    },
                     Detail::Fixed { around, bands } => fixed_facets(around, bands),
                 };
                 let v = primitives::vertex_count(shape, facets).unwrap_or(0);
@@ -245,7 +300,15 @@ impl<'a> Expander<'a> {
         let k = self.default_k;
         let d = self.default_detail;
         for obj in &self.scene.objects {
-            let ctx = Ctx { prefix: String::new(), label: None, outer: Affine::IDENTITY, k, detail: d, over_k: None, over_detail: None };
+            let ctx = Ctx {
+                prefix: String::new(),
+                label: None,
+                outer: Affine::IDENTITY,
+                k,
+                detail: d,
+                over_k: None,
+                over_detail: None,
+            };
             self.expand(obj, &ctx, &mut out)?;
         }
         Ok(out)
@@ -258,9 +321,18 @@ impl<'a> Expander<'a> {
         }
         let k = ctx.over_k.or(obj.k).unwrap_or(ctx.k);
         let own = ctx.label.clone().unwrap_or_else(|| label(obj));
-        let own_t = Affine::from_transforms(&obj.transforms).map_err(|m| err(ErrorKind::BadNumber, obj, &own, m))?;
+        let own_t = Affine::from_transforms(&obj.transforms)
+            .map_err(|m| err(ErrorKind::BadNumber, obj, &own, m))?;
         let world = own_t.then(&ctx.outer);
-        let inner = |prefix: String, label: Option<String>, outer: Affine| Ctx { prefix, label, outer, k, detail, over_k: None, over_detail: None };
+        let inner = |prefix: String, label: Option<String>, outer: Affine| Ctx {
+            prefix,
+            label,
+            outer,
+            k,
+            detail,
+            over_k: None,
+            over_detail: None,
+        };
         match &obj.shape {
             Shape::Group { children } => {
                 let prefix = format!("{}{own}/", ctx.prefix);
@@ -273,23 +345,35 @@ impl<'a> Expander<'a> {
                 let body = &self.scene.definitions[di].body;
                 let mut c = inner(ctx.prefix.clone(), Some(own), world);
                 // The use's k and detail override the body's own.
-                c.over_k = obj.k.or(ctx.over_k);
-                c.over_detail = obj.detail.or(ctx.over_detail);
+                // An outer use's override wins over an inner one's.
+                c.over_k = ctx.over_k.or(obj.k);
+                c.over_detail = ctx.over_detail.or(obj.detail);
                 self.expand(body, &c, out)?;
             }
             Shape::Repeat { count, step, body } => {
                 let base = repeat_label(obj, ctx, body);
                 for i in 0..*count {
                     let shift = Affine::translate(*step * i as f64).then(&world);
-                    self.expand(body, &inner(ctx.prefix.clone(), Some(format!("{base}[{i}]")), shift), out)?;
+                    self.expand(
+                        body,
+                        &inner(ctx.prefix.clone(), Some(format!("{base}[{i}]")), shift),
+                        out,
+                    )?;
                 }
             }
-            Shape::Grid { counts, steps, body } => {
+            Shape::Grid {
+                counts,
+                steps,
+                body,
+            } => {
                 let base = repeat_label(obj, ctx, body);
                 let total: u64 = counts.iter().product();
                 let mut idx = vec![0u64; counts.len()];
                 for _ in 0..total {
-                    let offset = idx.iter().zip(steps).fold(Vec3::ZERO, |a, (&i, &s)| a + s * i as f64);
+                    let offset = idx
+                        .iter()
+                        .zip(steps)
+                        .fold(Vec3::ZERO, |a, (&i, &s)| a + s * i as f64);
                     let shift = Affine::translate(offset).then(&world);
                     let mut l = String::with_capacity(base.len() + 4 * idx.len() + 2);
                     l.push_str(&base);
@@ -308,7 +392,13 @@ impl<'a> Expander<'a> {
                     }
                 }
             }
-            _ => out.push(Leaf { name: format!("{}{own}", ctx.prefix), object: obj, k, detail, transform: world }),
+            _ => out.push(Leaf {
+                name: format!("{}{own}", ctx.prefix),
+                object: obj,
+                k,
+                detail,
+                transform: world,
+            }),
         }
         Ok(())
     }
@@ -317,7 +407,10 @@ impl<'a> Expander<'a> {
 /// A repeat's or grid's label: its own name or label override, else its
 /// body's label.
 fn repeat_label(obj: &Object, ctx: &Ctx, body: &Object) -> String {
-    ctx.label.clone().or_else(|| obj.name.clone()).unwrap_or_else(|| copy_label(body))
+    ctx.label
+        .clone()
+        .or_else(|| obj.name.clone())
+        .unwrap_or_else(|| copy_label(body))
 }
 
 /// The label copies of `obj` are named after: a generator without a name
@@ -344,11 +437,15 @@ fn check_detail(d: Detail) -> std::result::Result<(), String> {
         Detail::Auto => Ok(()),
         Detail::Fixed { around, bands } => {
             if around < 3 {
-                return Err(format!("detail {around}: a curved primitive needs at least 3 facets around"));
+                return Err(format!(
+                    "detail {around}: a curved primitive needs at least 3 facets around"
+                ));
             }
             if let Some(b) = bands {
                 if b < 2 {
-                    return Err(format!("detail {around} {b}: a sphere needs at least 2 bands"));
+                    return Err(format!(
+                        "detail {around} {b}: a sphere needs at least 2 bands"
+                    ));
                 }
             }
             Ok(())
@@ -366,7 +463,12 @@ fn mul(a: Counts, n: u64) -> Option<Counts> {
 
 fn too_large(obj: &Object) -> Error {
     let name = label(obj);
-    err(ErrorKind::TooLarge, obj, &name, "the scene expands to more polyhedra or vertices than can be counted")
+    err(
+        ErrorKind::TooLarge,
+        obj,
+        &name,
+        "the scene expands to more polyhedra or vertices than can be counted",
+    )
 }
 
 fn check_limits(obj: &Object, c: Counts) -> Result<()> {

@@ -32,7 +32,10 @@ impl std::fmt::Display for HullError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             HullError::Duplicate(a, b) => write!(f, "hull points {a} and {b} are the same point"),
-            HullError::Flat => write!(f, "a hull needs at least 4 points, and there are fewer than 4 non-coplanar points"),
+            HullError::Flat => write!(
+                f,
+                "a hull needs at least 4 points, and there are fewer than 4 non-coplanar points"
+            ),
             HullError::NotFinite(i) => write!(f, "hull point {i} is not finite"),
         }
     }
@@ -91,7 +94,9 @@ pub fn convex_hull(points: &[Vec3]) -> Result<Mesh, HullError> {
     let p = points;
     let i0 = 0;
     let i1 = 1;
-    let i2 = (2..p.len()).find(|&i| !collinear(p[i0], p[i1], p[i])).ok_or(HullError::Flat)?;
+    let i2 = (2..p.len())
+        .find(|&i| !collinear(p[i0], p[i1], p[i]))
+        .ok_or(HullError::Flat)?;
     let i3 = (2..p.len())
         .find(|&i| side_of_plane(p[i0], p[i1], p[i2], p[i]) != Sign::Zero)
         .ok_or(HullError::Flat)?;
@@ -203,8 +208,14 @@ impl Builder {
             for k in 0..3 {
                 let t = self.faces[f];
                 let (u, v) = (t[k], t[(k + 1) % 3]);
-                let Some(&g) = self.edges.get(&(v, u)) else { continue };
-                let opposite = self.faces[g].iter().copied().find(|&w| w != u && w != v).unwrap_or(u);
+                let Some(&g) = self.edges.get(&(v, u)) else {
+                    continue;
+                };
+                let opposite = self.faces[g]
+                    .iter()
+                    .copied()
+                    .find(|&w| w != u && w != v)
+                    .unwrap_or(u);
                 if side_of_plane(p[a], p[b], p[c], p[opposite]) == Sign::Zero {
                     let (rf, rg) = (root(&mut parent, f), root(&mut parent, g));
                     parent[rf] = rg;
@@ -275,7 +286,12 @@ impl Builder {
         }
         let faces = polygons
             .into_iter()
-            .map(|poly| poly.into_iter().filter(|&v| !on_edge[v]).map(|v| index[v]).collect())
+            .map(|poly| {
+                poly.into_iter()
+                    .filter(|&v| !on_edge[v])
+                    .map(|v| index[v])
+                    .collect()
+            })
             .collect();
         Mesh { vertices, faces }
     }
@@ -291,7 +307,11 @@ mod tests {
     fn cube_corners() -> Vec<Vec3> {
         let mut v = Vec::new();
         for i in 0..8 {
-            v.push(Vec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64));
+            v.push(Vec3::new(
+                (i & 1) as f64,
+                ((i >> 1) & 1) as f64,
+                ((i >> 2) & 1) as f64,
+            ));
         }
         v
     }
@@ -321,9 +341,13 @@ mod tests {
     #[test]
     fn degenerate_inputs() {
         assert_eq!(convex_hull(&cube_corners()[..3]), Err(HullError::Flat));
-        let flat: Vec<Vec3> = (0..10).map(|i| Vec3::new(i as f64, (i * i) as f64, 0.0)).collect();
+        let flat: Vec<Vec3> = (0..10)
+            .map(|i| Vec3::new(i as f64, (i * i) as f64, 0.0))
+            .collect();
         assert_eq!(convex_hull(&flat), Err(HullError::Flat));
-        let line: Vec<Vec3> = (0..10).map(|i| Vec3::new(i as f64, 2.0 * i as f64, 3.0 * i as f64)).collect();
+        let line: Vec<Vec3> = (0..10)
+            .map(|i| Vec3::new(i as f64, 2.0 * i as f64, 3.0 * i as f64))
+            .collect();
         assert_eq!(convex_hull(&line), Err(HullError::Flat));
         let mut dup = cube_corners();
         dup.push(dup[5]);
@@ -331,7 +355,9 @@ mod tests {
         let mut nan = cube_corners();
         nan[2].y = f64::NAN;
         assert_eq!(convex_hull(&nan), Err(HullError::NotFinite(2)));
-        assert!(HullError::Flat.to_string().contains("fewer than 4 non-coplanar points"));
+        assert!(HullError::Flat
+            .to_string()
+            .contains("fewer than 4 non-coplanar points"));
     }
 
     #[test]
@@ -349,7 +375,12 @@ mod tests {
         let t = &cube_corners()[..4];
         // (0,0,0) (1,0,0) (0,1,0) (1,1,0) are coplanar.
         assert_eq!(convex_hull(t), Err(HullError::Flat));
-        let t = [cube_corners()[0], cube_corners()[1], cube_corners()[2], cube_corners()[4]];
+        let t = [
+            cube_corners()[0],
+            cube_corners()[1],
+            cube_corners()[2],
+            cube_corners()[4],
+        ];
         let m = convex_hull(&t).unwrap();
         assert_eq!((m.vertices.len(), m.faces.len()), (4, 4));
     }
@@ -358,7 +389,11 @@ mod tests {
     /// subset of them, and it is a valid convex polyhedron.
     #[test]
     fn random_points_hull() {
-        let config = Config { cases: 64, failure_persistence: None, ..Config::default() };
+        let config = Config {
+            cases: 64,
+            failure_persistence: None,
+            ..Config::default()
+        };
         let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[11; 32]);
         let mut runner = TestRunner::new_with_rng(config, rng);
         // Small integer grids make many coplanar and collinear cases.
@@ -378,7 +413,9 @@ mod tests {
                         let (a, b) = (uniq[0], uniq[1]);
                         let c = uniq.iter().copied().find(|&c| !collinear(a, b, c));
                         if let Some(c) = c {
-                            prop_assert!(uniq.iter().all(|&d| side_of_plane(a, b, c, d) == Sign::Zero));
+                            prop_assert!(uniq
+                                .iter()
+                                .all(|&d| side_of_plane(a, b, c, d) == Sign::Zero));
                         }
                     }
                     Err(e) => prop_assert!(false, "{e}"),
@@ -397,9 +434,14 @@ mod tests {
                             // Faces are merged: no two adjacent faces coplanar.
                         }
                         for e in &p.edges {
-                            let (f, g) = (&p.faces[e.faces[0] as usize], &p.faces[e.faces[1] as usize]);
+                            let (f, g) =
+                                (&p.faces[e.faces[0] as usize], &p.faces[e.faces[1] as usize]);
                             let q = |i: usize| p.vertices[f.vertices[i] as usize];
-                            let other = g.vertices.iter().map(|&i| p.vertices[i as usize]).find(|&v| side_of_plane(q(0), q(1), q(2), v) != Sign::Zero);
+                            let other = g
+                                .vertices
+                                .iter()
+                                .map(|&i| p.vertices[i as usize])
+                                .find(|&v| side_of_plane(q(0), q(1), q(2), v) != Sign::Zero);
                             prop_assert!(other.is_some(), "adjacent coplanar faces not merged");
                         }
                     }

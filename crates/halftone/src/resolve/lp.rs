@@ -33,7 +33,13 @@ fn shuffle(m: usize, seed: u64) -> Vec<usize> {
 
 /// Maximises `c . x` over `lo <= x <= hi` and `rows`, each row
 /// `[a_0, .., a_{d-1}, b]` meaning `a . x <= b`. `None` when infeasible.
-pub fn maximize(c: &[f64], rows: &[Vec<f64>], lo: &[f64], hi: &[f64], seed: u64) -> Option<Vec<f64>> {
+pub fn maximize(
+    c: &[f64],
+    rows: &[Vec<f64>],
+    lo: &[f64],
+    hi: &[f64],
+    seed: u64,
+) -> Option<Vec<f64>> {
     let d = c.len();
     let w = d + 1;
     let order = shuffle(rows.len(), seed);
@@ -71,7 +77,9 @@ fn solve(d: usize, c: &[f64], cons: &[f64], lo: &[f64], hi: &[f64]) -> Option<Ve
         }
         return Some(vec![if c[0] >= 0.0 { h } else { l }]);
     }
-    let mut x: Vec<f64> = (0..d).map(|j| if c[j] >= 0.0 { hi[j] } else { lo[j] }).collect();
+    let mut x: Vec<f64> = (0..d)
+        .map(|j| if c[j] >= 0.0 { hi[j] } else { lo[j] })
+        .collect();
     for i in 0..m {
         let a = &cons[i * w..i * w + d];
         let b = cons[i * w + d];
@@ -81,7 +89,17 @@ fn solve(d: usize, c: &[f64], cons: &[f64], lo: &[f64], hi: &[f64]) -> Option<Ve
             continue;
         }
         // The optimum moves onto a . x = b: eliminate x_j.
-        let (j, aj) = a.iter().copied().enumerate().fold((0, 0.0f64), |(bj, bv), (k, v)| if v.abs() > bv.abs() { (k, v) } else { (bj, bv) });
+        let (j, aj) = a
+            .iter()
+            .copied()
+            .enumerate()
+            .fold((0, 0.0f64), |(bj, bv), (k, v)| {
+                if v.abs() > bv.abs() {
+                    (k, v)
+                } else {
+                    (bj, bv)
+                }
+            });
         if aj == 0.0 {
             return None; // 0 <= b < 0
         }
@@ -107,7 +125,11 @@ fn solve(d: usize, c: &[f64], cons: &[f64], lo: &[f64], hi: &[f64]) -> Option<Ve
             }
             sub.push(row[d] - pj * bj);
         }
-        let c2: Vec<f64> = (0..d).filter(|&k| k != j).zip(&r).map(|(k, &rv)| c[k] - c[j] * rv).collect();
+        let c2: Vec<f64> = (0..d)
+            .filter(|&k| k != j)
+            .zip(&r)
+            .map(|(k, &rv)| c[k] - c[j] * rv)
+            .collect();
         let lo2: Vec<f64> = (0..d).filter(|&k| k != j).map(|k| lo[k]).collect();
         let hi2: Vec<f64> = (0..d).filter(|&k| k != j).map(|k| hi[k]).collect();
         let y = solve(d - 1, &c2, &sub, &lo2, &hi2)?;
@@ -134,7 +156,10 @@ mod tests {
         // max x + y, x + 2y <= 4, 3x + y <= 6, box [0, 10]^2: optimum (1.6, 1.2).
         let rows = vec![vec![1.0, 2.0, 4.0], vec![3.0, 1.0, 6.0]];
         let x = maximize(&[1.0, 1.0], &rows, &[0.0, 0.0], &[10.0, 10.0], 1).unwrap();
-        assert!((x[0] - 1.6).abs() < 1e-12 && (x[1] - 1.2).abs() < 1e-12, "{x:?}");
+        assert!(
+            (x[0] - 1.6).abs() < 1e-12 && (x[1] - 1.2).abs() < 1e-12,
+            "{x:?}"
+        );
         // Infeasible: x <= -1 within x >= 0.
         let rows = vec![vec![1.0, 0.0, -1.0]];
         assert!(maximize(&[1.0, 1.0], &rows, &[0.0, 0.0], &[10.0, 10.0], 1).is_none());
@@ -165,7 +190,9 @@ mod tests {
         // Random 2-D LPs against checking all vertices of the arrangement.
         let mut s = 12345u64;
         let mut rnd = move || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
         };
         for _ in 0..200 {

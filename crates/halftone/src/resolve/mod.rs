@@ -55,7 +55,10 @@ pub struct ResolveOptions {
 
 impl Default for ResolveOptions {
     fn default() -> Self {
-        ResolveOptions { frame: Frame::PRINTER, tones: 20 }
+        ResolveOptions {
+            frame: Frame::PRINTER,
+            tones: 20,
+        }
     }
 }
 
@@ -64,11 +67,21 @@ impl Default for ResolveOptions {
 pub fn resolve(scene: &Scene, options: &ResolveOptions) -> Result<Model> {
     let frame = options.frame;
     let frame_ok = |x: f64| x.is_finite() && x > 0.0;
-    if !(frame_ok(frame.width) && frame_ok(frame.height) && frame_ok(frame.unit_width_mm) && frame_ok(frame.unit_height_mm)) {
-        return Err(Error::new(ErrorKind::BadNumber, "the device frame must have a positive, finite size"));
+    if !(frame_ok(frame.width)
+        && frame_ok(frame.height)
+        && frame_ok(frame.unit_width_mm)
+        && frame_ok(frame.unit_height_mm))
+    {
+        return Err(Error::new(
+            ErrorKind::BadNumber,
+            "the device frame must have a positive, finite size",
+        ));
     }
     if options.tones == 0 {
-        return Err(Error::new(ErrorKind::BadNumber, "the device needs at least one tone step"));
+        return Err(Error::new(
+            ErrorKind::BadNumber,
+            "the device needs at least one tone step",
+        ));
     }
     let mut expander = Expander::new(scene)?;
     expander.count_scene()?;
@@ -78,8 +91,14 @@ pub fn resolve(scene: &Scene, options: &ResolveOptions) -> Result<Model> {
     let ground = camera::ground(scene.ground.as_ref())?;
     let mut lines = Vec::with_capacity(scene.lines.len());
     for l in &scene.lines {
-        if !(l.from.is_finite() && l.to.is_finite()) || l.from.max_abs().max(l.to.max_abs()) > MAX_COORDINATE {
-            return Err(Error::new(ErrorKind::BadNumber, format!("a line in space needs finite coordinates of at most {MAX_COORDINATE:e}")).at(l.at.clone()));
+        if !(l.from.is_finite() && l.to.is_finite())
+            || l.from.max_abs().max(l.to.max_abs()) > MAX_COORDINATE
+        {
+            return Err(Error::new(
+                ErrorKind::BadNumber,
+                format!("a line in space needs finite coordinates of at most {MAX_COORDINATE:e}"),
+            )
+            .at(l.at.clone()));
         }
         lines.push([l.from, l.to]);
     }
@@ -111,7 +130,13 @@ pub fn resolve(scene: &Scene, options: &ResolveOptions) -> Result<Model> {
         }
     };
     if ground.is_some() && camera.eye.z < 0.0 {
-        let e = Error::new(ErrorKind::BadCamera, format!("the camera's eye is below the ground (z = {})", camera.eye.z));
+        let e = Error::new(
+            ErrorKind::BadCamera,
+            format!(
+                "the camera's eye is below the ground (z = {})",
+                camera.eye.z
+            ),
+        );
         return Err(match &scene.camera {
             Some(s) => e.at(s.at.clone()),
             None => e,
@@ -121,7 +146,10 @@ pub fn resolve(scene: &Scene, options: &ResolveOptions) -> Result<Model> {
     // Facets, and the exact vertex total before building anything.
     let view = View::new(&camera, frame);
     let half = (camera.fov_deg.to_radians() / 2.0).tan();
-    let focal_units = frame.width * frame.unit_width_mm / 2.0 / half / frame.unit_width_mm.min(frame.unit_height_mm);
+    let focal_units = frame.width * frame.unit_width_mm
+        / 2.0
+        / half
+        / frame.unit_width_mm.min(frame.unit_height_mm);
     let mut facets = Vec::with_capacity(leaves.len());
     let mut total: u64 = 0;
     for leaf in &leaves {
@@ -152,7 +180,13 @@ pub fn resolve(scene: &Scene, options: &ResolveOptions) -> Result<Model> {
         None => e,
     })?;
     validate::check_interpenetration(&polyhedra)?;
-    Ok(Model { polyhedra, ground, light, camera, lines })
+    Ok(Model {
+        polyhedra,
+        ground,
+        light,
+        camera,
+        lines,
+    })
 }
 
 /// The facets of a leaf: its fixed detail, or `detail auto` from its
@@ -163,11 +197,18 @@ fn leaf_facets(leaf: &Leaf, view: &View, focal_units: f64, tones: u32) -> Facets
         Detail::Fixed { around, bands } => expand::fixed_facets(around, bands),
         Detail::Auto => {
             let Some((r, centre)) = primitives::curved_extent(&leaf.object.shape) else {
-                return Facets { around: detail::AUTO_AROUND_MIN, bands: detail::AUTO_BANDS_MIN };
+                return Facets {
+                    around: detail::AUTO_AROUND_MIN,
+                    bands: detail::AUTO_BANDS_MIN,
+                };
             };
             let radius = r * leaf.transform.stretch();
             let depth = view.depth(leaf.transform.apply(centre));
-            let projected = if depth > 0.0 { radius * focal_units / depth } else { 0.0 };
+            let projected = if depth > 0.0 {
+                radius * focal_units / depth
+            } else {
+                0.0
+            };
             detail::auto_detail(projected, leaf.k, tones)
         }
     }
@@ -176,10 +217,14 @@ fn leaf_facets(leaf: &Leaf, view: &View, focal_units: f64, tones: u32) -> Facets
 /// Builds one leaf's polyhedron in world coordinates.
 fn build(leaf: &Leaf, facets: Facets) -> Result<Polyhedron> {
     let obj = leaf.object;
-    let fail = |kind: ErrorKind, m: String| Error::new(kind, m).object(&leaf.name).at(obj.at.clone());
+    let fail =
+        |kind: ErrorKind, m: String| Error::new(kind, m).object(&leaf.name).at(obj.at.clone());
     let place = |pts: &[Vec3]| -> Result<Vec<Vec3>> {
         let out: Vec<Vec3> = pts.iter().map(|&p| leaf.transform.apply(p)).collect();
-        if let Some(i) = out.iter().position(|p| !p.is_finite() || p.max_abs() > MAX_COORDINATE) {
+        if let Some(i) = out
+            .iter()
+            .position(|p| !p.is_finite() || p.max_abs() > MAX_COORDINATE)
+        {
             let p = out[i];
             return Err(fail(
                 ErrorKind::BadNumber,
@@ -209,7 +254,11 @@ fn build(leaf: &Leaf, facets: Facets) -> Result<Polyhedron> {
         }
     };
     Polyhedron::new(&leaf.name, leaf.k, vertices, faces).map_err(|e| {
-        let e = if e.object.is_none() { e.object(&leaf.name) } else { e };
+        let e = if e.object.is_none() {
+            e.object(&leaf.name)
+        } else {
+            e
+        };
         if e.location.is_none() {
             e.at(obj.at.clone())
         } else {

@@ -54,7 +54,10 @@ pub struct Facets {
 /// Whether the shape is curved (cylinder, cone, sphere): faceted at
 /// resolution, with a `detail`.
 pub fn is_curved(shape: &Shape) -> bool {
-    matches!(shape, Shape::Cylinder { .. } | Shape::Cone { .. } | Shape::Sphere { .. })
+    matches!(
+        shape,
+        Shape::Cylinder { .. } | Shape::Cone { .. } | Shape::Sphere { .. }
+    )
 }
 
 /// A short name of the shape's kind, for names of unnamed objects.
@@ -123,12 +126,26 @@ pub fn check(shape: &Shape) -> Result<(), String> {
             height.map_or(Ok(()), |h| positive("height", h))
         }
         Shape::Octahedron { radius } => positive("radius", radius),
-        Shape::Prism { sides, radius, height } | Shape::Pyramid { sides, radius, height } => {
+        Shape::Prism {
+            sides,
+            radius,
+            height,
+        }
+        | Shape::Pyramid {
+            sides,
+            radius,
+            height,
+        } => {
             sides_ok(sides)?;
             positive("radius", radius)?;
             positive("height", height)
         }
-        Shape::Frustum { sides, bottom, top, height } => {
+        Shape::Frustum {
+            sides,
+            bottom,
+            top,
+            height,
+        } => {
             sides_ok(sides)?;
             frustum_radii(bottom, top)?;
             positive("height", height)
@@ -137,7 +154,11 @@ pub fn check(shape: &Shape) -> Result<(), String> {
             positive("radius", radius)?;
             positive("height", height)
         }
-        Shape::Cone { radius, height, top } => {
+        Shape::Cone {
+            radius,
+            height,
+            top,
+        } => {
             frustum_radii(radius, top)?;
             positive("height", height)
         }
@@ -160,7 +181,13 @@ fn frustum_radii(bottom: f64, top: f64) -> Result<(), String> {
 /// primitives.
 pub fn vertex_count(shape: &Shape, facets: Facets) -> Option<u64> {
     let n = |s: u32| s as u64;
-    let frustum = |s: u64, bottom: f64, top: f64| if bottom == 0.0 || top == 0.0 { s + 1 } else { 2 * s };
+    let frustum = |s: u64, bottom: f64, top: f64| {
+        if bottom == 0.0 || top == 0.0 {
+            s + 1
+        } else {
+            2 * s
+        }
+    };
     Some(match *shape {
         Shape::Box { .. } => 8,
         Shape::Wedge { .. } => 6,
@@ -168,7 +195,9 @@ pub fn vertex_count(shape: &Shape, facets: Facets) -> Option<u64> {
         Shape::Octahedron { .. } => 6,
         Shape::Prism { sides, .. } => 2 * n(sides),
         Shape::Pyramid { sides, .. } => n(sides) + 1,
-        Shape::Frustum { sides, bottom, top, .. } => frustum(n(sides), bottom, top),
+        Shape::Frustum {
+            sides, bottom, top, ..
+        } => frustum(n(sides), bottom, top),
         Shape::Cylinder { .. } => 2 * n(facets.around),
         Shape::Cone { radius, top, .. } => frustum(n(facets.around), radius, top),
         Shape::Sphere { .. } => n(facets.around) * (n(facets.bands) - 1) + 2,
@@ -184,19 +213,37 @@ pub fn vertex_count(shape: &Shape, facets: Facets) -> Option<u64> {
 pub fn local_bounds(shape: &Shape) -> Option<(Vec3, Vec3)> {
     let round = |r: f64, h: f64| (Vec3::new(-r, -r, 0.0), Vec3::new(r, r, h));
     Some(match *shape {
-        Shape::Box { size } | Shape::Wedge { size } => {
-            (Vec3::new(-size.x / 2.0, -size.y / 2.0, 0.0), Vec3::new(size.x / 2.0, size.y / 2.0, size.z))
+        Shape::Box { size } | Shape::Wedge { size } => (
+            Vec3::new(-size.x / 2.0, -size.y / 2.0, 0.0),
+            Vec3::new(size.x / 2.0, size.y / 2.0, size.z),
+        ),
+        Shape::Tetrahedron { radius, height } => {
+            round(radius, height.unwrap_or(radius * 2f64.sqrt()))
         }
-        Shape::Tetrahedron { radius, height } => round(radius, height.unwrap_or(radius * 2f64.sqrt())),
         Shape::Octahedron { radius } => round(radius, 2.0 * radius),
-        Shape::Prism { radius, height, .. } | Shape::Pyramid { radius, height, .. } => round(radius, height),
-        Shape::Frustum { bottom, top, height, .. } => round(bottom.max(top), height),
+        Shape::Prism { radius, height, .. } | Shape::Pyramid { radius, height, .. } => {
+            round(radius, height)
+        }
+        Shape::Frustum {
+            bottom,
+            top,
+            height,
+            ..
+        } => round(bottom.max(top), height),
         Shape::Cylinder { radius, height } => round(radius, height),
-        Shape::Cone { radius, height, top } => round(radius.max(top), height),
+        Shape::Cone {
+            radius,
+            height,
+            top,
+        } => round(radius.max(top), height),
         Shape::Sphere { radius } => round(radius, 2.0 * radius),
-        Shape::Polyhedron { vertices: ref pts, .. } | Shape::Hull { points: ref pts } => {
+        Shape::Polyhedron {
+            vertices: ref pts, ..
+        }
+        | Shape::Hull { points: ref pts } => {
             let first = *pts.first()?;
-            pts.iter().fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)))
+            pts.iter()
+                .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)))
         }
         _ => return None,
     })
@@ -207,7 +254,11 @@ pub fn local_bounds(shape: &Shape) -> Option<(Vec3, Vec3)> {
 pub fn curved_extent(shape: &Shape) -> Option<(f64, Vec3)> {
     match *shape {
         Shape::Cylinder { radius, height } => Some((radius, Vec3::new(0.0, 0.0, height / 2.0))),
-        Shape::Cone { radius, height, top } => Some((radius.max(top), Vec3::new(0.0, 0.0, height / 2.0))),
+        Shape::Cone {
+            radius,
+            height,
+            top,
+        } => Some((radius.max(top), Vec3::new(0.0, 0.0, height / 2.0))),
         Shape::Sphere { radius } => Some((radius, Vec3::new(0.0, 0.0, radius))),
         _ => None,
     }
@@ -242,7 +293,11 @@ fn frustum(n: u32, bottom: f64, top: f64, h: f64) -> Mesh {
     let nn = n;
     let mut m = Mesh::default();
     if top == 0.0 || bottom == 0.0 {
-        let (r, z_ring, z_apex) = if top == 0.0 { (bottom, 0.0, h) } else { (top, h, 0.0) };
+        let (r, z_ring, z_apex) = if top == 0.0 {
+            (bottom, 0.0, h)
+        } else {
+            (top, h, 0.0)
+        };
         m.vertices.extend(ring(n, r, z_ring));
         m.vertices.push(Vec3::new(0.0, 0.0, z_apex));
         m.faces.push((0..nn).collect());
@@ -267,7 +322,11 @@ fn sphere(r: f64, n: u32, bands: u32) -> Mesh {
     m.vertices.push(Vec3::new(0.0, 0.0, 0.0));
     for j in 1..bands {
         let theta = PI * j as f64 / bands as f64;
-        let (s, c) = if 2 * j == bands { (1.0, 0.0) } else { theta.sin_cos() };
+        let (s, c) = if 2 * j == bands {
+            (1.0, 0.0)
+        } else {
+            theta.sin_cos()
+        };
         m.vertices.extend(ring(n, r * s, r - r * c));
     }
     let top = m.vertices.len() as u32;
@@ -278,11 +337,13 @@ fn sphere(r: f64, n: u32, bands: u32) -> Mesh {
     }
     for j in 1..bands - 1 {
         for i in 0..n {
-            m.faces.push(vec![at(j, i), at(j, i + 1), at(j + 1, i + 1), at(j + 1, i)]);
+            m.faces
+                .push(vec![at(j, i), at(j, i + 1), at(j + 1, i + 1), at(j + 1, i)]);
         }
     }
     for i in 0..n {
-        m.faces.push(vec![at(bands - 1, i), at(bands - 1, i + 1), top]);
+        m.faces
+            .push(vec![at(bands - 1, i), at(bands - 1, i + 1), top]);
     }
     m
 }
@@ -349,13 +410,32 @@ pub fn mesh(shape: &Shape, facets: Facets) -> Option<Mesh> {
                 Vec3::new(0.0, 0.0, 0.0),
                 Vec3::new(0.0, 0.0, 2.0 * r),
             ],
-            faces: (0..4u32).flat_map(|i| [vec![i, (i + 1) % 4, 4], vec![i, (i + 1) % 4, 5]]).collect(),
+            faces: (0..4u32)
+                .flat_map(|i| [vec![i, (i + 1) % 4, 4], vec![i, (i + 1) % 4, 5]])
+                .collect(),
         },
-        Shape::Prism { sides, radius, height } => frustum(sides, radius, radius, height),
-        Shape::Pyramid { sides, radius, height } => frustum(sides, radius, 0.0, height),
-        Shape::Frustum { sides, bottom, top, height } => frustum(sides, bottom, top, height),
+        Shape::Prism {
+            sides,
+            radius,
+            height,
+        } => frustum(sides, radius, radius, height),
+        Shape::Pyramid {
+            sides,
+            radius,
+            height,
+        } => frustum(sides, radius, 0.0, height),
+        Shape::Frustum {
+            sides,
+            bottom,
+            top,
+            height,
+        } => frustum(sides, bottom, top, height),
         Shape::Cylinder { radius, height } => frustum(facets.around, radius, radius, height),
-        Shape::Cone { radius, height, top } => frustum(facets.around, radius, top, height),
+        Shape::Cone {
+            radius,
+            height,
+            top,
+        } => frustum(facets.around, radius, top, height),
         Shape::Sphere { radius } => sphere(radius, facets.around, facets.bands),
         _ => return None,
     })
@@ -366,12 +446,18 @@ mod tests {
     use super::*;
     use crate::model::Polyhedron;
 
-    const F: Facets = Facets { around: 12, bands: 6 };
+    const F: Facets = Facets {
+        around: 12,
+        bands: 6,
+    };
 
     fn build(shape: &Shape, facets: Facets) -> Polyhedron {
         check(shape).unwrap();
         let m = mesh(shape, facets).unwrap();
-        assert_eq!(m.vertices.len() as u64, vertex_count(shape, facets).unwrap());
+        assert_eq!(
+            m.vertices.len() as u64,
+            vertex_count(shape, facets).unwrap()
+        );
         Polyhedron::new("p", 0.5, m.vertices, m.faces).unwrap()
     }
 
@@ -390,19 +476,99 @@ mod tests {
     fn table_counts() {
         let v = |x, y, z| Vec3::new(x, y, z);
         let cases: Vec<(Shape, (usize, usize))> = vec![
-            (Shape::Box { size: v(2.0, 3.0, 1.0) }, (8, 6)),
-            (Shape::Wedge { size: v(2.0, 3.0, 1.0) }, (6, 5)),
-            (Shape::Tetrahedron { radius: 1.0, height: None }, (4, 4)),
-            (Shape::Tetrahedron { radius: 1.0, height: Some(5.0) }, (4, 4)),
+            (
+                Shape::Box {
+                    size: v(2.0, 3.0, 1.0),
+                },
+                (8, 6),
+            ),
+            (
+                Shape::Wedge {
+                    size: v(2.0, 3.0, 1.0),
+                },
+                (6, 5),
+            ),
+            (
+                Shape::Tetrahedron {
+                    radius: 1.0,
+                    height: None,
+                },
+                (4, 4),
+            ),
+            (
+                Shape::Tetrahedron {
+                    radius: 1.0,
+                    height: Some(5.0),
+                },
+                (4, 4),
+            ),
             (Shape::Octahedron { radius: 1.0 }, (6, 8)),
-            (Shape::Prism { sides: 5, radius: 1.0, height: 2.0 }, (10, 7)),
-            (Shape::Pyramid { sides: 7, radius: 1.0, height: 2.0 }, (8, 8)),
-            (Shape::Frustum { sides: 6, bottom: 2.0, top: 1.0, height: 2.0 }, (12, 8)),
-            (Shape::Frustum { sides: 6, bottom: 2.0, top: 0.0, height: 2.0 }, (7, 7)),
-            (Shape::Frustum { sides: 6, bottom: 0.0, top: 2.0, height: 2.0 }, (7, 7)),
-            (Shape::Cylinder { radius: 1.0, height: 3.0 }, (24, 14)),
-            (Shape::Cone { radius: 1.0, height: 3.0, top: 0.0 }, (13, 13)),
-            (Shape::Cone { radius: 1.0, height: 3.0, top: 0.5 }, (24, 14)),
+            (
+                Shape::Prism {
+                    sides: 5,
+                    radius: 1.0,
+                    height: 2.0,
+                },
+                (10, 7),
+            ),
+            (
+                Shape::Pyramid {
+                    sides: 7,
+                    radius: 1.0,
+                    height: 2.0,
+                },
+                (8, 8),
+            ),
+            (
+                Shape::Frustum {
+                    sides: 6,
+                    bottom: 2.0,
+                    top: 1.0,
+                    height: 2.0,
+                },
+                (12, 8),
+            ),
+            (
+                Shape::Frustum {
+                    sides: 6,
+                    bottom: 2.0,
+                    top: 0.0,
+                    height: 2.0,
+                },
+                (7, 7),
+            ),
+            (
+                Shape::Frustum {
+                    sides: 6,
+                    bottom: 0.0,
+                    top: 2.0,
+                    height: 2.0,
+                },
+                (7, 7),
+            ),
+            (
+                Shape::Cylinder {
+                    radius: 1.0,
+                    height: 3.0,
+                },
+                (24, 14),
+            ),
+            (
+                Shape::Cone {
+                    radius: 1.0,
+                    height: 3.0,
+                    top: 0.0,
+                },
+                (13, 13),
+            ),
+            (
+                Shape::Cone {
+                    radius: 1.0,
+                    height: 3.0,
+                    top: 0.5,
+                },
+                (24, 14),
+            ),
             (Shape::Sphere { radius: 1.0 }, (12 * 5 + 2, 12 * 6)),
         ];
         for (s, want) in cases {
@@ -413,46 +579,118 @@ mod tests {
             assert!((p.min.y + p.max.y).abs() < 1e-12, "{s:?} centred in y");
         }
         // Minimal sphere: two bands is a bipyramid.
-        let p = build(&Shape::Sphere { radius: 1.0 }, Facets { around: 3, bands: 2 });
+        let p = build(
+            &Shape::Sphere { radius: 1.0 },
+            Facets {
+                around: 3,
+                bands: 2,
+            },
+        );
         assert_eq!(counts(&p), (5, 6));
     }
 
     #[test]
     fn placement_and_exact_geometry() {
-        let p = build(&Shape::Box { size: Vec3::new(2.0, 4.0, 1.0) }, F);
-        assert_eq!((p.min, p.max), (Vec3::new(-1.0, -2.0, 0.0), Vec3::new(1.0, 2.0, 1.0)));
-        let p = build(&Shape::Sphere { radius: 2.0 }, Facets { around: 8, bands: 4 });
-        assert_eq!((p.min, p.max), (Vec3::new(-2.0, -2.0, 0.0), Vec3::new(2.0, 2.0, 4.0)));
+        let p = build(
+            &Shape::Box {
+                size: Vec3::new(2.0, 4.0, 1.0),
+            },
+            F,
+        );
+        assert_eq!(
+            (p.min, p.max),
+            (Vec3::new(-1.0, -2.0, 0.0), Vec3::new(1.0, 2.0, 1.0))
+        );
+        let p = build(
+            &Shape::Sphere { radius: 2.0 },
+            Facets {
+                around: 8,
+                bands: 4,
+            },
+        );
+        assert_eq!(
+            (p.min, p.max),
+            (Vec3::new(-2.0, -2.0, 0.0), Vec3::new(2.0, 2.0, 4.0))
+        );
         // Inscribed: every vertex on the sphere.
         for v in &p.vertices {
             assert!(((*v - Vec3::new(0.0, 0.0, 2.0)).length() - 2.0).abs() < 1e-12);
         }
-        let p = build(&Shape::Tetrahedron { radius: 1.0, height: None }, F);
+        let p = build(
+            &Shape::Tetrahedron {
+                radius: 1.0,
+                height: None,
+            },
+            F,
+        );
         // Regular: all six edges the same length.
-        let l: Vec<f64> = p.edges.iter().map(|e| (p.vertices[e.vertices[0] as usize] - p.vertices[e.vertices[1] as usize]).length()).collect();
+        let l: Vec<f64> = p
+            .edges
+            .iter()
+            .map(|e| {
+                (p.vertices[e.vertices[0] as usize] - p.vertices[e.vertices[1] as usize]).length()
+            })
+            .collect();
         for x in &l {
             assert!((x - 3f64.sqrt()).abs() < 1e-12, "{l:?}");
         }
         assert_eq!(p.vertices[0], Vec3::new(1.0, 0.0, 0.0), "vertex 0 on +x");
-        let p = build(&Shape::Prism { sides: 4, radius: 1.0, height: 1.0 }, F);
-        assert_eq!((p.min, p.max), (Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 1.0)));
+        let p = build(
+            &Shape::Prism {
+                sides: 4,
+                radius: 1.0,
+                height: 1.0,
+            },
+            F,
+        );
+        assert_eq!(
+            (p.min, p.max),
+            (Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 1.0))
+        );
         // Odd n: circumcentre on the axis.
-        let p = build(&Shape::Prism { sides: 3, radius: 1.0, height: 1.0 }, F);
+        let p = build(
+            &Shape::Prism {
+                sides: 3,
+                radius: 1.0,
+                height: 1.0,
+            },
+            F,
+        );
         assert!((p.min.x + 0.5).abs() < 1e-12 && p.max.x == 1.0);
-        let p = build(&Shape::Wedge { size: Vec3::new(2.0, 2.0, 1.0) }, F);
+        let p = build(
+            &Shape::Wedge {
+                size: Vec3::new(2.0, 2.0, 1.0),
+            },
+            F,
+        );
         let top: Vec<_> = p.vertices.iter().filter(|v| v.z == 1.0).collect();
         assert!(top.iter().all(|v| v.x == -1.0) && top.len() == 2);
         let p = build(&Shape::Octahedron { radius: 1.5 }, F);
-        assert_eq!((p.min, p.max), (Vec3::new(-1.5, -1.5, 0.0), Vec3::new(1.5, 1.5, 3.0)));
+        assert_eq!(
+            (p.min, p.max),
+            (Vec3::new(-1.5, -1.5, 0.0), Vec3::new(1.5, 1.5, 3.0))
+        );
     }
 
     #[test]
     fn local_bounds_contain_the_mesh() {
         let shapes = [
             Shape::Sphere { radius: 1.0 },
-            Shape::Cone { radius: 1.0, height: 2.0, top: 1.5 },
-            Shape::Tetrahedron { radius: 1.0, height: None },
-            Shape::Frustum { sides: 5, bottom: 1.0, top: 2.0, height: 1.0 },
+            Shape::Cone {
+                radius: 1.0,
+                height: 2.0,
+                top: 1.5,
+            },
+            Shape::Tetrahedron {
+                radius: 1.0,
+                height: None,
+            },
+            Shape::Frustum {
+                sides: 5,
+                bottom: 1.0,
+                top: 2.0,
+                height: 1.0,
+            },
         ];
         for s in &shapes {
             let (lo, hi) = local_bounds(s).unwrap();
@@ -467,18 +705,56 @@ mod tests {
     fn bad_numbers_are_refused() {
         let v = |x, y, z| Vec3::new(x, y, z);
         let bad = [
-            Shape::Box { size: v(0.0, 1.0, 1.0) },
-            Shape::Box { size: v(1.0, f64::NAN, 1.0) },
-            Shape::Wedge { size: v(1.0, 1.0, -1.0) },
-            Shape::Box { size: v(1.0, 1.0, 1e13) },
-            Shape::Tetrahedron { radius: 1.0, height: Some(0.0) },
-            Shape::Octahedron { radius: f64::INFINITY },
-            Shape::Prism { sides: 2, radius: 1.0, height: 1.0 },
-            Shape::Pyramid { sides: 5, radius: -1.0, height: 1.0 },
-            Shape::Frustum { sides: 5, bottom: 0.0, top: 0.0, height: 1.0 },
-            Shape::Frustum { sides: 5, bottom: 1.0, top: -1.0, height: 1.0 },
-            Shape::Cylinder { radius: 1.0, height: 0.0 },
-            Shape::Cone { radius: 0.0, height: 1.0, top: 0.0 },
+            Shape::Box {
+                size: v(0.0, 1.0, 1.0),
+            },
+            Shape::Box {
+                size: v(1.0, f64::NAN, 1.0),
+            },
+            Shape::Wedge {
+                size: v(1.0, 1.0, -1.0),
+            },
+            Shape::Box {
+                size: v(1.0, 1.0, 1e13),
+            },
+            Shape::Tetrahedron {
+                radius: 1.0,
+                height: Some(0.0),
+            },
+            Shape::Octahedron {
+                radius: f64::INFINITY,
+            },
+            Shape::Prism {
+                sides: 2,
+                radius: 1.0,
+                height: 1.0,
+            },
+            Shape::Pyramid {
+                sides: 5,
+                radius: -1.0,
+                height: 1.0,
+            },
+            Shape::Frustum {
+                sides: 5,
+                bottom: 0.0,
+                top: 0.0,
+                height: 1.0,
+            },
+            Shape::Frustum {
+                sides: 5,
+                bottom: 1.0,
+                top: -1.0,
+                height: 1.0,
+            },
+            Shape::Cylinder {
+                radius: 1.0,
+                height: 0.0,
+            },
+            Shape::Cone {
+                radius: 0.0,
+                height: 1.0,
+                top: 0.0,
+            },
             Shape::Sphere { radius: 0.0 },
         ];
         for s in &bad {

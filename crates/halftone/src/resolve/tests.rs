@@ -4,7 +4,8 @@ use super::*;
 use crate::error::ErrorKind;
 use crate::geom::{side_of_plane, Sign};
 use crate::scene::{
-    CameraSpec, Defaults, Definition, Detail, GroundSpec, LightSpec, Location, Object, SpaceLine, Transform,
+    CameraSpec, Defaults, Definition, Detail, GroundSpec, LightSpec, Location, Object, SpaceLine,
+    Transform,
 };
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -15,15 +16,28 @@ fn v(x: f64, y: f64, z: f64) -> Vec3 {
 }
 
 fn loc(line: u32, column: u32) -> Location {
-    Location { file: Default::default(), line, column }
+    Location {
+        file: Default::default(),
+        line,
+        column,
+    }
 }
 
 fn obj(shape: Shape) -> Object {
-    Object { name: None, shape, k: None, detail: None, transforms: vec![], at: loc(1, 1) }
+    Object {
+        name: None,
+        shape,
+        k: None,
+        detail: None,
+        transforms: vec![],
+        at: loc(1, 1),
+    }
 }
 
 fn cube(size: f64) -> Object {
-    obj(Shape::Box { size: v(size, size, size) })
+    obj(Shape::Box {
+        size: v(size, size, size),
+    })
 }
 
 fn named(mut o: Object, name: &str) -> Object {
@@ -42,11 +56,21 @@ fn moved(mut o: Object, t: Vec3) -> Object {
 }
 
 fn far_camera() -> Option<CameraSpec> {
-    Some(CameraSpec { eye: v(60.0, -80.0, 50.0), look_at: v(0.0, 0.0, 0.0), up: Vec3::Z, fov_deg: 40.0, at: loc(1, 1) })
+    Some(CameraSpec {
+        eye: v(60.0, -80.0, 50.0),
+        look_at: v(0.0, 0.0, 0.0),
+        up: Vec3::Z,
+        fov_deg: 40.0,
+        at: loc(1, 1),
+    })
 }
 
 fn scene(objects: Vec<Object>) -> Scene {
-    Scene { camera: far_camera(), objects, ..Default::default() }
+    Scene {
+        camera: far_camera(),
+        objects,
+        ..Default::default()
+    }
 }
 
 fn run(s: &Scene) -> Result<Model> {
@@ -62,14 +86,30 @@ fn kind_and_object(s: &Scene) -> (ErrorKind, Option<String>) {
 
 #[test]
 fn one_box_resolves_with_defaults() {
-    let s = Scene { objects: vec![cube(2.0)], ..Default::default() };
+    let s = Scene {
+        objects: vec![cube(2.0)],
+        ..Default::default()
+    };
     let m = run(&s).unwrap();
-    assert_eq!(m.stats(), crate::Stats { polyhedra: 1, vertices: 8, planes: 6, lines: 0 });
+    assert_eq!(
+        m.stats(),
+        crate::Stats {
+            polyhedra: 1,
+            vertices: 8,
+            planes: 6,
+            lines: 0
+        }
+    );
     let p = &m.polyhedra[0];
     assert_eq!(p.name, "box@1:1");
     assert_eq!(p.k, crate::scene::DEFAULT_K);
     assert_eq!((p.min, p.max), (v(-1.0, -1.0, 0.0), v(1.0, 1.0, 2.0)));
-    assert_eq!(m.ground, Some(crate::Ground { k: crate::scene::DEFAULT_GROUND_K }));
+    assert_eq!(
+        m.ground,
+        Some(crate::Ground {
+            k: crate::scene::DEFAULT_GROUND_K
+        })
+    );
     assert!((m.light - camera::DEFAULT_LIGHT.normalized().unwrap()).max_abs() < 1e-15);
     assert_eq!(m.camera.target, v(0.0, 0.0, 1.0));
     assert_eq!(m.camera.up, Vec3::Z);
@@ -79,27 +119,81 @@ fn one_box_resolves_with_defaults() {
 #[test]
 fn curved_primitives_with_fixed_detail() {
     let mut s = obj(Shape::Sphere { radius: 1.0 });
-    s.detail = Some(Detail::Fixed { around: 10, bands: None });
-    let mut c = moved(obj(Shape::Cylinder { radius: 1.0, height: 2.0 }), v(5.0, 0.0, 0.0));
-    c.detail = Some(Detail::Fixed { around: 7, bands: None });
-    let mut k = moved(obj(Shape::Cone { radius: 1.0, height: 2.0, top: 0.0 }), v(-5.0, 0.0, 0.0));
-    k.detail = Some(Detail::Fixed { around: 9, bands: Some(3) });
-    let mut f = moved(obj(Shape::Cone { radius: 1.0, height: 2.0, top: 0.5 }), v(0.0, 5.0, 0.0));
-    f.detail = Some(Detail::Fixed { around: 9, bands: None });
+    s.detail = Some(Detail::Fixed {
+        around: 10,
+        bands: None,
+    });
+    let mut c = moved(
+        obj(Shape::Cylinder {
+            radius: 1.0,
+            height: 2.0,
+        }),
+        v(5.0, 0.0, 0.0),
+    );
+    c.detail = Some(Detail::Fixed {
+        around: 7,
+        bands: None,
+    });
+    let mut k = moved(
+        obj(Shape::Cone {
+            radius: 1.0,
+            height: 2.0,
+            top: 0.0,
+        }),
+        v(-5.0, 0.0, 0.0),
+    );
+    k.detail = Some(Detail::Fixed {
+        around: 9,
+        bands: Some(3),
+    });
+    let mut f = moved(
+        obj(Shape::Cone {
+            radius: 1.0,
+            height: 2.0,
+            top: 0.5,
+        }),
+        v(0.0, 5.0, 0.0),
+    );
+    f.detail = Some(Detail::Fixed {
+        around: 9,
+        bands: None,
+    });
     let m = run(&scene(vec![s, c, k, f])).unwrap();
-    let counts: Vec<(usize, usize)> = m.polyhedra.iter().map(|p| (p.vertices.len(), p.faces.len())).collect();
-    assert_eq!(counts, vec![(10 * 4 + 2, 10 * 5), (14, 9), (10, 10), (18, 11)]);
+    let counts: Vec<(usize, usize)> = m
+        .polyhedra
+        .iter()
+        .map(|p| (p.vertices.len(), p.faces.len()))
+        .collect();
+    assert_eq!(
+        counts,
+        vec![(10 * 4 + 2, 10 * 5), (14, 9), (10, 10), (18, 11)]
+    );
 }
 
 #[test]
 fn explicit_polyhedron_any_winding() {
-    let vertices = vec![v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0), v(0.0, 0.0, 1.0)];
+    let vertices = vec![
+        v(0.0, 0.0, 0.0),
+        v(1.0, 0.0, 0.0),
+        v(0.0, 1.0, 0.0),
+        v(0.0, 0.0, 1.0),
+    ];
     // Mixed windings.
     let faces = vec![vec![0, 1, 2], vec![0, 3, 1], vec![0, 2, 3], vec![1, 3, 2]];
-    let m = run(&scene(vec![obj(Shape::Polyhedron { vertices: vertices.clone(), faces })])).unwrap();
+    let m = run(&scene(vec![obj(Shape::Polyhedron {
+        vertices: vertices.clone(),
+        faces,
+    })]))
+    .unwrap();
     assert_eq!(m.polyhedra[0].faces.len(), 4);
     let bad = vec![vec![0, 1, 2], vec![0, 3, 1], vec![0, 2, 3]];
-    let (k, o) = kind_and_object(&scene(vec![named(obj(Shape::Polyhedron { vertices, faces: bad }), "tet")]));
+    let (k, o) = kind_and_object(&scene(vec![named(
+        obj(Shape::Polyhedron {
+            vertices,
+            faces: bad,
+        }),
+        "tet",
+    )]));
     assert_eq!((k, o.as_deref()), (ErrorKind::BadPolyhedron, Some("tet")));
 }
 
@@ -107,15 +201,41 @@ fn explicit_polyhedron_any_winding() {
 fn hull_through_resolve() {
     let mut pts = Vec::new();
     for i in 0..8 {
-        pts.push(v((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64));
+        pts.push(v(
+            (i & 1) as f64,
+            ((i >> 1) & 1) as f64,
+            ((i >> 2) & 1) as f64,
+        ));
     }
     pts.push(v(0.5, 0.5, 0.5));
-    let m = run(&scene(vec![obj(Shape::Hull { points: pts.clone() })])).unwrap();
-    assert_eq!(m.stats(), crate::Stats { polyhedra: 1, vertices: 8, planes: 6, lines: 0 });
-    let (k, o) = kind_and_object(&scene(vec![obj(Shape::Hull { points: pts[..3].to_vec() })]));
-    assert_eq!((k, o.as_deref()), (ErrorKind::BadPolyhedron, Some("hull@1:1")));
-    let e = run(&scene(vec![obj(Shape::Hull { points: pts[..4].to_vec() })])).unwrap_err();
-    assert!(e.message.contains("fewer than 4 non-coplanar points"), "{e}");
+    let m = run(&scene(vec![obj(Shape::Hull {
+        points: pts.clone(),
+    })]))
+    .unwrap();
+    assert_eq!(
+        m.stats(),
+        crate::Stats {
+            polyhedra: 1,
+            vertices: 8,
+            planes: 6,
+            lines: 0
+        }
+    );
+    let (k, o) = kind_and_object(&scene(vec![obj(Shape::Hull {
+        points: pts[..3].to_vec(),
+    })]));
+    assert_eq!(
+        (k, o.as_deref()),
+        (ErrorKind::BadPolyhedron, Some("hull@1:1"))
+    );
+    let e = run(&scene(vec![obj(Shape::Hull {
+        points: pts[..4].to_vec(),
+    })]))
+    .unwrap_err();
+    assert!(
+        e.message.contains("fewer than 4 non-coplanar points"),
+        "{e}"
+    );
     let mut dup = pts.clone();
     dup.push(pts[2]);
     let e = run(&scene(vec![obj(Shape::Hull { points: dup })])).unwrap_err();
@@ -127,20 +247,36 @@ fn hull_through_resolve() {
 #[test]
 fn transforms_apply_in_written_order_and_outer_after_inner() {
     let mut b = cube(1.0);
-    b.transforms = vec![Transform::Translate(v(2.0, 0.0, 0.0)), Transform::Rotate { degrees: 90.0, axis: Vec3::Z, through: Vec3::ZERO }];
+    b.transforms = vec![
+        Transform::Translate(v(2.0, 0.0, 0.0)),
+        Transform::Rotate {
+            degrees: 90.0,
+            axis: Vec3::Z,
+            through: Vec3::ZERO,
+        },
+    ];
     let m = run(&scene(vec![b.clone()])).unwrap();
     // Moved to x in [1.5, 2.5], then turned to y in [1.5, 2.5].
-    assert_eq!((m.polyhedra[0].min, m.polyhedra[0].max), (v(-0.5, 1.5, 0.0), v(0.5, 2.5, 1.0)));
+    assert_eq!(
+        (m.polyhedra[0].min, m.polyhedra[0].max),
+        (v(-0.5, 1.5, 0.0), v(0.5, 2.5, 1.0))
+    );
     let mut g = obj(Shape::Group { children: vec![b] });
     g.transforms = vec![Transform::Scale(v(2.0, 2.0, 2.0))];
     let m = run(&scene(vec![g])).unwrap();
-    assert_eq!((m.polyhedra[0].min, m.polyhedra[0].max), (v(-1.0, 3.0, 0.0), v(1.0, 5.0, 2.0)));
+    assert_eq!(
+        (m.polyhedra[0].min, m.polyhedra[0].max),
+        (v(-1.0, 3.0, 0.0), v(1.0, 5.0, 2.0))
+    );
 }
 
 #[test]
 fn non_uniform_scale_of_a_sphere() {
     let mut s = obj(Shape::Sphere { radius: 1.0 });
-    s.detail = Some(Detail::Fixed { around: 8, bands: None });
+    s.detail = Some(Detail::Fixed {
+        around: 8,
+        bands: None,
+    });
     s.transforms = vec![Transform::Scale(v(3.0, 1.0, 0.5))];
     let m = run(&scene(vec![s])).unwrap();
     let p = &m.polyhedra[0];
@@ -151,11 +287,20 @@ fn non_uniform_scale_of_a_sphere() {
 fn bad_transforms_name_the_object() {
     let mut b = named(cube(1.0), "flat");
     b.transforms = vec![Transform::Scale(v(1.0, 0.0, 1.0))];
-    assert_eq!(kind_and_object(&scene(vec![b])), (ErrorKind::BadNumber, Some("flat".into())));
+    assert_eq!(
+        kind_and_object(&scene(vec![b])),
+        (ErrorKind::BadNumber, Some("flat".into()))
+    );
     let mut b = named(cube(1.0), "far");
-    b.transforms = vec![Transform::Scale(v(1e10, 1e10, 1e10)), Transform::Scale(v(1e10, 1.0, 1.0))];
+    b.transforms = vec![
+        Transform::Scale(v(1e10, 1e10, 1e10)),
+        Transform::Scale(v(1e10, 1.0, 1.0)),
+    ];
     let e = run(&scene(vec![b])).unwrap_err();
-    assert_eq!((e.kind, e.object.as_deref()), (ErrorKind::BadNumber, Some("far")));
+    assert_eq!(
+        (e.kind, e.object.as_deref()),
+        (ErrorKind::BadNumber, Some("far"))
+    );
     assert!(e.message.contains("beyond"), "{e}");
 }
 
@@ -163,13 +308,25 @@ fn bad_transforms_name_the_object() {
 
 #[test]
 fn repeat_and_grid_counts_and_names() {
-    let r = at(obj(Shape::Repeat { count: 3, step: v(2.0, 0.0, 0.0), body: Box::new(at(cube(1.0), 2, 5)) }), 2, 1);
+    let r = at(
+        obj(Shape::Repeat {
+            count: 3,
+            step: v(2.0, 0.0, 0.0),
+            body: Box::new(at(cube(1.0), 2, 5)),
+        }),
+        2,
+        1,
+    );
     let m = run(&scene(vec![r])).unwrap();
     let names: Vec<&str> = m.polyhedra.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(names, ["box@2:5[0]", "box@2:5[1]", "box@2:5[2]"]);
     assert_eq!(m.polyhedra[2].min.x, 3.5);
     let g = named(
-        obj(Shape::Grid { counts: vec![2, 3], steps: vec![v(2.0, 0.0, 0.0), v(0.0, 2.0, 0.0)], body: Box::new(cube(1.0)) }),
+        obj(Shape::Grid {
+            counts: vec![2, 3],
+            steps: vec![v(2.0, 0.0, 0.0), v(0.0, 2.0, 0.0)],
+            body: Box::new(cube(1.0)),
+        }),
         "g",
     );
     let m = run(&scene(vec![g])).unwrap();
@@ -177,45 +334,142 @@ fn repeat_and_grid_counts_and_names() {
     assert_eq!(m.polyhedra[5].name, "g[1,2]");
     assert_eq!(m.polyhedra[5].min, v(1.5, 3.5, 0.0));
     // Groups and nesting.
-    let grp = named(obj(Shape::Group { children: vec![named(cube(1.0), "a"), named(moved(cube(1.0), v(0.0, 0.0, 1.0)), "b")] }), "pile");
-    let rep = obj(Shape::Repeat { count: 2, step: v(3.0, 0.0, 0.0), body: Box::new(grp) });
-    let outer = obj(Shape::Repeat { count: 2, step: v(0.0, 3.0, 0.0), body: Box::new(rep) });
+    let grp = named(
+        obj(Shape::Group {
+            children: vec![
+                named(cube(1.0), "a"),
+                named(moved(cube(1.0), v(0.0, 0.0, 1.0)), "b"),
+            ],
+        }),
+        "pile",
+    );
+    let rep = obj(Shape::Repeat {
+        count: 2,
+        step: v(3.0, 0.0, 0.0),
+        body: Box::new(grp),
+    });
+    let outer = obj(Shape::Repeat {
+        count: 2,
+        step: v(0.0, 3.0, 0.0),
+        body: Box::new(rep),
+    });
     let m = run(&scene(vec![outer])).unwrap();
     let names: Vec<&str> = m.polyhedra.iter().map(|p| p.name.as_str()).collect();
-    assert_eq!(names, ["pile[0][0]/a", "pile[0][0]/b", "pile[0][1]/a", "pile[0][1]/b", "pile[1][0]/a", "pile[1][0]/b", "pile[1][1]/a", "pile[1][1]/b"]);
+    assert_eq!(
+        names,
+        [
+            "pile[0][0]/a",
+            "pile[0][0]/b",
+            "pile[0][1]/a",
+            "pile[0][1]/b",
+            "pile[1][0]/a",
+            "pile[1][0]/b",
+            "pile[1][1]/a",
+            "pile[1][1]/b"
+        ]
+    );
     assert_eq!(m.polyhedra[7].min, v(2.5, 2.5, 1.0));
     // Empty generators.
-    let empty = obj(Shape::Repeat { count: 0, step: Vec3::X, body: Box::new(cube(1.0)) });
-    assert_eq!(run(&scene(vec![empty, cube(1.0)])).unwrap().polyhedra.len(), 1);
+    let empty = obj(Shape::Repeat {
+        count: 0,
+        step: Vec3::X,
+        body: Box::new(cube(1.0)),
+    });
+    assert_eq!(
+        run(&scene(vec![empty, cube(1.0)])).unwrap().polyhedra.len(),
+        1
+    );
 }
 
 #[test]
 fn definitions_and_use() {
-    let mut pillar = obj(Shape::Cylinder { radius: 0.5, height: 3.0 });
+    let mut pillar = obj(Shape::Cylinder {
+        radius: 0.5,
+        height: 3.0,
+    });
     pillar.k = Some(0.3);
-    pillar.detail = Some(Detail::Fixed { around: 8, bands: None });
-    let defs = vec![Definition { name: "pillar".into(), body: pillar, at: loc(1, 1) }];
-    let mut u1 = at(obj(Shape::Use { name: "pillar".into() }), 5, 1);
+    pillar.detail = Some(Detail::Fixed {
+        around: 8,
+        bands: None,
+    });
+    let defs = vec![Definition {
+        name: "pillar".into(),
+        body: pillar,
+        at: loc(1, 1),
+    }];
+    let mut u1 = at(
+        obj(Shape::Use {
+            name: "pillar".into(),
+        }),
+        5,
+        1,
+    );
     u1.transforms = vec![Transform::Translate(v(3.0, 0.0, 0.0))];
-    let mut u2 = at(obj(Shape::Use { name: "pillar".into() }), 6, 1);
+    let mut u2 = at(
+        obj(Shape::Use {
+            name: "pillar".into(),
+        }),
+        6,
+        1,
+    );
     u2.k = Some(0.9);
-    u2.detail = Some(Detail::Fixed { around: 12, bands: None });
-    let s = Scene { definitions: defs, objects: vec![u1, u2], camera: far_camera(), ..Default::default() };
+    u2.detail = Some(Detail::Fixed {
+        around: 12,
+        bands: None,
+    });
+    let s = Scene {
+        definitions: defs,
+        objects: vec![u1, u2],
+        camera: far_camera(),
+        ..Default::default()
+    };
     let m = run(&s).unwrap();
     assert_eq!(m.polyhedra[0].name, "pillar@5:1");
     assert_eq!((m.polyhedra[0].k, m.polyhedra[0].vertices.len()), (0.3, 16));
     assert_eq!(m.polyhedra[0].min.x, 2.5);
     assert_eq!((m.polyhedra[1].k, m.polyhedra[1].vertices.len()), (0.9, 24));
     // Unknown name, at the use's location.
-    let u = at(obj(Shape::Use { name: "nothing".into() }), 7, 3);
+    let u = at(
+        obj(Shape::Use {
+            name: "nothing".into(),
+        }),
+        7,
+        3,
+    );
     let e = run(&scene(vec![u])).unwrap_err();
     assert_eq!(e.kind, ErrorKind::UnknownName);
-    assert_eq!((e.location.as_ref().unwrap().line, e.location.as_ref().unwrap().column), (7, 3));
+    assert_eq!(
+        (
+            e.location.as_ref().unwrap().line,
+            e.location.as_ref().unwrap().column
+        ),
+        (7, 3)
+    );
     // Recursion, direct and indirect.
-    let a = obj(Shape::Group { children: vec![obj(Shape::Use { name: "b".into() })] });
-    let b = obj(Shape::Group { children: vec![cube(1.0), obj(Shape::Use { name: "a".into() })] });
-    let defs = vec![Definition { name: "a".into(), body: a, at: loc(1, 1) }, Definition { name: "b".into(), body: b, at: loc(2, 1) }];
-    let s = Scene { definitions: defs, objects: vec![obj(Shape::Use { name: "a".into() })], camera: far_camera(), ..Default::default() };
+    let a = obj(Shape::Group {
+        children: vec![obj(Shape::Use { name: "b".into() })],
+    });
+    let b = obj(Shape::Group {
+        children: vec![cube(1.0), obj(Shape::Use { name: "a".into() })],
+    });
+    let defs = vec![
+        Definition {
+            name: "a".into(),
+            body: a,
+            at: loc(1, 1),
+        },
+        Definition {
+            name: "b".into(),
+            body: b,
+            at: loc(2, 1),
+        },
+    ];
+    let s = Scene {
+        definitions: defs,
+        objects: vec![obj(Shape::Use { name: "a".into() })],
+        camera: far_camera(),
+        ..Default::default()
+    };
     let e = run(&s).unwrap_err();
     assert_eq!(e.kind, ErrorKind::UnknownName);
     assert!(e.message.contains("uses itself"), "{e}");
@@ -229,17 +483,32 @@ fn k_and_detail_inheritance() {
         s.detail = d;
         s
     };
-    let f = |n| Some(Detail::Fixed { around: n, bands: None });
+    let f = |n| {
+        Some(Detail::Fixed {
+            around: n,
+            bands: None,
+        })
+    };
     let mut g = obj(Shape::Group {
-        children: vec![sphere(None, None), moved(sphere(Some(0.2), f(6)), v(3.0, 0.0, 0.0))],
+        children: vec![
+            sphere(None, None),
+            moved(sphere(Some(0.2), f(6)), v(3.0, 0.0, 0.0)),
+        ],
     });
     g.k = Some(0.5);
     g.detail = f(8);
     let loose = moved(sphere(None, None), v(-3.0, 0.0, 0.0));
     let mut s = scene(vec![g, loose]);
-    s.defaults = Defaults { k: Some(0.7), detail: f(4) };
+    s.defaults = Defaults {
+        k: Some(0.7),
+        detail: f(4),
+    };
     let m = run(&s).unwrap();
-    let got: Vec<(f64, usize)> = m.polyhedra.iter().map(|p| (p.k, p.vertices.len())).collect();
+    let got: Vec<(f64, usize)> = m
+        .polyhedra
+        .iter()
+        .map(|p| (p.k, p.vertices.len()))
+        .collect();
     assert_eq!(got, vec![(0.5, 8 * 3 + 2), (0.2, 6 * 2 + 2), (0.7, 4 + 2)]);
     // No defaults: DEFAULT_K and auto detail (at least 6 around).
     let m = run(&scene(vec![sphere(None, None)])).unwrap();
@@ -260,67 +529,147 @@ fn detail_auto_follows_projected_size() {
     let m2 = run(&scene(vec![matt])).unwrap();
     assert!(m2.polyhedra[0].faces.len() < m.polyhedra[0].faces.len());
     // The plotter (10 tones) needs fewer than the printer (20) for shading.
-    let plot = ResolveOptions { frame: Frame::PLOTTER, tones: 10 };
+    let plot = ResolveOptions {
+        frame: Frame::PLOTTER,
+        tones: 10,
+    };
     let printer = run(&scene(vec![obj(Shape::Sphere { radius: 1.0 })])).unwrap();
     let plotter = resolve(&scene(vec![obj(Shape::Sphere { radius: 1.0 })]), &plot).unwrap();
-    assert_ne!(printer.polyhedra[0].faces.len(), plotter.polyhedra[0].faces.len());
+    assert_ne!(
+        printer.polyhedra[0].faces.len(),
+        plotter.polyhedra[0].faces.len()
+    );
 }
 
 // ---- validation -----------------------------------------------------------
 
 #[test]
 fn bad_numbers_name_the_object() {
-    let b = named(obj(Shape::Box { size: v(1.0, 0.0, 1.0) }), "thin");
-    assert_eq!(kind_and_object(&scene(vec![b])), (ErrorKind::BadNumber, Some("thin".into())));
+    let b = named(
+        obj(Shape::Box {
+            size: v(1.0, 0.0, 1.0),
+        }),
+        "thin",
+    );
+    assert_eq!(
+        kind_and_object(&scene(vec![b])),
+        (ErrorKind::BadNumber, Some("thin".into()))
+    );
     let mut b = at(cube(1.0), 4, 2);
     b.k = Some(1.5);
-    assert_eq!(kind_and_object(&scene(vec![b])), (ErrorKind::BadNumber, Some("box@4:2".into())));
+    assert_eq!(
+        kind_and_object(&scene(vec![b])),
+        (ErrorKind::BadNumber, Some("box@4:2".into()))
+    );
     let mut s = obj(Shape::Sphere { radius: 1.0 });
-    s.detail = Some(Detail::Fixed { around: 2, bands: None });
+    s.detail = Some(Detail::Fixed {
+        around: 2,
+        bands: None,
+    });
     assert_eq!(kind_and_object(&scene(vec![s])).0, ErrorKind::BadNumber);
-    let g = obj(Shape::Grid { counts: vec![2], steps: vec![], body: Box::new(cube(1.0)) });
+    let g = obj(Shape::Grid {
+        counts: vec![2],
+        steps: vec![],
+        body: Box::new(cube(1.0)),
+    });
     assert_eq!(kind_and_object(&scene(vec![g])).0, ErrorKind::BadNumber);
     let mut s = scene(vec![cube(1.0)]);
     s.defaults.k = Some(-0.1);
     assert_eq!(run(&s).unwrap_err().kind, ErrorKind::BadNumber);
     let mut s = scene(vec![cube(1.0)]);
-    s.lines.push(SpaceLine { from: Vec3::ZERO, to: v(f64::NAN, 0.0, 0.0), at: loc(9, 1) });
+    s.lines.push(SpaceLine {
+        from: Vec3::ZERO,
+        to: v(f64::NAN, 0.0, 0.0),
+        at: loc(9, 1),
+    });
     assert_eq!(run(&s).unwrap_err().kind, ErrorKind::BadNumber);
 }
 
 #[test]
 fn below_ground() {
     let b = named(moved(cube(1.0), v(0.0, 0.0, -0.5)), "sunk");
-    assert_eq!(kind_and_object(&scene(vec![b.clone()])), (ErrorKind::BelowGround, Some("sunk".into())));
+    assert_eq!(
+        kind_and_object(&scene(vec![b.clone()])),
+        (ErrorKind::BelowGround, Some("sunk".into()))
+    );
     let mut s = scene(vec![b]);
-    s.ground = Some(GroundSpec { on: false, k: 0.5, at: loc(1, 1) });
+    s.ground = Some(GroundSpec {
+        on: false,
+        k: 0.5,
+        at: loc(1, 1),
+    });
     let m = run(&s).unwrap();
     assert_eq!(m.ground, None);
     // Rounding of a rotation does not count as below ground.
     let mut r = cube(1.0);
-    r.transforms = vec![Transform::Rotate { degrees: 33.0, axis: Vec3::Z, through: v(0.3, 0.1, 0.0) }];
+    r.transforms = vec![Transform::Rotate {
+        degrees: 33.0,
+        axis: Vec3::Z,
+        through: v(0.3, 0.1, 0.0),
+    }];
     run(&scene(vec![r])).unwrap();
 }
 
 #[test]
 fn camera_and_light_errors() {
     let mut s = scene(vec![named(cube(10.0), "room")]);
-    s.camera = Some(CameraSpec { eye: v(1.0, 1.0, 5.0), look_at: v(0.0, 0.0, 0.0), up: Vec3::Z, fov_deg: 40.0, at: loc(3, 1) });
+    s.camera = Some(CameraSpec {
+        eye: v(1.0, 1.0, 5.0),
+        look_at: v(0.0, 0.0, 0.0),
+        up: Vec3::Z,
+        fov_deg: 40.0,
+        at: loc(3, 1),
+    });
     let e = run(&s).unwrap_err();
-    assert_eq!((e.kind, e.object.as_deref()), (ErrorKind::BadCamera, Some("room")));
+    assert_eq!(
+        (e.kind, e.object.as_deref()),
+        (ErrorKind::BadCamera, Some("room"))
+    );
     // On the surface counts as inside.
-    s.camera = Some(CameraSpec { eye: v(5.0, 0.0, 5.0), look_at: v(20.0, 0.0, 5.0), up: Vec3::Z, fov_deg: 40.0, at: loc(3, 1) });
+    s.camera = Some(CameraSpec {
+        eye: v(5.0, 0.0, 5.0),
+        look_at: v(20.0, 0.0, 5.0),
+        up: Vec3::Z,
+        fov_deg: 40.0,
+        at: loc(3, 1),
+    });
     assert_eq!(run(&s).unwrap_err().kind, ErrorKind::BadCamera);
-    s.camera = Some(CameraSpec { eye: v(20.0, 0.0, -1.0), look_at: v(0.0, 0.0, 0.0), up: Vec3::Z, fov_deg: 40.0, at: loc(3, 1) });
-    assert_eq!(run(&s).unwrap_err().kind, ErrorKind::BadCamera, "eye below ground");
-    s.ground = Some(GroundSpec { on: false, k: 0.0, at: loc(1, 1) });
+    s.camera = Some(CameraSpec {
+        eye: v(20.0, 0.0, -1.0),
+        look_at: v(0.0, 0.0, 0.0),
+        up: Vec3::Z,
+        fov_deg: 40.0,
+        at: loc(3, 1),
+    });
+    assert_eq!(
+        run(&s).unwrap_err().kind,
+        ErrorKind::BadCamera,
+        "eye below ground"
+    );
+    s.ground = Some(GroundSpec {
+        on: false,
+        k: 0.0,
+        at: loc(1, 1),
+    });
     run(&s).unwrap();
-    s.camera = Some(CameraSpec { eye: v(20.0, 0.0, 0.0), look_at: v(20.0, 0.0, 0.0), up: Vec3::Z, fov_deg: 40.0, at: loc(3, 1) });
+    s.camera = Some(CameraSpec {
+        eye: v(20.0, 0.0, 0.0),
+        look_at: v(20.0, 0.0, 0.0),
+        up: Vec3::Z,
+        fov_deg: 40.0,
+        at: loc(3, 1),
+    });
     assert_eq!(run(&s).unwrap_err().kind, ErrorKind::BadCamera);
     s.camera = far_camera();
-    s.light = Some(LightSpec { direction: Vec3::ZERO, at: loc(2, 1) });
+    s.light = Some(LightSpec {
+        direction: Vec3::ZERO,
+        at: loc(2, 1),
+    });
     assert_eq!(run(&s).unwrap_err().kind, ErrorKind::BadLight);
-    s.light = Some(LightSpec { direction: v(0.0, 3.0, 4.0), at: loc(2, 1) });
+    s.light = Some(LightSpec {
+        direction: v(0.0, 3.0, 4.0),
+        at: loc(2, 1),
+    });
     assert_eq!(run(&s).unwrap().light, v(0.0, 0.6, 0.8));
 }
 
@@ -332,8 +681,14 @@ fn pair(a: Object, b: Object) -> Result<Model> {
 fn interpenetration() {
     // Overlapping boxes: error naming both.
     let e = pair(cube(1.0), moved(cube(1.0), v(0.5, 0.5, 0.0))).unwrap_err();
-    assert_eq!((e.kind, e.object.as_deref()), (ErrorKind::Interpenetrating, Some("A")));
-    assert!(e.message.contains("'A'") && e.message.contains("'B'"), "{e}");
+    assert_eq!(
+        (e.kind, e.object.as_deref()),
+        (ErrorKind::Interpenetrating, Some("A"))
+    );
+    assert!(
+        e.message.contains("'A'") && e.message.contains("'B'"),
+        "{e}"
+    );
     // One inside the other.
     assert!(pair(cube(3.0), moved(cube(1.0), v(0.0, 0.0, 1.0))).is_err());
     // Touching face to face, edge to edge, vertex to vertex.
@@ -344,26 +699,50 @@ fn interpenetration() {
     // Face to face but offset, and a rotated box on a box.
     pair(cube(2.0), moved(cube(1.0), v(0.3, 0.2, 2.0))).unwrap();
     let mut r = cube(1.0);
-    r.transforms = vec![Transform::Rotate { degrees: 45.0, axis: Vec3::Z, through: Vec3::ZERO }, Transform::Translate(v(0.0, 0.0, 2.0))];
+    r.transforms = vec![
+        Transform::Rotate {
+            degrees: 45.0,
+            axis: Vec3::Z,
+            through: Vec3::ZERO,
+        },
+        Transform::Translate(v(0.0, 0.0, 2.0)),
+    ];
     pair(cube(2.0), r.clone()).unwrap();
     r.transforms.push(Transform::Translate(v(0.0, 0.0, -0.01)));
-    assert_eq!(pair(cube(2.0), r).unwrap_err().kind, ErrorKind::Interpenetrating);
+    assert_eq!(
+        pair(cube(2.0), r).unwrap_err().kind,
+        ErrorKind::Interpenetrating
+    );
     // A tilted box whose corner dips into a box (no face plane separates
     // the pair cleanly: the LP decides).
     let mut t = cube(1.0);
     t.transforms = vec![
-        Transform::Rotate { degrees: 45.0, axis: Vec3::X, through: Vec3::ZERO },
-        Transform::Rotate { degrees: 35.0, axis: Vec3::Y, through: Vec3::ZERO },
+        Transform::Rotate {
+            degrees: 45.0,
+            axis: Vec3::X,
+            through: Vec3::ZERO,
+        },
+        Transform::Rotate {
+            degrees: 35.0,
+            axis: Vec3::Y,
+            through: Vec3::ZERO,
+        },
         Transform::Translate(v(0.0, 0.0, 1.95)),
     ];
-    assert_eq!(pair(cube(2.0), t).unwrap_err().kind, ErrorKind::Interpenetrating);
+    assert_eq!(
+        pair(cube(2.0), t).unwrap_err().kind,
+        ErrorKind::Interpenetrating
+    );
 }
 
 #[test]
 fn spheres_resting_and_sunk() {
     let sphere = |d: u32| {
         let mut s = obj(Shape::Sphere { radius: 1.0 });
-        s.detail = Some(Detail::Fixed { around: d, bands: None });
+        s.detail = Some(Detail::Fixed {
+            around: d,
+            bands: None,
+        });
         s
     };
     // Resting on a box: bottom pole on its top face.
@@ -394,9 +773,148 @@ fn lp_agrees_with_face_planes_on_boxes() {
             let b = build(v(dx, 0.2, dz));
             let depth = validate::deepest_common_point(&a, &b);
             let exact = ((1.0 - dx) / 2.0).min((1.0 - dz) / 2.0).min(0.4);
-            assert!((depth - exact).abs() < 1e-9, "dx {dx} dz {dz}: {depth} vs {exact}");
+            assert!(
+                (depth - exact).abs() < 1e-9,
+                "dx {dx} dz {dz}: {depth} vs {exact}"
+            );
         }
     }
+}
+
+#[test]
+fn broad_phase_finds_the_one_overlapping_pair() {
+    let grid = |body: Object| {
+        obj(Shape::Grid {
+            counts: vec![20, 20, 3],
+            steps: vec![v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0), v(0.0, 0.0, 1.0)],
+            body: Box::new(body),
+        })
+    };
+    // A slab under a grid of touching boxes: the slab spans every cell.
+    let slab = named(
+        moved(
+            obj(Shape::Box {
+                size: v(30.0, 30.0, 1.0),
+            }),
+            v(9.5, 9.5, 0.0),
+        ),
+        "slab",
+    );
+    let boxes = moved(named(cube(1.0), "b"), v(0.0, 0.0, 1.0));
+    let ok = scene(vec![slab.clone(), grid(boxes.clone())]);
+    assert_eq!(run(&ok).unwrap().polyhedra.len(), 1201);
+    // One intruder in the middle of the grid.
+    let intruder = named(
+        moved(
+            obj(Shape::Box {
+                size: v(0.2, 0.2, 0.2),
+            }),
+            v(7.0, 11.0, 2.4),
+        ),
+        "intruder",
+    );
+    let e = run(&scene(vec![slab.clone(), grid(boxes.clone()), intruder])).unwrap_err();
+    assert_eq!(e.kind, ErrorKind::Interpenetrating);
+    assert!(
+        e.message.contains("'b[7,11,1]'") && e.message.contains("'intruder'"),
+        "{e}"
+    );
+    // The slab raised into the grid's first layer.
+    let high = moved(slab, v(0.0, 0.0, 0.25));
+    let e = run(&scene(vec![high, grid(boxes)])).unwrap_err();
+    assert_eq!(
+        (e.kind, e.object.as_deref()),
+        (ErrorKind::Interpenetrating, Some("slab"))
+    );
+}
+
+#[test]
+fn use_of_a_group_and_chained_uses() {
+    let house = obj(Shape::Group {
+        children: vec![
+            named(cube(2.0), "walls"),
+            named(
+                moved(
+                    obj(Shape::Wedge {
+                        size: v(2.0, 2.0, 1.0),
+                    }),
+                    v(0.0, 0.0, 2.0),
+                ),
+                "roof",
+            ),
+        ],
+    });
+    let mut alias = obj(Shape::Use {
+        name: "house".into(),
+    });
+    alias.k = Some(0.4);
+    let defs = vec![
+        Definition {
+            name: "house".into(),
+            body: house,
+            at: loc(1, 1),
+        },
+        Definition {
+            name: "cottage".into(),
+            body: alias,
+            at: loc(2, 1),
+        },
+    ];
+    let mut u = at(
+        obj(Shape::Use {
+            name: "cottage".into(),
+        }),
+        9,
+        1,
+    );
+    u.transforms = vec![Transform::Translate(v(5.0, 0.0, 0.0))];
+    let mut w = named(
+        obj(Shape::Use {
+            name: "cottage".into(),
+        }),
+        "mine",
+    );
+    w.k = Some(0.1);
+    let s = Scene {
+        definitions: defs,
+        objects: vec![
+            named(
+                obj(Shape::Use {
+                    name: "house".into(),
+                }),
+                "h",
+            ),
+            u,
+            w.clone(),
+        ],
+        camera: far_camera(),
+        ..Default::default()
+    };
+    // w overlaps h (same place): the error names them.
+    let e = run(&s).unwrap_err();
+    assert!(
+        e.message.contains("'h/walls'") && e.message.contains("'mine/walls'"),
+        "{e}"
+    );
+    w.transforms = vec![Transform::Translate(v(-5.0, 0.0, 0.0))];
+    let s = Scene {
+        objects: vec![s.objects[0].clone(), s.objects[1].clone(), w],
+        ..s
+    };
+    let m = run(&s).unwrap();
+    let got: Vec<(&str, f64)> = m.polyhedra.iter().map(|p| (p.name.as_str(), p.k)).collect();
+    assert_eq!(
+        got,
+        [
+            ("h/walls", 0.8),
+            ("h/roof", 0.8),
+            ("cottage@9:1/walls", 0.4),
+            ("cottage@9:1/roof", 0.4),
+            ("mine/walls", 0.1),
+            ("mine/roof", 0.1)
+        ]
+    );
+    assert_eq!(m.polyhedra[3].min, v(4.0, -1.0, 2.0));
 }
 
 // ---- limits ---------------------------------------------------------------
@@ -404,31 +922,84 @@ fn lp_agrees_with_face_planes_on_boxes() {
 #[test]
 fn limits_refuse_huge_scenes_instantly() {
     let t = Instant::now();
-    let r = named(obj(Shape::Repeat { count: 1_000_000_000, step: Vec3::X, body: Box::new(cube(1.0)) }), "many");
+    let r = named(
+        obj(Shape::Repeat {
+            count: 1_000_000_000,
+            step: Vec3::X,
+            body: Box::new(cube(1.0)),
+        }),
+        "many",
+    );
     let e = run(&scene(vec![r])).unwrap_err();
-    assert_eq!((e.kind, e.object.as_deref()), (ErrorKind::TooLarge, Some("many")));
-    let nest = |b: Object| obj(Shape::Repeat { count: 1000, step: Vec3::Y, body: Box::new(b) });
+    assert_eq!(
+        (e.kind, e.object.as_deref()),
+        (ErrorKind::TooLarge, Some("many"))
+    );
+    let nest = |b: Object| {
+        obj(Shape::Repeat {
+            count: 1000,
+            step: Vec3::Y,
+            body: Box::new(b),
+        })
+    };
     let e = run(&scene(vec![nest(nest(nest(cube(1.0))))])).unwrap_err();
     assert_eq!(e.kind, ErrorKind::TooLarge);
-    let g = obj(Shape::Grid { counts: vec![u64::MAX, u64::MAX, 2], steps: vec![Vec3::X, Vec3::Y, Vec3::Z], body: Box::new(cube(1.0)) });
+    let g = obj(Shape::Grid {
+        counts: vec![u64::MAX, u64::MAX, 2],
+        steps: vec![Vec3::X, Vec3::Y, Vec3::Z],
+        body: Box::new(cube(1.0)),
+    });
     assert_eq!(run(&scene(vec![g])).unwrap_err().kind, ErrorKind::TooLarge);
     // Vertices: few polyhedra, each big.
     let mut s = obj(Shape::Sphere { radius: 1.0 });
-    s.detail = Some(Detail::Fixed { around: 4000, bands: Some(4000) });
+    s.detail = Some(Detail::Fixed {
+        around: 4000,
+        bands: Some(4000),
+    });
     assert_eq!(run(&scene(vec![s])).unwrap_err().kind, ErrorKind::TooLarge);
     let mut s = obj(Shape::Sphere { radius: 1.0 });
-    s.detail = Some(Detail::Fixed { around: 300, bands: Some(300) });
-    let r = obj(Shape::Repeat { count: 500, step: v(3.0, 0.0, 0.0), body: Box::new(s) });
+    s.detail = Some(Detail::Fixed {
+        around: 300,
+        bands: Some(300),
+    });
+    let r = obj(Shape::Repeat {
+        count: 500,
+        step: v(3.0, 0.0, 0.0),
+        body: Box::new(s),
+    });
     assert_eq!(run(&scene(vec![r])).unwrap_err().kind, ErrorKind::TooLarge);
     // Exponential definitions refused without expanding them.
-    let mut defs = vec![Definition { name: "d0".into(), body: cube(1.0), at: loc(1, 1) }];
+    let mut defs = vec![Definition {
+        name: "d0".into(),
+        body: cube(1.0),
+        at: loc(1, 1),
+    }];
     for i in 1..64 {
-        let u = || obj(Shape::Use { name: format!("d{}", i - 1) });
-        defs.push(Definition { name: format!("d{i}"), body: obj(Shape::Group { children: vec![u(), u()] }), at: loc(1, 1) });
+        let u = || {
+            obj(Shape::Use {
+                name: format!("d{}", i - 1),
+            })
+        };
+        defs.push(Definition {
+            name: format!("d{i}"),
+            body: obj(Shape::Group {
+                children: vec![u(), u()],
+            }),
+            at: loc(1, 1),
+        });
     }
-    let s = Scene { definitions: defs, objects: vec![obj(Shape::Use { name: "d63".into() })], camera: far_camera(), ..Default::default() };
+    let s = Scene {
+        definitions: defs,
+        objects: vec![obj(Shape::Use { name: "d63".into() })],
+        camera: far_camera(),
+        ..Default::default()
+    };
     assert_eq!(run(&s).unwrap_err().kind, ErrorKind::TooLarge);
-    assert!(t.elapsed().as_secs_f64() < 2.0, "refusals must be instant: {:?}", t.elapsed());
+    assert!(
+        t.elapsed().as_secs_f64() < 2.0,
+        "refusals must be instant: {:?}",
+        t.elapsed()
+    );
 }
 
 /// The benchmark scene: a grid of 100 000 boxes that touch face to face.
@@ -439,9 +1010,20 @@ fn hundred_thousand_boxes() {
         steps: vec![v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0), v(0.0, 0.0, 1.0)],
         body: Box::new(cube(1.0)),
     });
-    let s = Scene { objects: vec![g], ..Default::default() };
+    let s = Scene {
+        objects: vec![g],
+        ..Default::default()
+    };
     let m = run(&s).unwrap();
-    assert_eq!(m.stats(), crate::Stats { polyhedra: 100_000, vertices: 800_000, planes: 600_000, lines: 0 });
+    assert_eq!(
+        m.stats(),
+        crate::Stats {
+            polyhedra: 100_000,
+            vertices: 800_000,
+            planes: 600_000,
+            lines: 0
+        }
+    );
     assert_eq!(m.polyhedra[99_999].name, "box@1:1[99,99,9]");
 }
 
@@ -451,15 +1033,40 @@ fn arb_primitive() -> impl Strategy<Value = Shape> {
     let len = 0.2..5.0f64;
     let sides = 3u32..12;
     prop_oneof![
-        (len.clone(), len.clone(), len.clone()).prop_map(|(x, y, z)| Shape::Box { size: v(x, y, z) }),
-        (len.clone(), len.clone(), len.clone()).prop_map(|(x, y, z)| Shape::Wedge { size: v(x, y, z) }),
-        (len.clone(), proptest::option::of(len.clone())).prop_map(|(r, h)| Shape::Tetrahedron { radius: r, height: h }),
+        (len.clone(), len.clone(), len.clone())
+            .prop_map(|(x, y, z)| Shape::Box { size: v(x, y, z) }),
+        (len.clone(), len.clone(), len.clone())
+            .prop_map(|(x, y, z)| Shape::Wedge { size: v(x, y, z) }),
+        (len.clone(), proptest::option::of(len.clone())).prop_map(|(r, h)| Shape::Tetrahedron {
+            radius: r,
+            height: h
+        }),
         len.clone().prop_map(|r| Shape::Octahedron { radius: r }),
-        (sides.clone(), len.clone(), len.clone()).prop_map(|(n, r, h)| Shape::Prism { sides: n, radius: r, height: h }),
-        (sides.clone(), len.clone(), len.clone()).prop_map(|(n, r, h)| Shape::Pyramid { sides: n, radius: r, height: h }),
-        (sides, len.clone(), 0.0..5.0f64, len.clone()).prop_map(|(n, b, t, h)| Shape::Frustum { sides: n, bottom: b, top: t, height: h }),
-        (len.clone(), len.clone()).prop_map(|(r, h)| Shape::Cylinder { radius: r, height: h }),
-        (len.clone(), len.clone(), 0.0..3.0f64).prop_map(|(r, h, t)| Shape::Cone { radius: r, height: h, top: t }),
+        (sides.clone(), len.clone(), len.clone()).prop_map(|(n, r, h)| Shape::Prism {
+            sides: n,
+            radius: r,
+            height: h
+        }),
+        (sides.clone(), len.clone(), len.clone()).prop_map(|(n, r, h)| Shape::Pyramid {
+            sides: n,
+            radius: r,
+            height: h
+        }),
+        (sides, len.clone(), 0.0..5.0f64, len.clone()).prop_map(|(n, b, t, h)| Shape::Frustum {
+            sides: n,
+            bottom: b,
+            top: t,
+            height: h
+        }),
+        (len.clone(), len.clone()).prop_map(|(r, h)| Shape::Cylinder {
+            radius: r,
+            height: h
+        }),
+        (len.clone(), len.clone(), 0.0..3.0f64).prop_map(|(r, h, t)| Shape::Cone {
+            radius: r,
+            height: h,
+            top: t
+        }),
         len.prop_map(|r| Shape::Sphere { radius: r }),
     ]
 }
@@ -469,9 +1076,17 @@ fn arb_transforms() -> impl Strategy<Value = Vec<Transform>> {
     let t = prop_oneof![
         (c.clone(), c.clone(), 0.0..10.0f64).prop_map(|(x, y, z)| Transform::Translate(v(x, y, z))),
         (0.2..4.0f64, 0.2..4.0f64, 0.2..4.0f64).prop_map(|(x, y, z)| Transform::Scale(v(x, y, z))),
-        (-360.0..360.0f64, (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64), (c.clone(), c.clone(), c))
+        (
+            -360.0..360.0f64,
+            (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64),
+            (c.clone(), c.clone(), c)
+        )
             .prop_filter("axis", |(_, a, _)| a.0.abs() + a.1.abs() + a.2.abs() > 0.1)
-            .prop_map(|(d, a, p)| Transform::Rotate { degrees: d, axis: v(a.0, a.1, a.2), through: v(p.0, p.1, p.2) }),
+            .prop_map(|(d, a, p)| Transform::Rotate {
+                degrees: d,
+                axis: v(a.0, a.1, a.2),
+                through: v(p.0, p.1, p.2)
+            }),
     ];
     proptest::collection::vec(t, 0..5)
 }
@@ -481,41 +1096,67 @@ fn arb_transforms() -> impl Strategy<Value = Vec<Transform>> {
 /// convex.
 #[test]
 fn random_primitives_are_valid_convex_polyhedra() {
-    let config = Config { cases: 200, failure_persistence: None, ..Config::default() };
+    let config = Config {
+        cases: 200,
+        failure_persistence: None,
+        ..Config::default()
+    };
     let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[3; 32]);
     let mut runner = TestRunner::new_with_rng(config, rng);
-    let detail = prop_oneof![Just(None), (3u32..20, proptest::option::of(2u32..12)).prop_map(|(a, b)| Some(Detail::Fixed { around: a, bands: b }))];
+    let detail = prop_oneof![
+        Just(None),
+        (3u32..20, proptest::option::of(2u32..12)).prop_map(|(a, b)| Some(Detail::Fixed {
+            around: a,
+            bands: b
+        }))
+    ];
     runner
-        .run(&(arb_primitive(), arb_transforms(), detail), |(shape, ts, d)| {
-            let mut o = obj(shape);
-            o.transforms = ts;
-            o.detail = d;
-            let s = Scene {
-                objects: vec![o],
-                ground: Some(GroundSpec { on: false, k: 0.0, at: loc(1, 1) }),
-                camera: Some(CameraSpec { eye: v(500.0, -700.0, 400.0), look_at: Vec3::ZERO, up: Vec3::Z, fov_deg: 40.0, at: loc(1, 1) }),
-                ..Default::default()
-            };
-            let m = run(&s).map_err(|e| TestCaseError::fail(e.to_string()))?;
-            let p = &m.polyhedra[0];
-            let c = p.vertices.iter().fold(Vec3::ZERO, |a, &x| a + x) / p.vertices.len() as f64;
-            let size = (p.max - p.min).max_abs();
-            for f in &p.faces {
-                prop_assert!(f.plane.distance(c) < 0.0, "centroid strictly inside");
-                for &i in &f.vertices {
-                    prop_assert!(f.plane.distance(p.vertices[i as usize]).abs() <= 1e-9 * size, "planar");
+        .run(
+            &(arb_primitive(), arb_transforms(), detail),
+            |(shape, ts, d)| {
+                let mut o = obj(shape);
+                o.transforms = ts;
+                o.detail = d;
+                let s = Scene {
+                    objects: vec![o],
+                    ground: Some(GroundSpec {
+                        on: false,
+                        k: 0.0,
+                        at: loc(1, 1),
+                    }),
+                    camera: Some(CameraSpec {
+                        eye: v(500.0, -700.0, 400.0),
+                        look_at: Vec3::ZERO,
+                        up: Vec3::Z,
+                        fov_deg: 40.0,
+                        at: loc(1, 1),
+                    }),
+                    ..Default::default()
+                };
+                let m = run(&s).map_err(|e| TestCaseError::fail(e.to_string()))?;
+                let p = &m.polyhedra[0];
+                let c = p.vertices.iter().fold(Vec3::ZERO, |a, &x| a + x) / p.vertices.len() as f64;
+                let size = (p.max - p.min).max_abs();
+                for f in &p.faces {
+                    prop_assert!(f.plane.distance(c) < 0.0, "centroid strictly inside");
+                    for &i in &f.vertices {
+                        prop_assert!(
+                            f.plane.distance(p.vertices[i as usize]).abs() <= 1e-9 * size,
+                            "planar"
+                        );
+                    }
+                    for x in &p.vertices {
+                        prop_assert!(f.plane.distance(*x) <= 1e-9 * size, "convex");
+                    }
+                    // The paper's normal from the first three vertices points out.
+                    let q = |i: usize| p.vertices[f.vertices[i] as usize];
+                    let n = (q(0) - q(1)).cross(q(2) - q(1));
+                    prop_assert!(n.dot(f.plane.normal) > 0.0);
+                    let _ = side_of_plane(q(0), q(1), q(2), c) == Sign::Negative;
                 }
-                for x in &p.vertices {
-                    prop_assert!(f.plane.distance(*x) <= 1e-9 * size, "convex");
-                }
-                // The paper's normal from the first three vertices points out.
-                let q = |i: usize| p.vertices[f.vertices[i] as usize];
-                let n = (q(0) - q(1)).cross(q(2) - q(1));
-                prop_assert!(n.dot(f.plane.normal) > 0.0);
-                let _ = side_of_plane(q(0), q(1), q(2), c) == Sign::Negative;
-            }
-            Ok(())
-        })
+                Ok(())
+            },
+        )
         .unwrap();
 }
 
@@ -523,7 +1164,11 @@ fn random_primitives_are_valid_convex_polyhedra() {
 /// agrees with the exact answer for axis-aligned boxes.
 #[test]
 fn random_box_pairs_agree_with_the_exact_answer() {
-    let config = Config { cases: 300, failure_persistence: None, ..Config::default() };
+    let config = Config {
+        cases: 300,
+        failure_persistence: None,
+        ..Config::default()
+    };
     let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[5; 32]);
     let mut runner = TestRunner::new_with_rng(config, rng);
     // Half-integer offsets make exact touching common.
@@ -531,8 +1176,14 @@ fn random_box_pairs_agree_with_the_exact_answer() {
     let z = prop_oneof![(0i32..=4).prop_map(|x| x as f64 / 2.0), 0.0..2.0f64];
     runner
         .run(&(off.clone(), off, z), |(dx, dy, dz)| {
-            let r = pair(obj(Shape::Box { size: v(2.0, 2.0, 2.0) }), moved(cube(1.0), v(dx, dy, dz)));
-            let overlap = |lo_a: f64, hi_a: f64, lo_b: f64, hi_b: f64| hi_a.min(hi_b) - lo_a.max(lo_b);
+            let r = pair(
+                obj(Shape::Box {
+                    size: v(2.0, 2.0, 2.0),
+                }),
+                moved(cube(1.0), v(dx, dy, dz)),
+            );
+            let overlap =
+                |lo_a: f64, hi_a: f64, lo_b: f64, hi_b: f64| hi_a.min(hi_b) - lo_a.max(lo_b);
             let inside = overlap(-1.0, 1.0, dx - 0.5, dx + 0.5) > 1e-6
                 && overlap(-1.0, 1.0, dy - 0.5, dy + 0.5) > 1e-6
                 && overlap(0.0, 2.0, dz, dz + 1.0) > 1e-6;

@@ -20,17 +20,34 @@ pub struct Affine {
 
 impl Affine {
     /// The identity.
-    pub const IDENTITY: Affine =
-        Affine { m: [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]] };
+    pub const IDENTITY: Affine = Affine {
+        m: [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+        ],
+    };
 
     /// Translation by `v`.
     pub fn translate(v: Vec3) -> Affine {
-        Affine { m: [[1.0, 0.0, 0.0, v.x], [0.0, 1.0, 0.0, v.y], [0.0, 0.0, 1.0, v.z]] }
+        Affine {
+            m: [
+                [1.0, 0.0, 0.0, v.x],
+                [0.0, 1.0, 0.0, v.y],
+                [0.0, 0.0, 1.0, v.z],
+            ],
+        }
     }
 
     /// Scaling about the origin by the factors of `s`.
     pub fn scale(s: Vec3) -> Affine {
-        Affine { m: [[s.x, 0.0, 0.0, 0.0], [0.0, s.y, 0.0, 0.0], [0.0, 0.0, s.z, 0.0]] }
+        Affine {
+            m: [
+                [s.x, 0.0, 0.0, 0.0],
+                [0.0, s.y, 0.0, 0.0],
+                [0.0, 0.0, s.z, 0.0],
+            ],
+        }
     }
 
     /// Counter-clockwise rotation (right-hand rule) by `degrees` about the
@@ -57,9 +74,21 @@ impl Affine {
         };
         let v = 1.0 - c;
         let l = [
-            [c + k.x * k.x * v, k.x * k.y * v - k.z * s, k.x * k.z * v + k.y * s],
-            [k.y * k.x * v + k.z * s, c + k.y * k.y * v, k.y * k.z * v - k.x * s],
-            [k.z * k.x * v - k.y * s, k.z * k.y * v + k.x * s, c + k.z * k.z * v],
+            [
+                c + k.x * k.x * v,
+                k.x * k.y * v - k.z * s,
+                k.x * k.z * v + k.y * s,
+            ],
+            [
+                k.y * k.x * v + k.z * s,
+                c + k.y * k.y * v,
+                k.y * k.z * v - k.x * s,
+            ],
+            [
+                k.z * k.x * v - k.y * s,
+                k.z * k.y * v + k.x * s,
+                c + k.z * k.z * v,
+            ],
         ];
         // p' = R (p - q) + q = R p + (q - R q)
         let rq = Vec3::new(
@@ -88,7 +117,11 @@ impl Affine {
                 }
                 Ok(Affine::translate(*v))
             }
-            Transform::Rotate { degrees, axis, through } => {
+            Transform::Rotate {
+                degrees,
+                axis,
+                through,
+            } => {
                 if !degrees.is_finite() || !axis.is_finite() || !through.is_finite() {
                     return Err("rotate has a number that is not finite".to_string());
                 }
@@ -168,7 +201,10 @@ mod tests {
 
     #[test]
     fn written_order_first_applies_first() {
-        let ts = [Transform::Translate(Vec3::new(1.0, 0.0, 0.0)), Transform::Scale(Vec3::new(2.0, 2.0, 2.0))];
+        let ts = [
+            Transform::Translate(Vec3::new(1.0, 0.0, 0.0)),
+            Transform::Scale(Vec3::new(2.0, 2.0, 2.0)),
+        ];
         let a = Affine::from_transforms(&ts).unwrap();
         // (0,0,0) -> (1,0,0) -> (2,0,0)
         assert_eq!(a.apply(Vec3::ZERO), Vec3::new(2.0, 0.0, 0.0));
@@ -195,17 +231,30 @@ mod tests {
         let perp = axis.cross(Vec3::X).normalized().unwrap();
         let img = r.apply(q + perp) - q;
         assert!((img.dot(perp) - 30f64.to_radians().cos()).abs() < 1e-12);
-        assert!(axis.normalized().unwrap().dot(perp.cross(img)) > 0.0, "counter-clockwise");
+        assert!(
+            axis.normalized().unwrap().dot(perp.cross(img)) > 0.0,
+            "counter-clockwise"
+        );
     }
 
     #[test]
     fn invalid_transforms_are_refused() {
         assert!(Affine::from_transform(&Transform::Scale(Vec3::new(1.0, 0.0, 1.0))).is_err());
         assert!(Affine::from_transform(&Transform::Scale(Vec3::new(1.0, -1.0, 1.0))).is_err());
-        assert!(Affine::from_transform(&Transform::Translate(Vec3::new(f64::NAN, 0.0, 0.0))).is_err());
-        let r = Transform::Rotate { degrees: 10.0, axis: Vec3::ZERO, through: Vec3::ZERO };
+        assert!(
+            Affine::from_transform(&Transform::Translate(Vec3::new(f64::NAN, 0.0, 0.0))).is_err()
+        );
+        let r = Transform::Rotate {
+            degrees: 10.0,
+            axis: Vec3::ZERO,
+            through: Vec3::ZERO,
+        };
         assert!(Affine::from_transform(&r).is_err());
-        let r = Transform::Rotate { degrees: f64::INFINITY, axis: Vec3::Z, through: Vec3::ZERO };
+        let r = Transform::Rotate {
+            degrees: f64::INFINITY,
+            axis: Vec3::Z,
+            through: Vec3::ZERO,
+        };
         assert!(Affine::from_transform(&r).is_err());
     }
 
@@ -219,10 +268,19 @@ mod tests {
     fn arb_transform() -> impl Strategy<Value = Transform> {
         let c = -10.0..10.0f64;
         prop_oneof![
-            (c.clone(), c.clone(), c.clone()).prop_map(|(x, y, z)| Transform::Translate(Vec3::new(x, y, z))),
-            (0.1..5.0f64, 0.1..5.0f64, 0.1..5.0f64).prop_map(|(x, y, z)| Transform::Scale(Vec3::new(x, y, z))),
-            (-720.0..720.0f64, (c.clone(), c.clone(), c.clone()), (c.clone(), c.clone(), c))
-                .prop_filter("non-zero axis", |(_, a, _)| a.0.abs() + a.1.abs() + a.2.abs() > 0.1)
+            (c.clone(), c.clone(), c.clone())
+                .prop_map(|(x, y, z)| Transform::Translate(Vec3::new(x, y, z))),
+            (0.1..5.0f64, 0.1..5.0f64, 0.1..5.0f64)
+                .prop_map(|(x, y, z)| Transform::Scale(Vec3::new(x, y, z))),
+            (
+                -720.0..720.0f64,
+                (c.clone(), c.clone(), c.clone()),
+                (c.clone(), c.clone(), c)
+            )
+                .prop_filter("non-zero axis", |(_, a, _)| a.0.abs()
+                    + a.1.abs()
+                    + a.2.abs()
+                    > 0.1)
                 .prop_map(|(d, a, t)| Transform::Rotate {
                     degrees: d,
                     axis: Vec3::new(a.0, a.1, a.2),
@@ -235,10 +293,17 @@ mod tests {
     /// equals the matrix product.
     #[test]
     fn composition_is_the_matrix_product() {
-        let config = Config { cases: 256, failure_persistence: None, ..Config::default() };
+        let config = Config {
+            cases: 256,
+            failure_persistence: None,
+            ..Config::default()
+        };
         let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]);
         let mut runner = TestRunner::new_with_rng(config, rng);
-        let strat = (proptest::collection::vec(arb_transform(), 0..6), (-5.0..5.0f64, -5.0..5.0f64, -5.0..5.0f64));
+        let strat = (
+            proptest::collection::vec(arb_transform(), 0..6),
+            (-5.0..5.0f64, -5.0..5.0f64, -5.0..5.0f64),
+        );
         runner
             .run(&strat, |(ts, (x, y, z))| {
                 let p = Vec3::new(x, y, z);

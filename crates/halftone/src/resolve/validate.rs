@@ -43,7 +43,10 @@ pub const CONTACT_TOLERANCE: f64 = 1e-9;
 /// The scale a polyhedron's tolerances are relative to: its largest extent
 /// or absolute coordinate.
 fn scale(p: &Polyhedron) -> f64 {
-    (p.max - p.min).max_abs().max(p.min.max_abs()).max(p.max.max_abs())
+    (p.max - p.min)
+        .max_abs()
+        .max(p.min.max_abs())
+        .max(p.max.max_abs())
 }
 
 /// The contact tolerance of one polyhedron.
@@ -91,7 +94,10 @@ pub fn check_eye(eye: Vec3, polyhedra: &[Polyhedron]) -> Result<()> {
         if p.faces.iter().all(|f| f.plane.distance(eye) <= tol) {
             return Err(Error::new(
                 ErrorKind::BadCamera,
-                format!("the camera's eye ({}, {}, {}) is inside or on this object", eye.x, eye.y, eye.z),
+                format!(
+                    "the camera's eye ({}, {}, {}) is inside or on this object",
+                    eye.x, eye.y, eye.z
+                ),
             )
             .object(&p.name));
         }
@@ -122,7 +128,11 @@ pub fn check_interpenetration(polyhedra: &[Polyhedron]) -> Result<()> {
     let mut extents: Vec<f64> = boxes.iter().map(|b| b[a1 + 3] - b[a1]).collect();
     extents.sort_by(f64::total_cmp);
     let median = extents[extents.len() / 2];
-    let cell = if median > 0.0 && median.is_finite() { median } else { 1.0 };
+    let cell = if median > 0.0 && median.is_finite() {
+        median
+    } else {
+        1.0
+    };
     let cell_of = |x: f64| (x / cell).floor().clamp(-1e15, 1e15) as i64;
     const WIDE: i64 = 8;
     let mut buckets: BTreeMap<i64, Vec<Entry>> = BTreeMap::new();
@@ -137,7 +147,11 @@ pub fn check_interpenetration(polyhedra: &[Polyhedron]) -> Result<()> {
                 let c = &boxes[e.id];
                 let tol = tols[i].max(e.tol);
                 let overlaps = |a: usize| b[a + 3].min(c[a + 3]) - b[a].max(c[a]) > tol;
-                if overlaps(a1) && overlaps(a2) && overlaps(axis) && interpenetrate(&polyhedra[e.id], &polyhedra[i], tol) {
+                if overlaps(a1)
+                    && overlaps(a2)
+                    && overlaps(axis)
+                    && interpenetrate(&polyhedra[e.id], &polyhedra[i], tol)
+                {
                     let (first, second) = (&polyhedra[i.min(e.id)], &polyhedra[i.max(e.id)]);
                     return Err(Error::new(
                         ErrorKind::Interpenetrating,
@@ -164,7 +178,11 @@ pub fn check_interpenetration(polyhedra: &[Polyhedron]) -> Result<()> {
                 check(list)?;
             }
         }
-        let entry = Entry { id: i, end: b[axis + 3] - tols[i], tol: tols[i] };
+        let entry = Entry {
+            id: i,
+            end: b[axis + 3] - tols[i],
+            tol: tols[i],
+        };
         if c1 - c0 < WIDE {
             for c in c0..=c1 {
                 buckets.entry(c).or_default().push(entry);
@@ -247,7 +265,7 @@ pub fn deepest_common_point(a: &Polyhedron, b: &Polyhedron) -> f64 {
     let (lo, hi) = (p.min(q), p.max(q));
     let c0 = (lo + hi) / 2.0;
     let s = (hi - lo).max_abs();
-    if !(s > 0.0) {
+    if s.is_nan() || s <= 0.0 {
         return 0.0;
     }
     let rows: Vec<Vec<f64>> = a

@@ -119,15 +119,11 @@ pub fn random_shape(rng: &mut Rng, name: &str, radius: f64) -> Polyhedron {
         kind => {
             // A convex polygon: points on an ellipse at sorted random angles.
             let n = 3 + rng.below(5);
-            let mut ang: Vec<f64> = (0..n).map(|_| rng.range(0.0, std::f64::consts::TAU)).collect();
-            ang.sort_by(f64::total_cmp);
-            ang.dedup_by(|a, b| (*a - *b).abs() < 0.3);
-            while ang.len() < 3 {
-                let a = ang.last().copied().unwrap_or(0.0) + 2.1;
-                ang.push(a % std::f64::consts::TAU);
-                ang.sort_by(f64::total_cmp);
-                ang.dedup_by(|a, b| (*a - *b).abs() < 0.3);
-            }
+            // Evenly spaced with jitter: sorted and distinct.
+            let phase = rng.range(0.0, 1.0);
+            let ang: Vec<f64> = (0..n)
+                .map(|i| (i as f64 + phase + rng.range(-0.3, 0.3)) * std::f64::consts::TAU / n as f64)
+                .collect();
             let (rx, ry) = (radius * rng.range(0.4, 0.7), radius * rng.range(0.4, 0.7));
             let hz = radius * rng.range(0.2, 0.6);
             let base: Vec<Vec3> = ang.iter().map(|a| Vec3::new(rx * a.cos(), ry * a.sin(), -hz)).collect();
@@ -399,4 +395,55 @@ pub fn compact(s: &[halftone::Span]) -> String {
         .map(|sp| format!("    {:>12.6} .. {:>12.6}  {:?}  {:?}", sp.x0, sp.x1, sp.surface, sp.light))
         .collect::<Vec<_>>()
         .join("\n")
+}
+
+/// A parallelepiped: the box on the axis from `s` to `e` with half-widths
+/// along `n1` and `n2` (any three independent directions).
+pub fn parallelepiped(name: &str, s: Vec3, e: Vec3, n1: Vec3, n2: Vec3) -> Polyhedron {
+    let v = |a: bool, b: bool, c: bool| {
+        (if a { e } else { s }) + n1 * (if b { 1.0 } else { -1.0 }) + n2 * (if c { 1.0 } else { -1.0 })
+    };
+    Polyhedron::new(
+        name,
+        0.6,
+        vec![
+            v(false, false, false),
+            v(true, false, false),
+            v(true, true, false),
+            v(false, true, false),
+            v(false, false, true),
+            v(true, false, true),
+            v(true, true, true),
+            v(false, true, true),
+        ],
+        box_faces(),
+    )
+    .expect("valid parallelepiped")
+}
+
+/// A model scaled by `s` about the origin (polyhedra and camera).
+pub fn scaled(m: &Model, s: f64) -> Model {
+    let mut out = m.clone();
+    out.polyhedra = m
+        .polyhedra
+        .iter()
+        .map(|p| {
+            let faces = p.faces.iter().map(|f| f.vertices.clone()).collect();
+            Polyhedron::new(&p.name, p.k, p.vertices.iter().map(|&v| v * s).collect(), faces).expect("valid")
+        })
+        .collect();
+    out.camera.eye = m.camera.eye * s;
+    out.camera.target = m.camera.target * s;
+    out
+}
+
+/// A model with these polyhedra, camera and light, on the ground or not.
+pub fn model(polyhedra: Vec<Polyhedron>, eye: Vec3, target: Vec3, light: Vec3, ground: bool) -> Model {
+    Model {
+        polyhedra,
+        ground: ground.then_some(Ground { k: 0.7 }),
+        light: light.normalized().expect("light"),
+        camera: Camera { eye, target, up: Vec3::Z, fov_deg: 45.0 },
+        lines: Vec::new(),
+    }
 }

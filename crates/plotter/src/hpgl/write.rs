@@ -1,10 +1,11 @@
 //! The HPGL writer (the contract of DESIGN.md): `IN;` first, `PA;`, for each
-//! stroke `PU x,y;` and `PD x,y,...;`, `PU;` before every `SP n;`, `SP0;`
+//! stroke `PU x,y;` and `PD x,y,...;` (the `PU` left out when the stroke
+//! starts where the last one ended), `PU;` before every `SP n;`, `SP0;`
 //! last. Absolute integer plotter units: `x = x0 + 40 u`,
 //! `y = y0 + 40 (H - v)`, rounded to the nearest unit.
 //!
-//! A `PD` list holds at most [`MAX_PAIRS`] coordinate pairs (at most about
-//! 250 bytes): the HP 7475A's input buffer is 1024 bytes and older or
+//! A `PD` command holds at most [`MAX_PAIRS`] coordinate pairs and at most
+//! [`MAX_BYTES`] bytes: the HP 7475A's input buffer is 1024 bytes and older or
 //! smaller plotters (and many serial spoolers) take far less, and a plotter
 //! that runs out of buffer in the middle of a command loses it; a stroke
 //! that needs more continues in another `PD` command at the same point, so
@@ -16,11 +17,15 @@ use std::io::{self, Write};
 
 /// The most coordinate pairs in one `PD` command.
 pub const MAX_PAIRS: usize = 32;
+/// The most bytes in one `PD` command, `;` included.
+pub const MAX_BYTES: usize = 250;
 
 /// Writes `drawing` as HPGL, placed on the paper by `placement`.
 pub fn write<W: Write>(mut w: W, drawing: &Drawing, placement: &Placement) -> io::Result<()> {
     w.write_all(b"IN;\nPA;\n")?;
     let mut pen = 0;
+    // Where the pen is, when it is down at the end of the last stroke.
+    let mut down_at: Option<(i64, i64)> = None;
     for s in &drawing.strokes {
         let mut pts: Vec<(i64, i64)> = Vec::with_capacity(s.points.len());
         for p in &s.points {
@@ -34,18 +39,30 @@ pub fn write<W: Write>(mut w: W, drawing: &Drawing, placement: &Placement) -> io
         }
         if s.pen != pen {
             pen = s.pen;
+            down_at = None;
             writeln!(w, "PU;\nSP{pen};")?;
         }
-        writeln!(w, "PU{},{};", pts[0].0, pts[0].1)?;
-        for chunk in pts[1..].chunks(MAX_PAIRS) {
-            w.write_all(b"PD")?;
-            for (i, (x, y)) in chunk.iter().enumerate() {
-                if i > 0 {
-                    w.write_all(b",")?;
-                }
-                write!(w, "{x},{y}")?;
+        // A stroke that starts where the pen is goes on without lifting it.
+        if down_at != Some(pts[0]) {
+            writeln!(w, "PU{},{};", pts[0].0, pts[0].1)?;
+        }
+        down_at = pts.last().copied();
+        let mut cmd = String::with_capacity(MAX_BYTES);
+        let mut pairs = 0;
+        for (x, y) in &pts[1..] {
+            let pair = format!("{x},{y}");
+            // "PD" + pairs + commas + ";" within MAX_BYTES.
+            if pairs == MAX_PAIRS || (pairs > 0 && cmd.len() + 1 + pair.len() + 1 > MAX_BYTES) {
+                writeln!(w, "{cmd};")?;
+                cmd.clear();
+                pairs = 0;
             }
-            w.write_all(b";\n")?;
+            cmd.push_str(if pairs == 0 { "PD" } else { "," });
+            cmd.push_str(&pair);
+            pairs += 1;
+        }
+        if pairs > 0 {
+            writeln!(w, "{cmd};")?;
         }
     }
     w.write_all(b"PU;\nSP0;\n")?;
@@ -58,4 +75,76 @@ pub fn to_bytes(drawing: &Drawing, placement: &Placement) -> Vec<u8> {
     // Writing to a Vec cannot fail.
     let _ = write(&mut out, drawing, placement);
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::device::Device;
+    use crate::hpgl::parse;
+    use crate::path::{PathStats, Stroke};
+    use halftone::Point2;
+
+    fn drawing(strokes: Vec<Stroke>) -> Drawing {
+        Drawing { width: 250.0, height: 180.0, tones: 10, pen_width: 0.3, strokes, stats: PathStats::default() }
+    }
+
+    #[test]
+    fn written_then_read_gives_the_same_polylines() {
+        let mut strokes = Vec::new();
+        let mut x: u64 = 7;
+        for i in 0..40u32 {
+            let n = 2 + (i as usize * 7) % 90;
+            let points = (0..n)
+                .map(|_| {
+                    x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    Point2::new((x >> 40) as f64 % 250.0, (x >> 20) as f64 % 180.0)
+                })
+                .collect();
+            strokes.push(Stroke { pen: 1 + i / 10, tone: i % 10, points });
+        }
+        let d = drawing(strokes);
+        let place = Device::DEFAULT.place(250.0, 180.0);
+        let bytes = to_bytes(&d, &place);
+        let text = String::from_utf8(bytes.clone()).unwrap();
+        assert!(text.starts_with("IN;"));
+        assert!(text.ends_with("PU;\nSP0;\n"));
+        for (i, cmd) in text.split(';').enumerate() {
+            let cmd = cmd.trim();
+            if cmd.starts_with("SP") && i > 0 {
+                // The command before every SP is PU.
+                let prev = text.split(';').nth(i - 1).unwrap().trim();
+                assert_eq!(prev, "PU", "before {cmd}");
+            }
+            if let Some(list) = cmd.strip_prefix("PD") {
+                assert!(list.split(',').count() <= 2 * MAX_PAIRS, "{cmd}");
+                assert!(cmd.len() < MAX_BYTES, "{cmd}");
+            }
+        }
+        let (plot, warnings) = parse(&bytes).unwrap();
+        assert!(warnings.is_empty(), "{warnings:?}");
+        let expected: Vec<(u32, Vec<(f64, f64)>)> = d
+            .strokes
+            .iter()
+            .map(|s| {
+                let mut pts: Vec<(f64, f64)> = Vec::new();
+                for p in &s.points {
+                    let (x, y) = place.map(p.u, p.v);
+                    if pts.last() != Some(&(x as f64, y as f64)) {
+                        pts.push((x as f64, y as f64));
+                    }
+                }
+                (s.pen, pts)
+            })
+            .collect();
+        let got: Vec<(u32, Vec<(f64, f64)>)> = plot.strokes.into_iter().map(|s| (s.pen, s.points)).collect();
+        assert_eq!(got, expected);
+    }
+
+    #[test]
+    fn strokes_that_round_to_a_point_are_dropped() {
+        let d = drawing(vec![Stroke { pen: 1, tone: 1, points: vec![Point2::new(1.0, 1.0), Point2::new(1.001, 1.0)] }]);
+        let text = String::from_utf8(to_bytes(&d, &Device::DEFAULT.place(250.0, 180.0))).unwrap();
+        assert_eq!(text, "IN;\nPA;\nPU;\nSP0;\n");
+    }
 }
