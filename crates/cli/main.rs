@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod chart;
 mod common;
 mod emulate;
 mod plot;
@@ -27,6 +28,8 @@ enum Command {
     Print(print::PrintArgs),
     /// Render for the pen plotter: HPGL or SVG.
     Plot(plot::PlotArgs),
+    /// Chart speed against accuracy: every method and setting, timed and scored.
+    Chart(chart::ChartArgs),
     /// Draw what a device would make of a file: an ASA printout or an HPGL plot, as PNG.
     Emulate(emulate::EmulateArgs),
 }
@@ -45,6 +48,7 @@ fn main() -> ExitCode {
         Command::Print(a) => print::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Emulate(a) => emulate::run(a),
+        Command::Chart(a) => chart::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

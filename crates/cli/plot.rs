@@ -61,9 +61,17 @@ pub struct PlotArgs {
 
 /// Parses `WxH` (mm).
 fn parse_size(s: &str) -> Result<(f64, f64)> {
-    let (w, h) = s.split_once(['x', 'X']).with_context(|| format!("--size must be WxH in mm, like 250x180, not {s:?}"))?;
-    let w: f64 = w.trim().parse().with_context(|| format!("--size: bad width {w:?}"))?;
-    let h: f64 = h.trim().parse().with_context(|| format!("--size: bad height {h:?}"))?;
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .with_context(|| format!("--size must be WxH in mm, like 250x180, not {s:?}"))?;
+    let w: f64 = w
+        .trim()
+        .parse()
+        .with_context(|| format!("--size: bad width {w:?}"))?;
+    let h: f64 = h
+        .trim()
+        .parse()
+        .with_context(|| format!("--size: bad height {h:?}"))?;
     if !(w.is_finite() && h.is_finite() && w >= 1.0 && h >= 1.0 && w <= 10_000.0 && h <= 10_000.0) {
         bail!("--size must be between 1 and 10000 mm each way, not {s}");
     }
@@ -75,17 +83,32 @@ pub fn run(args: PlotArgs) -> Result<()> {
     if !(2..=256).contains(&args.tones) {
         bail!("--tones must be between 2 and 256, not {}", args.tones);
     }
-    if !(args.density.is_finite() && args.density > 0.0 && h * args.density <= plotter::MAX_SCANLINES as f64) {
-        bail!("--density must be positive and give at most {} scanlines, not {}", plotter::MAX_SCANLINES, args.density);
+    if !(args.density.is_finite()
+        && args.density > 0.0
+        && h * args.density <= plotter::MAX_SCANLINES as f64)
+    {
+        bail!(
+            "--density must be positive and give at most {} scanlines, not {}",
+            plotter::MAX_SCANLINES,
+            args.density
+        );
     }
     if !(args.pen_width.is_finite() && args.pen_width > 0.0 && args.pen_width <= 10.0) {
         bail!("--pen-width must be in (0, 10] mm, not {}", args.pen_width);
     }
-    let device = Device::by_name(&args.device)
-        .with_context(|| format!("unknown --device {:?}; known: {}", args.device, Device::names()))?;
+    let device = Device::by_name(&args.device).with_context(|| {
+        format!(
+            "unknown --device {:?}; known: {}",
+            args.device,
+            Device::names()
+        )
+    })?;
     let output = args.output.clone().unwrap_or_else(|| PathBuf::from("-"));
     let format = args.format.unwrap_or_else(|| {
-        let svg = output.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("svg"));
+        let svg = output
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
         if svg {
             Format::Svg
         } else {
@@ -93,7 +116,13 @@ pub fn run(args: PlotArgs) -> Result<()> {
         }
     });
     let frame = Frame::plotter(w, h);
-    let model = load_model(args.scene.as_deref(), &ResolveOptions { frame, tones: args.tones })?;
+    let model = load_model(
+        args.scene.as_deref(),
+        &ResolveOptions {
+            frame,
+            tones: args.tones,
+        },
+    )?;
     let view = View::new(&model.camera, frame);
     let options = PlotOptions::DEFAULT
         .with_tones(args.tones)
@@ -115,7 +144,10 @@ pub fn run(args: PlotArgs) -> Result<()> {
     }
     if args.stats || args.verbose {
         let s = drawing.stats;
-        eprintln!("strokes {}\npen-down {:.1} mm\npen-up {:.1} mm", s.strokes, s.pen_down, s.pen_up);
+        eprintln!(
+            "strokes {}\npen-down {:.1} mm\npen-up {:.1} mm",
+            s.strokes, s.pen_down, s.pen_up
+        );
     }
     if args.verbose {
         eprintln!(
@@ -140,24 +172,34 @@ const MAX_FILE: u64 = 256 << 20;
 /// Emulates an HPGL file (called by `umbra emulate`).
 pub fn emulate(args: &crate::emulate::EmulateArgs) -> Result<()> {
     let bytes = read_capped(&args.file)?;
-    let (plot, warnings) = hpgl::parse(&bytes).map_err(|e| anyhow::anyhow!("{}: {e}", args.file.display()))?;
+    let (plot, warnings) =
+        hpgl::parse(&bytes).map_err(|e| anyhow::anyhow!("{}: {e}", args.file.display()))?;
     for w in &warnings {
         eprintln!("umbra: warning: {}: {w}", args.file.display());
     }
     let pens = args
         .pens
         .split(',')
-        .map(|p| emulate::parse_color(p).with_context(|| format!("--pens: unknown colour {p:?} (use CSS names or #rrggbb)")))
+        .map(|p| {
+            emulate::parse_color(p)
+                .with_context(|| format!("--pens: unknown colour {p:?} (use CSS names or #rrggbb)"))
+        })
         .collect::<Result<Vec<_>>>()?;
-    let page = if args.fit {
-        Page::Fit { margin_mm: 5.0 }
-    } else {
-        let name = args.device.as_deref().unwrap_or(Device::DEFAULT.name);
-        Page::Device(
-            Device::by_name(name).with_context(|| format!("unknown --device {name:?}; known: {}", Device::names()))?,
-        )
+    let page =
+        if args.fit {
+            Page::Fit { margin_mm: 5.0 }
+        } else {
+            let name = args.device.as_deref().unwrap_or(Device::DEFAULT.name);
+            Page::Device(Device::by_name(name).with_context(|| {
+                format!("unknown --device {name:?}; known: {}", Device::names())
+            })?)
+        };
+    let options = emulate::Options {
+        dpi: args.dpi,
+        pen_width: args.pen_width,
+        pens,
+        page,
     };
-    let options = emulate::Options { dpi: args.dpi, pen_width: args.pen_width, pens, page };
     let pixmap = emulate::render(&plot, &options)?;
     let png = emulate::png(&pixmap)?;
     write_output(&args.output, &png)
@@ -167,9 +209,14 @@ fn read_capped(path: &Path) -> Result<Vec<u8>> {
     use std::io::Read;
     let f = std::fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
     let mut bytes = Vec::new();
-    f.take(MAX_FILE + 1).read_to_end(&mut bytes).with_context(|| format!("cannot read {}", path.display()))?;
+    f.take(MAX_FILE + 1)
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("cannot read {}", path.display()))?;
     if bytes.len() as u64 > MAX_FILE {
-        bail!("{}: larger than {MAX_FILE} bytes; refusing it", path.display());
+        bail!(
+            "{}: larger than {MAX_FILE} bytes; refusing it",
+            path.display()
+        );
     }
     Ok(bytes)
 }

@@ -139,8 +139,23 @@ fn table1e() -> Model {
     }
 }
 
+/// `UMBRA_LOOP=N` runs the Table 1 (e)-like printer render N times and
+/// exits, for counting instructions with `perf stat` (load-independent).
+fn fixed_loop(m: &Model) {
+    let Some(n) = std::env::var("UMBRA_LOOP").ok().and_then(|s| s.parse::<u32>().ok()) else { return };
+    let view = View::new(&m.camera, Frame::PRINTER);
+    let plan = ScanPlan::cell_centres(180);
+    let mut spans = 0;
+    for _ in 0..n {
+        spans += halftone::render(black_box(m), &view, &plan).spans.len();
+    }
+    eprintln!("{n} renders, {spans} spans");
+    std::process::exit(0);
+}
+
 fn bench_table1e(c: &mut Crit) {
     let m = table1e();
+    fixed_loop(&m);
     let s = m.stats();
     eprintln!("table1e-like: {} polyhedra, {} vertices, {} planes", s.polyhedra, s.vertices, s.planes);
     let printer = View::new(&m.camera, Frame::PRINTER);

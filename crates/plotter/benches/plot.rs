@@ -34,10 +34,28 @@ fn town() -> Model {
         let (gx, gy) = ((i % 6) as f64, (i / 6) as f64);
         let sides = [4, 4, 4, 6, 3, 4][(i % 6) as usize];
         let h = 0.8 + ((i * 7) % 5) as f64 * 0.6;
-        polyhedra.push(prism(&format!("b{i}"), sides, 0.6, h, gx * 2.0 - 5.0, gy * 2.0 - 4.0));
+        polyhedra.push(prism(
+            &format!("b{i}"),
+            sides,
+            0.6,
+            h,
+            gx * 2.0 - 5.0,
+            gy * 2.0 - 4.0,
+        ));
     }
-    let camera = Camera { eye: Vec3::new(22.0, -30.0, 18.0), target: Vec3::new(0.0, 0.0, 1.0), up: Vec3::Z, fov_deg: 40.0 };
-    Model { polyhedra, ground: Some(Ground { k: 0.5 }), light: Vec3::new(-2.0, -3.0, 4.0).normalized().unwrap(), camera, lines: Vec::new() }
+    let camera = Camera {
+        eye: Vec3::new(22.0, -30.0, 18.0),
+        target: Vec3::new(0.0, 0.0, 1.0),
+        up: Vec3::Z,
+        fov_deg: 40.0,
+    };
+    Model {
+        polyhedra,
+        ground: Some(Ground { k: 0.5 }),
+        light: Vec3::new(-2.0, -3.0, 4.0).normalized().unwrap(),
+        camera,
+        lines: Vec::new(),
+    }
 }
 
 fn bench(c: &mut Criterion) {

@@ -57,7 +57,10 @@ pub struct TraceOptions {
 
 impl TraceOptions {
     /// The defaults: 10 tones, no outline.
-    pub const DEFAULT: TraceOptions = TraceOptions { tones: 10, outline: false };
+    pub const DEFAULT: TraceOptions = TraceOptions {
+        tones: 10,
+        outline: false,
+    };
 
     /// Sets the tone count (clamped to at least 2).
     pub fn with_tones(mut self, tones: u32) -> TraceOptions {
@@ -92,7 +95,10 @@ pub(crate) struct Class {
 }
 
 pub(crate) fn class(s: &Span, o: &TraceOptions) -> Class {
-    Class { tone: tone(s.darkness, o.tones), background: o.outline && s.surface == Surface::Background }
+    Class {
+        tone: tone(s.darkness, o.tones),
+        background: o.outline && s.surface == Surface::Background,
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -110,7 +116,12 @@ fn crossings(spans: &[Span], o: &TraceOptions) -> (Class, Vec<Crossing>) {
     for s in &spans[1..] {
         let c = class(s, o);
         if c != prev {
-            out.push(Crossing { x: s.x0, left: prev, right: c, line: s.left_edge });
+            out.push(Crossing {
+                x: s.x0,
+                left: prev,
+                right: c,
+                line: s.left_edge,
+            });
         }
         prev = c;
     }
@@ -120,17 +131,23 @@ fn crossings(spans: &[Span], o: &TraceOptions) -> (Class, Vec<Crossing>) {
 /// A line normalized so that equal lines compare (nearly) equal.
 fn normal(l: &Line2) -> Option<(f64, f64, f64)> {
     let h = l.a.hypot(l.b);
-    if !(h > 0.0) || !h.is_finite() {
+    if h.is_nan() || h <= 0.0 || !h.is_finite() {
         return None;
     }
-    let s = if l.a > 0.0 || (l.a == 0.0 && l.b > 0.0) { 1.0 } else { -1.0 } / h;
+    let s = if l.a > 0.0 || (l.a == 0.0 && l.b > 0.0) {
+        1.0
+    } else {
+        -1.0
+    } / h;
     Some((l.a * s, l.b * s, l.c * s))
 }
 
 fn same_line(p: &Option<Line2>, q: &Option<Line2>, scale: f64) -> bool {
     match (p.as_ref().and_then(normal), q.as_ref().and_then(normal)) {
         (Some(a), Some(b)) => {
-            (a.0 - b.0).abs() <= 1e-9 && (a.1 - b.1).abs() <= 1e-9 && (a.2 - b.2).abs() <= 1e-9 * scale
+            (a.0 - b.0).abs() <= 1e-9
+                && (a.1 - b.1).abs() <= 1e-9
+                && (a.2 - b.2).abs() <= 1e-9 * scale
         }
         _ => false,
     }
@@ -154,29 +171,48 @@ impl Pieces {
 /// single segments, no zero-length strokes.
 pub fn trace(spans: &Spans, options: &TraceOptions) -> Vec<Polyline> {
     let n = spans.len();
-    let mut pieces = Pieces { segments: Vec::new() };
+    let mut pieces = Pieces {
+        segments: Vec::new(),
+    };
     if n == 0 {
         return Vec::new();
     }
     let width = spans.width;
     let scale = spans.width.abs().max(spans.height.abs()).max(1.0);
-    let lines: Vec<(Class, Vec<Crossing>)> = spans.iter().map(|(_, s)| crossings(s, options)).collect();
+    let lines: Vec<(Class, Vec<Crossing>)> =
+        spans.iter().map(|(_, s)| crossings(s, options)).collect();
     // The frame's top and bottom: follow each crossing of the first (last)
     // scanline along its line to the border.
     let borders = [(0usize, 0.0), (n - 1, spans.height)];
     for (k, &(i, vb)) in borders.iter().enumerate() {
         let v = spans.lines[i];
-        let reach = if n > 1 { (spans.lines[1] - spans.lines[0]).abs() } else { spans.height };
+        let reach = if n > 1 {
+            (spans.lines[1] - spans.lines[0]).abs()
+        } else {
+            spans.height
+        };
         if k == 1 && n == 1 && borders[0].0 == i && vb == spans.lines[0] {
             continue;
         }
         for c in &lines[i].1 {
             let xb = along(c, vb, reach).clamp(0.0, width);
-            pieces.add(Point2::new(xb, vb), Point2::new(c.x, v), c.left.tone.max(c.right.tone));
+            pieces.add(
+                Point2::new(xb, vb),
+                Point2::new(c.x, v),
+                c.left.tone.max(c.right.tone),
+            );
         }
     }
     for i in 0..n.saturating_sub(1) {
-        band(&mut pieces, spans, &lines[i], &lines[i + 1], spans.lines[i], spans.lines[i + 1], scale);
+        band(
+            &mut pieces,
+            spans,
+            &lines[i],
+            &lines[i + 1],
+            spans.lines[i],
+            spans.lines[i + 1],
+            scale,
+        );
     }
     join(pieces.segments)
 }
@@ -206,7 +242,9 @@ fn band(
     // 1. Same pair of tones on the same edge line.
     for (k, c) in up.iter().enumerate() {
         let Some(l) = c.line else { continue };
-        let Some(x) = l.u_at(vj).filter(|x| x.is_finite()) else { continue };
+        let Some(x) = l.u_at(vj).filter(|x| x.is_finite()) else {
+            continue;
+        };
         let tol = 1e-7 * scale;
         let start = dn.partition_point(|d| d.x < x - tol);
         let mut best: Option<(f64, usize)> = None;
@@ -214,7 +252,11 @@ fn band(
             if d.x > x + tol {
                 break;
             }
-            if md[j].is_none() && d.left == c.left && d.right == c.right && same_line(&c.line, &d.line, scale) {
+            if md[j].is_none()
+                && d.left == c.left
+                && d.right == c.right
+                && same_line(&c.line, &d.line, scale)
+            {
                 let e = (d.x - x).abs();
                 if best.is_none_or(|(b, _)| e < b) {
                     best = Some((e, j));
@@ -255,10 +297,8 @@ fn band(
                 }),
                 _ => None,
             };
-            if p.is_some() || dx <= h {
-                if best.as_ref().is_none_or(|(b, _, _)| dx < *b) {
-                    best = Some((dx, j, p));
-                }
+            if (p.is_some() || dx <= h) && best.as_ref().is_none_or(|(b, _, _)| dx < *b) {
+                best = Some((dx, j, p));
             }
         }
         if let Some((_, j, p)) = best {
@@ -301,20 +341,48 @@ fn band(
     // crossing of the other scanline).
     let mut done_up: Vec<Option<usize>> = mu.clone();
     let mut done_dn: Vec<Option<usize>> = md.clone();
-    apexes(pieces, up, dn, &mut done_up, &mut done_dn, &mut xm_up, &mut xm_dn, (vi, vj, vi), h);
-    apexes(pieces, dn, up, &mut done_dn, &mut done_up, &mut xm_dn, &mut xm_up, (vi, vj, vj), h);
+    apexes(
+        pieces,
+        up,
+        dn,
+        &mut done_up,
+        &mut done_dn,
+        &mut xm_up,
+        &mut xm_dn,
+        (vi, vj, vi),
+        h,
+    );
+    apexes(
+        pieces,
+        dn,
+        up,
+        &mut done_dn,
+        &mut done_up,
+        &mut xm_dn,
+        &mut xm_up,
+        (vi, vj, vj),
+        h,
+    );
     let (mu, md) = (done_up, done_dn);
     // Unmatched crossings: along their line to the middle, kept in order.
     settle(&up[..], &mu, &mut xm_up, vm, h);
     settle(&dn[..], &md, &mut xm_dn, vm, h);
     for (k, c) in up.iter().enumerate() {
         if mu[k].is_none() {
-            pieces.add(Point2::new(c.x, vi), Point2::new(xm_up[k], vm), c.left.tone.max(c.right.tone));
+            pieces.add(
+                Point2::new(c.x, vi),
+                Point2::new(xm_up[k], vm),
+                c.left.tone.max(c.right.tone),
+            );
         }
     }
     for (j, d) in dn.iter().enumerate() {
         if md[j].is_none() {
-            pieces.add(Point2::new(xm_dn[j], vm), Point2::new(d.x, vj), d.left.tone.max(d.right.tone));
+            pieces.add(
+                Point2::new(xm_dn[j], vm),
+                Point2::new(d.x, vj),
+                d.left.tone.max(d.right.tone),
+            );
         }
     }
     // 3. Horizontal boundaries along the middle where above != below.
@@ -326,9 +394,17 @@ fn band(
     let mut prev = 0.0;
     let mut e = 0;
     while e <= events.len() {
-        let x = if e < events.len() { events[e].0 } else { spans.width };
+        let x = if e < events.len() {
+            events[e].0
+        } else {
+            spans.width
+        };
         if above != below && x > prev {
-            pieces.add(Point2::new(prev, vm), Point2::new(x, vm), above.tone.max(below.tone));
+            pieces.add(
+                Point2::new(prev, vm),
+                Point2::new(x, vm),
+                above.tone.max(below.tone),
+            );
         }
         if e == events.len() {
             break;
@@ -432,8 +508,12 @@ fn settle(cs: &[Crossing], matched: &[Option<usize>], xm: &mut [f64], vm: f64, h
             prev = prev.max(xm[k]);
             continue;
         }
-        let next = (k + 1..cs.len()).find(|&q| matched[q].is_some()).map_or(f64::INFINITY, |q| xm[q]);
-        let x = along(&cs[k], vm, 2.0 * h.abs()).max(prev).min(next.max(prev));
+        let next = (k + 1..cs.len())
+            .find(|&q| matched[q].is_some())
+            .map_or(f64::INFINITY, |q| xm[q]);
+        let x = along(&cs[k], vm, 2.0 * h.abs())
+            .max(prev)
+            .min(next.max(prev));
         xm[k] = x;
         prev = x;
     }
@@ -581,13 +661,21 @@ mod tests {
     use halftone::ScanPlan;
 
     fn poly(points: &[(f64, f64)], darkness: f64) -> Polygon {
-        Polygon { points: points.iter().map(|&(u, v)| Point2::new(u, v)).collect(), darkness, surface: Surface::Ground }
+        Polygon {
+            points: points.iter().map(|&(u, v)| Point2::new(u, v)).collect(),
+            darkness,
+            surface: Surface::Ground,
+        }
     }
 
     fn dist_to_segment(p: Point2, a: Point2, b: Point2) -> f64 {
         let (dx, dy) = (b.u - a.u, b.v - a.v);
         let l2 = dx * dx + dy * dy;
-        let t = if l2 == 0.0 { 0.0 } else { (((p.u - a.u) * dx + (p.v - a.v) * dy) / l2).clamp(0.0, 1.0) };
+        let t = if l2 == 0.0 {
+            0.0
+        } else {
+            (((p.u - a.u) * dx + (p.v - a.v) * dy) / l2).clamp(0.0, 1.0)
+        };
         dist(p, Point2::new(a.u + t * dx, a.v + t * dy))
     }
 
@@ -606,20 +694,31 @@ mod tests {
         let h = 10.0 / 47.0;
         for q in &pts[..4] {
             assert!(q.u == 2.0 || q.u == 6.0, "{q:?}");
-            assert!((q.v - 2.0).abs() <= h / 2.0 + 1e-12 || (q.v - 6.0).abs() <= h / 2.0 + 1e-12, "{q:?}");
+            assert!(
+                (q.v - 2.0).abs() <= h / 2.0 + 1e-12 || (q.v - 6.0).abs() <= h / 2.0 + 1e-12,
+                "{q:?}"
+            );
         }
     }
 
     #[test]
     fn triangle_corners_are_recovered_by_intersection() {
         let tri = poly(&[(5.0, 1.03), (9.0, 8.91), (1.2, 7.0)], 0.35);
-        let spans = paint::spans(10.0, 10.0, &ScanPlan::uniform(10.0, 20), &[tri.clone()]);
+        let spans = paint::spans(
+            10.0,
+            10.0,
+            &ScanPlan::uniform(10.0, 20),
+            std::slice::from_ref(&tri),
+        );
         let p = trace(&spans, &TraceOptions::DEFAULT);
         assert_eq!(p.len(), 1, "{p:?}");
         let pts = &p[0].points;
         assert_eq!(pts.len(), 4, "{pts:?}");
         for c in &tri.points {
-            let best = pts.iter().map(|q| dist(*q, *c)).fold(f64::INFINITY, f64::min);
+            let best = pts
+                .iter()
+                .map(|q| dist(*q, *c))
+                .fold(f64::INFINITY, f64::min);
             assert!(best < 1e-9, "corner {c:?} not recovered: {pts:?}");
         }
     }
@@ -633,7 +732,12 @@ mod tests {
         let spans = paint::spans(10.0, 10.0, &ScanPlan::uniform(10.0, 40), &[a, b, faint]);
         let p = trace(&spans, &TraceOptions::DEFAULT);
         assert_eq!(p.len(), 1);
-        assert!(p[0].points.iter().all(|q| q.u != 5.0 || q.v < 1.2 || q.v > 4.8), "{p:?}");
+        assert!(
+            p[0].points
+                .iter()
+                .all(|q| q.u != 5.0 || q.v < 1.2 || q.v > 4.8),
+            "{p:?}"
+        );
         // With the outline, the faint triangle is drawn too.
         let p = trace(&spans, &TraceOptions::DEFAULT.with_outline(true));
         assert_eq!(p.len(), 2);
@@ -652,15 +756,23 @@ mod tests {
         // Every plotted point lies near some polygon edge.
         let edges: Vec<(Point2, Point2)> = polys
             .iter()
-            .flat_map(|q| (0..q.points.len()).map(move |i| (q.points[i], q.points[(i + 1) % q.points.len()])))
+            .flat_map(|q| {
+                (0..q.points.len()).map(move |i| (q.points[i], q.points[(i + 1) % q.points.len()]))
+            })
             .collect();
         let h = 10.0 / n as f64;
         for l in &p {
             for w in l.points.windows(2) {
                 for k in 0..=10 {
                     let t = k as f64 / 10.0;
-                    let q = Point2::new(w[0].u + (w[1].u - w[0].u) * t, w[0].v + (w[1].v - w[0].v) * t);
-                    let d = edges.iter().map(|&(a, b)| dist_to_segment(q, a, b)).fold(f64::INFINITY, f64::min);
+                    let q = Point2::new(
+                        w[0].u + (w[1].u - w[0].u) * t,
+                        w[0].v + (w[1].v - w[0].v) * t,
+                    );
+                    let d = edges
+                        .iter()
+                        .map(|&(a, b)| dist_to_segment(q, a, b))
+                        .fold(f64::INFINITY, f64::min);
                     assert!(d <= h, "point {q:?} is {d} from every edge");
                 }
             }

@@ -33,10 +33,34 @@ pub struct Device {
 
 /// All known devices; the first is the default.
 pub const DEVICES: [Device; 4] = [
-    Device { name: "7475a-a4", description: "HP 7475A, A4", clip_x: 11040, clip_y: 7721, paper_mm: (297.0, 210.0) },
-    Device { name: "7475a-a3", description: "HP 7475A, A3", clip_x: 16158, clip_y: 11040, paper_mm: (420.0, 297.0) },
-    Device { name: "7550a-a4", description: "HP 7550A, A4", clip_x: 10870, clip_y: 7600, paper_mm: (297.0, 210.0) },
-    Device { name: "7550a-a3", description: "HP 7550A, A3", clip_x: 15970, clip_y: 10870, paper_mm: (420.0, 297.0) },
+    Device {
+        name: "7475a-a4",
+        description: "HP 7475A, A4",
+        clip_x: 11040,
+        clip_y: 7721,
+        paper_mm: (297.0, 210.0),
+    },
+    Device {
+        name: "7475a-a3",
+        description: "HP 7475A, A3",
+        clip_x: 16158,
+        clip_y: 11040,
+        paper_mm: (420.0, 297.0),
+    },
+    Device {
+        name: "7550a-a4",
+        description: "HP 7550A, A4",
+        clip_x: 10870,
+        clip_y: 7600,
+        paper_mm: (297.0, 210.0),
+    },
+    Device {
+        name: "7550a-a3",
+        description: "HP 7550A, A3",
+        clip_x: 15970,
+        clip_y: 10870,
+        paper_mm: (420.0, 297.0),
+    },
 ];
 
 impl Device {
@@ -45,22 +69,36 @@ impl Device {
 
     /// The device called `name` (case-insensitive).
     pub fn by_name(name: &str) -> Option<Device> {
-        DEVICES.iter().copied().find(|d| d.name.eq_ignore_ascii_case(name))
+        DEVICES
+            .iter()
+            .copied()
+            .find(|d| d.name.eq_ignore_ascii_case(name))
     }
 
     /// The names of all devices, comma-separated (for messages).
     pub fn names() -> String {
-        DEVICES.iter().map(|d| d.name).collect::<Vec<_>>().join(", ")
+        DEVICES
+            .iter()
+            .map(|d| d.name)
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 
     /// Where a `width` x `height` mm frame goes: centred in the hard-clip
     /// area, scaled down uniformly if it does not fit.
     pub fn place(&self, width: f64, height: f64) -> Placement {
         let (w, h) = (width * UNITS_PER_MM, height * UNITS_PER_MM);
-        let scale = (self.clip_x as f64 / w).min(self.clip_y as f64 / h).min(1.0);
+        let scale = (self.clip_x as f64 / w)
+            .min(self.clip_y as f64 / h)
+            .min(1.0);
         let x0 = ((self.clip_x as f64 - w * scale) / 2.0).max(0.0).floor() as i64;
         let y0 = ((self.clip_y as f64 - h * scale) / 2.0).max(0.0).floor() as i64;
-        Placement { x0, y0, scale, height }
+        Placement {
+            x0,
+            y0,
+            scale,
+            height,
+        }
     }
 }
 
@@ -80,7 +118,10 @@ impl Placement {
     /// Plotter units of frame point `(u, v)`, rounded to the nearest unit.
     pub fn map(&self, u: f64, v: f64) -> (i64, i64) {
         let k = UNITS_PER_MM * self.scale;
-        ((self.x0 as f64 + k * u).round() as i64, (self.y0 as f64 + k * (self.height - v)).round() as i64)
+        (
+            (self.x0 as f64 + k * u).round() as i64,
+            (self.y0 as f64 + k * (self.height - v)).round() as i64,
+        )
     }
 }
 

@@ -4,7 +4,9 @@
 use crate::device::{Device, UNITS_PER_MM};
 use crate::hpgl::Plot;
 use std::fmt;
-use tiny_skia::{Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, Transform};
+use tiny_skia::{
+    Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, Transform,
+};
 
 /// Most pixels a page may have (about 16k x 10k).
 pub const MAX_PIXELS: u64 = 160_000_000;
@@ -34,7 +36,12 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { dpi: 100.0, pen_width: 0.3, pens: vec![[0, 0, 0]], page: Page::Device(Device::DEFAULT) }
+        Options {
+            dpi: 100.0,
+            pen_width: 0.3,
+            pens: vec![[0, 0, 0]],
+            page: Page::Device(Device::DEFAULT),
+        }
     }
 }
 
@@ -59,7 +66,11 @@ pub fn parse_color(s: &str) -> Option<[u8; 3]> {
         let v = u32::from_str_radix(hex, 16).ok()?;
         return match hex.len() {
             6 => Some([(v >> 16) as u8, (v >> 8) as u8, v as u8]),
-            3 => Some([((v >> 8) & 15) as u8 * 17, ((v >> 4) & 15) as u8 * 17, (v & 15) as u8 * 17]),
+            3 => Some([
+                ((v >> 8) & 15) as u8 * 17,
+                ((v >> 4) & 15) as u8 * 17,
+                (v & 15) as u8 * 17,
+            ]),
             _ => None,
         };
     }
@@ -89,10 +100,16 @@ pub fn parse_color(s: &str) -> Option<[u8; 3]> {
 /// Draws `plot` on a white page.
 pub fn render(plot: &Plot, options: &Options) -> Result<Pixmap, EmulateError> {
     if !(options.dpi.is_finite() && options.dpi > 0.0 && options.dpi <= 4800.0) {
-        return Err(EmulateError(format!("dpi {} is not in (0, 4800]", options.dpi)));
+        return Err(EmulateError(format!(
+            "dpi {} is not in (0, 4800]",
+            options.dpi
+        )));
     }
     if !(options.pen_width.is_finite() && options.pen_width > 0.0 && options.pen_width <= 50.0) {
-        return Err(EmulateError(format!("pen width {} mm is not in (0, 50]", options.pen_width)));
+        return Err(EmulateError(format!(
+            "pen width {} mm is not in (0, 50]",
+            options.pen_width
+        )));
     }
     // Page in mm and the mapping from plotter units: mm = (x / 40 - ox, oy - y / 40).
     let (w_mm, h_mm, ox, oy) = match options.page {
@@ -103,25 +120,54 @@ pub fn render(plot: &Plot, options: &Options) -> Result<Pixmap, EmulateError> {
             (pw, ph, -mx, ph - my)
         }
         Page::Fit { margin_mm } => {
-            let m = if margin_mm.is_finite() { margin_mm.clamp(0.0, 1000.0) } else { 0.0 };
+            let m = if margin_mm.is_finite() {
+                margin_mm.clamp(0.0, 1000.0)
+            } else {
+                0.0
+            };
             let (x0, y0, x1, y1) = plot.bounds().unwrap_or((0.0, 0.0, 0.0, 0.0));
-            let (x0, y0, x1, y1) = (x0 / UNITS_PER_MM, y0 / UNITS_PER_MM, x1 / UNITS_PER_MM, y1 / UNITS_PER_MM);
-            (x1 - x0 + 2.0 * m + options.pen_width, y1 - y0 + 2.0 * m + options.pen_width, x0 - m - options.pen_width / 2.0, y1 + m + options.pen_width / 2.0)
+            let (x0, y0, x1, y1) = (
+                x0 / UNITS_PER_MM,
+                y0 / UNITS_PER_MM,
+                x1 / UNITS_PER_MM,
+                y1 / UNITS_PER_MM,
+            );
+            (
+                x1 - x0 + 2.0 * m + options.pen_width,
+                y1 - y0 + 2.0 * m + options.pen_width,
+                x0 - m - options.pen_width / 2.0,
+                y1 + m + options.pen_width / 2.0,
+            )
         }
     };
     let px = options.dpi / 25.4;
     let (wp, hp) = ((w_mm * px).ceil().max(1.0), (h_mm * px).ceil().max(1.0));
     if wp * hp > MAX_PIXELS as f64 || !(wp * hp).is_finite() {
-        return Err(EmulateError(format!("the page would be {wp} x {hp} pixels, more than {MAX_PIXELS}; lower --dpi")));
+        return Err(EmulateError(format!(
+            "the page would be {wp} x {hp} pixels, more than {MAX_PIXELS}; lower --dpi"
+        )));
     }
-    let mut pixmap = Pixmap::new(wp as u32, hp as u32).ok_or_else(|| EmulateError("cannot make the page".into()))?;
+    let mut pixmap = Pixmap::new(wp as u32, hp as u32)
+        .ok_or_else(|| EmulateError("cannot make the page".into()))?;
     pixmap.fill(Color::WHITE);
     let to = |(x, y): (f64, f64)| -> (f32, f32) {
-        (((x / UNITS_PER_MM - ox) * px) as f32, ((oy - y / UNITS_PER_MM) * px) as f32)
+        (
+            ((x / UNITS_PER_MM - ox) * px) as f32,
+            ((oy - y / UNITS_PER_MM) * px) as f32,
+        )
     };
     let width = (options.pen_width * px) as f32;
-    let stroke = Stroke { width: width.max(0.5), line_cap: LineCap::Round, line_join: LineJoin::Round, ..Stroke::default() };
-    let pens = if options.pens.is_empty() { vec![[0, 0, 0]] } else { options.pens.clone() };
+    let stroke = Stroke {
+        width: width.max(0.5),
+        line_cap: LineCap::Round,
+        line_join: LineJoin::Round,
+        ..Stroke::default()
+    };
+    let pens = if options.pens.is_empty() {
+        vec![[0, 0, 0]]
+    } else {
+        options.pens.clone()
+    };
     for s in &plot.strokes {
         if s.pen == 0 {
             continue;
@@ -161,7 +207,12 @@ pub fn png(pixmap: &Pixmap) -> Result<Vec<u8>, EmulateError> {
     }
     let mut out = Vec::new();
     image::codecs::png::PngEncoder::new(&mut out)
-        .write_image(&rgb, pixmap.width(), pixmap.height(), image::ExtendedColorType::Rgb8)
+        .write_image(
+            &rgb,
+            pixmap.width(),
+            pixmap.height(),
+            image::ExtendedColorType::Rgb8,
+        )
         .map_err(|e| EmulateError(format!("cannot encode PNG: {e}")))?;
     Ok(out)
 }
@@ -173,12 +224,25 @@ mod tests {
 
     #[test]
     fn a_line_is_inked_where_it_should_be() {
-        let plot = Plot { strokes: vec![PlotStroke { pen: 2, points: vec![(400.0, 400.0), (4400.0, 400.0)] }] };
-        let o = Options { pens: vec![[0, 0, 0], [255, 0, 0]], page: Page::Fit { margin_mm: 10.0 }, pen_width: 1.0, ..Options::default() };
+        let plot = Plot {
+            strokes: vec![PlotStroke {
+                pen: 2,
+                points: vec![(400.0, 400.0), (4400.0, 400.0)],
+            }],
+        };
+        let o = Options {
+            pens: vec![[0, 0, 0], [255, 0, 0]],
+            page: Page::Fit { margin_mm: 10.0 },
+            pen_width: 1.0,
+            ..Options::default()
+        };
         let pm = render(&plot, &o).unwrap();
         // 100 mm + 20 mm margin + pen at 100 dpi.
         assert_eq!(pm.width(), ((121.0f64) * 100.0 / 25.4).ceil() as u32);
-        let mid = pm.pixel(pm.width() / 2, pm.height() / 2).unwrap().demultiply();
+        let mid = pm
+            .pixel(pm.width() / 2, pm.height() / 2)
+            .unwrap()
+            .demultiply();
         assert_eq!((mid.red(), mid.green(), mid.blue()), (255, 0, 0));
         let corner = pm.pixel(1, 1).unwrap().demultiply();
         assert_eq!((corner.red(), corner.green()), (255, 255));
@@ -190,8 +254,23 @@ mod tests {
     #[test]
     fn bad_options_and_huge_pages_are_errors() {
         let plot = Plot::default();
-        assert!(render(&plot, &Options { dpi: 0.0, ..Options::default() }).is_err());
-        assert!(render(&plot, &Options { dpi: 4800.0, page: Page::Device(Device::by_name("7475a-a3").unwrap()), ..Options::default() }).is_err());
+        assert!(render(
+            &plot,
+            &Options {
+                dpi: 0.0,
+                ..Options::default()
+            }
+        )
+        .is_err());
+        assert!(render(
+            &plot,
+            &Options {
+                dpi: 4800.0,
+                page: Page::Device(Device::by_name("7475a-a3").unwrap()),
+                ..Options::default()
+            }
+        )
+        .is_err());
         assert_eq!(parse_color("#ff8000"), Some([255, 128, 0]));
         assert_eq!(parse_color("Red"), Some([255, 0, 0]));
         assert_eq!(parse_color("#f00"), Some([255, 0, 0]));

@@ -138,7 +138,11 @@ pub struct Drawing {
 /// (at least 2, at most [`MAX_SCANLINES`]).
 pub fn scan_plan(height: f64, density: f64) -> ScanPlan {
     let n = (height * density).ceil();
-    let n = if n.is_finite() { n.clamp(2.0, MAX_SCANLINES as f64) as u32 } else { 2 };
+    let n = if n.is_finite() {
+        n.clamp(2.0, MAX_SCANLINES as f64) as u32
+    } else {
+        2
+    };
     ScanPlan::uniform(height, n)
 }
 

@@ -22,7 +22,11 @@ pub struct Polygon {
 /// Paints `polygons` (in order) on a `width` x `height` frame along the
 /// scanlines of `plan`.
 pub fn spans(width: f64, height: f64, plan: &ScanPlan, polygons: &[Polygon]) -> Spans {
-    let mut out = Spans { width, height, ..Default::default() };
+    let mut out = Spans {
+        width,
+        height,
+        ..Default::default()
+    };
     out.starts.push(0);
     let background = Span {
         x0: 0.0,
@@ -44,7 +48,13 @@ pub fn spans(width: f64, height: f64, plan: &ScanPlan, polygons: &[Polygon]) -> 
                     x0: l,
                     x1: r,
                     surface: p.surface,
-                    light: if p.darkness >= 1.0 { Light::Shade } else { Light::Lit { cos: 1.0 - p.darkness } },
+                    light: if p.darkness >= 1.0 {
+                        Light::Shade
+                    } else {
+                        Light::Lit {
+                            cos: 1.0 - p.darkness,
+                        }
+                    },
                     darkness: p.darkness.clamp(0.0, 1.0),
                     left_edge: Some(ll),
                 };
@@ -107,7 +117,11 @@ fn insert(line: &[Span], span: Span, right: Line2) -> Vec<Span> {
             out.push(Span { x1: span.x0, ..*s });
         }
         if s.x1 > span.x1 {
-            out.push(Span { x0: span.x1, left_edge: Some(right), ..*s });
+            out.push(Span {
+                x0: span.x1,
+                left_edge: Some(right),
+                ..*s
+            });
         }
     }
     let at = out.partition_point(|s| s.x0 < span.x0);
@@ -122,7 +136,12 @@ mod tests {
     #[test]
     fn square_spans_are_exact_and_partition_the_width() {
         let sq = Polygon {
-            points: vec![Point2::new(2.0, 2.0), Point2::new(6.0, 2.0), Point2::new(6.0, 6.0), Point2::new(2.0, 6.0)],
+            points: vec![
+                Point2::new(2.0, 2.0),
+                Point2::new(6.0, 2.0),
+                Point2::new(6.0, 6.0),
+                Point2::new(2.0, 6.0),
+            ],
             darkness: 0.5,
             surface: Surface::Ground,
         };

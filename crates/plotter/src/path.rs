@@ -35,7 +35,11 @@ pub struct PathStats {
 /// Orders `polylines` for pen `pen_of(tone)`: strokes grouped by pen
 /// (ascending), each group ordered greedily from `start`, where the pen
 /// starts.
-pub fn order(polylines: Vec<Polyline>, pen_of: impl Fn(u32) -> u32, start: Point2) -> (Vec<Stroke>, PathStats) {
+pub fn order(
+    polylines: Vec<Polyline>,
+    pen_of: impl Fn(u32) -> u32,
+    start: Point2,
+) -> (Vec<Stroke>, PathStats) {
     let mut by_pen: std::collections::BTreeMap<u32, Vec<Polyline>> = Default::default();
     for p in polylines {
         if p.points.len() >= 2 {
@@ -55,10 +59,18 @@ pub fn order(polylines: Vec<Polyline>, pen_of: impl Fn(u32) -> u32, start: Point
             stats.pen_down += group[p].length();
             at = *pts.last().unwrap_or(&at);
             match out.last_mut() {
-                Some(s) if s.pen == pen && s.tone == group[p].tone && s.points.last() == pts.first() => {
+                Some(s)
+                    if s.pen == pen
+                        && s.tone == group[p].tone
+                        && s.points.last() == pts.first() =>
+                {
                     s.points.extend_from_slice(&pts[1..]);
                 }
-                _ => out.push(Stroke { pen, tone: group[p].tone, points: pts }),
+                _ => out.push(Stroke {
+                    pen,
+                    tone: group[p].tone,
+                    points: pts,
+                }),
             }
         }
     }
@@ -72,7 +84,10 @@ fn greedy(polys: &[Polyline], start: Point2) -> Vec<(usize, bool)> {
     if n == 0 {
         return Vec::new();
     }
-    let ends: Vec<[Point2; 2]> = polys.iter().map(|p| [p.points[0], *p.points.last().unwrap_or(&p.points[0])]).collect();
+    let ends: Vec<[Point2; 2]> = polys
+        .iter()
+        .map(|p| [p.points[0], *p.points.last().unwrap_or(&p.points[0])])
+        .collect();
     let (mut lo, mut hi) = (start, start);
     for e in ends.iter().flatten() {
         lo = Point2::new(lo.u.min(e.u), lo.v.min(e.v));
@@ -141,12 +156,19 @@ mod tests {
     use super::*;
 
     fn pl(pts: &[(f64, f64)]) -> Polyline {
-        Polyline { tone: 1, points: pts.iter().map(|&(u, v)| Point2::new(u, v)).collect() }
+        Polyline {
+            tone: 1,
+            points: pts.iter().map(|&(u, v)| Point2::new(u, v)).collect(),
+        }
     }
 
     #[test]
     fn greedy_reverses_and_chains() {
-        let p = vec![pl(&[(10.0, 0.0), (20.0, 0.0)]), pl(&[(5.0, 0.0), (1.0, 0.0)]), pl(&[(5.0, 0.0), (10.0, 0.0)])];
+        let p = vec![
+            pl(&[(10.0, 0.0), (20.0, 0.0)]),
+            pl(&[(5.0, 0.0), (1.0, 0.0)]),
+            pl(&[(5.0, 0.0), (10.0, 0.0)]),
+        ];
         let (s, st) = order(p, |_| 1, Point2::new(0.0, 0.0));
         assert_eq!(s.len(), 1, "{s:?}");
         let u: Vec<f64> = s[0].points.iter().map(|p| p.u).collect();
@@ -160,7 +182,9 @@ mod tests {
         // A scattered set in a fixed pseudo-random order.
         let mut x: u64 = 12345;
         let mut rnd = || {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (x >> 11) as f64 / (1u64 << 53) as f64 * 100.0
         };
         let polys: Vec<Polyline> = (0..500)

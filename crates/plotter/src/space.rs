@@ -29,7 +29,13 @@ pub fn visible_lines(model: &Model, view: &View, tone: u32) -> Vec<Polyline> {
         let lo = eye.min(a).min(b);
         let hi = eye.max(a).max(b);
         for p in &model.polyhedra {
-            if p.max.x < lo.x || p.min.x > hi.x || p.max.y < lo.y || p.min.y > hi.y || p.max.z < lo.z || p.min.z > hi.z {
+            if p.max.x < lo.x
+                || p.min.x > hi.x
+                || p.max.y < lo.y
+                || p.min.y > hi.y
+                || p.max.z < lo.z
+                || p.min.z > hi.z
+            {
                 continue;
             }
             if let Some(iv) = hidden_by(p, eye, a, b) {
@@ -56,7 +62,10 @@ pub fn visible_lines(model: &Model, view: &View, tone: u32) -> Vec<Polyline> {
             let (p, q) = (a.lerp(b, s0), a.lerp(b, s1));
             if let Some((p, q)) = project_clip(view, p, q) {
                 if p != q {
-                    out.push(Polyline { tone, points: vec![p, q] });
+                    out.push(Polyline {
+                        tone,
+                        points: vec![p, q],
+                    });
                 }
             }
         }
@@ -137,7 +146,11 @@ fn clip(poly: &[(f64, f64)], ct: f64, cr: f64, c0: f64) -> Vec<(f64, f64)> {
 
 /// Projects a 3-D segment, clipped in front of the eye and to the frame.
 fn project_clip(view: &View, p: Vec3, q: Vec3) -> Option<(Point2, Point2)> {
-    let near = 1e-6 * (p - view.camera.eye).length().max((q - view.camera.eye).length()).max(1e-300);
+    let near = 1e-6
+        * (p - view.camera.eye)
+            .length()
+            .max((q - view.camera.eye).length())
+            .max(1e-300);
     let (dp, dq) = (view.depth(p), view.depth(q));
     if dp < near && dq < near {
         return None;
@@ -167,7 +180,12 @@ fn project_clip(view: &View, p: Vec3, q: Vec3) -> Option<(Point2, Point2)> {
             }
         }
     }
-    (t0 < t1).then(|| (Point2::new(a.u + du * t0, a.v + dv * t0), Point2::new(a.u + du * t1, a.v + dv * t1)))
+    (t0 < t1).then(|| {
+        (
+            Point2::new(a.u + du * t0, a.v + dv * t0),
+            Point2::new(a.u + du * t1, a.v + dv * t1),
+        )
+    })
 }
 
 #[cfg(test)]
@@ -177,15 +195,39 @@ mod tests {
 
     fn cube(at: Vec3, s: f64) -> Polyhedron {
         let v: Vec<Vec3> = (0..8)
-            .map(|i| at + Vec3::new((i & 1) as f64 * s, ((i >> 1) & 1) as f64 * s, ((i >> 2) & 1) as f64 * s))
+            .map(|i| {
+                at + Vec3::new(
+                    (i & 1) as f64 * s,
+                    ((i >> 1) & 1) as f64 * s,
+                    ((i >> 2) & 1) as f64 * s,
+                )
+            })
             .collect();
-        let f = vec![vec![0, 1, 3, 2], vec![4, 5, 7, 6], vec![0, 1, 5, 4], vec![2, 3, 7, 6], vec![0, 2, 6, 4], vec![1, 3, 7, 5]];
+        let f = vec![
+            vec![0, 1, 3, 2],
+            vec![4, 5, 7, 6],
+            vec![0, 1, 5, 4],
+            vec![2, 3, 7, 6],
+            vec![0, 2, 6, 4],
+            vec![1, 3, 7, 5],
+        ];
         Polyhedron::new("cube", 0.5, v, f).unwrap()
     }
 
     fn model(lines: Vec<[Vec3; 2]>) -> (Model, View) {
-        let camera = Camera { eye: Vec3::new(0.0, -10.0, 0.5), target: Vec3::new(0.0, 0.0, 0.5), up: Vec3::Z, fov_deg: 60.0 };
-        let m = Model { polyhedra: vec![cube(Vec3::new(-1.0, -1.0, 0.0), 2.0)], ground: None, light: Vec3::Z, camera, lines };
+        let camera = Camera {
+            eye: Vec3::new(0.0, -10.0, 0.5),
+            target: Vec3::new(0.0, 0.0, 0.5),
+            up: Vec3::Z,
+            fov_deg: 60.0,
+        };
+        let m = Model {
+            polyhedra: vec![cube(Vec3::new(-1.0, -1.0, 0.0), 2.0)],
+            ground: None,
+            light: Vec3::Z,
+            camera,
+            lines,
+        };
         let v = View::new(&m.camera, Frame::PLOTTER);
         (m, v)
     }
@@ -198,7 +240,10 @@ mod tests {
         // The gap is the cube's silhouette: the front face x = +-1 at y = -1.
         let left = v.project(Vec3::new(-1.0, -1.0, 0.5)).unwrap();
         let right = v.project(Vec3::new(1.0, -1.0, 0.5)).unwrap();
-        let mut ends: Vec<f64> = l.iter().flat_map(|p| p.points.iter().map(|q| q.u)).collect();
+        let mut ends: Vec<f64> = l
+            .iter()
+            .flat_map(|p| p.points.iter().map(|q| q.u))
+            .collect();
         ends.sort_by(f64::total_cmp);
         assert!((ends[1] - left.u).abs() < 1e-6, "{ends:?} {left:?}");
         assert!((ends[2] - right.u).abs() < 1e-6, "{ends:?} {right:?}");
@@ -216,7 +261,10 @@ mod tests {
 
     #[test]
     fn visible_complement() {
-        assert_eq!(visible(vec![(0.2, 0.4), (0.3, 0.5)]), vec![(0.0, 0.2), (0.5, 1.0)]);
+        assert_eq!(
+            visible(vec![(0.2, 0.4), (0.3, 0.5)]),
+            vec![(0.0, 0.2), (0.5, 1.0)]
+        );
         assert!(visible(vec![(-1.0, 2.0)]).is_empty());
     }
 }

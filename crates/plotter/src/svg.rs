@@ -9,12 +9,19 @@ use std::io::{self, Write};
 /// Writes `drawing` as an SVG 1.1 document.
 pub fn write<W: Write>(mut w: W, drawing: &Drawing) -> io::Result<()> {
     let (wd, ht) = (num(drawing.width), num(drawing.height));
-    writeln!(w, r#"<?xml version="1.0" encoding="UTF-8" standalone="no"?>"#)?;
+    writeln!(
+        w,
+        r#"<?xml version="1.0" encoding="UTF-8" standalone="no"?>"#
+    )?;
     writeln!(
         w,
         r#"<svg xmlns="http://www.w3.org/2000/svg" xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape" version="1.1" width="{wd}mm" height="{ht}mm" viewBox="0 0 {wd} {ht}">"#
     )?;
-    writeln!(w, "<title>umbra plot: boundaries of equal illuminance, {} tones</title>", drawing.tones)?;
+    writeln!(
+        w,
+        "<title>umbra plot: boundaries of equal illuminance, {} tones</title>",
+        drawing.tones
+    )?;
     let mut tones: Vec<u32> = drawing.strokes.iter().map(|s| s.tone).collect();
     tones.sort_unstable();
     tones.dedup();
@@ -27,7 +34,13 @@ pub fn write<W: Write>(mut w: W, drawing: &Drawing) -> io::Result<()> {
         for s in drawing.strokes.iter().filter(|s| s.tone == t) {
             w.write_all(b"<path d=\"")?;
             for (i, p) in s.points.iter().enumerate() {
-                write!(w, "{}{} {}", if i == 0 { "M" } else { " L" }, num(p.u), num(p.v))?;
+                write!(
+                    w,
+                    "{}{} {}",
+                    if i == 0 { "M" } else { " L" },
+                    num(p.u),
+                    num(p.v)
+                )?;
             }
             w.write_all(b"\"/>\n")?;
         }

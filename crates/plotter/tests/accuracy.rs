@@ -21,12 +21,24 @@ fn corners() -> Vec<Vec3> {
         .collect()
 }
 
-const FACES: [[u32; 4]; 6] = [[0, 1, 3, 2], [4, 5, 7, 6], [0, 1, 5, 4], [2, 3, 7, 6], [0, 2, 6, 4], [1, 3, 7, 5]];
+const FACES: [[u32; 4]; 6] = [
+    [0, 1, 3, 2],
+    [4, 5, 7, 6],
+    [0, 1, 5, 4],
+    [2, 3, 7, 6],
+    [0, 2, 6, 4],
+    [1, 3, 7, 5],
+];
 
 fn scene(eye: Vec3, light: Vec3) -> (Model, View) {
     let faces = FACES.iter().map(|f| f.to_vec()).collect();
     let b = Polyhedron::new("box", 0.7, corners(), faces).unwrap();
-    let camera = Camera { eye, target: Vec3::new(0.0, 0.0, 0.5), up: Vec3::Z, fov_deg: 40.0 };
+    let camera = Camera {
+        eye,
+        target: Vec3::new(0.0, 0.0, 0.5),
+        up: Vec3::Z,
+        fov_deg: 40.0,
+    };
     let model = Model {
         polyhedra: vec![b],
         ground: Some(Ground { k: 0.5 }),
@@ -42,7 +54,10 @@ fn scene(eye: Vec3, light: Vec3) -> (Model, View) {
 fn hit_box(o: Vec3, d: Vec3) -> Option<(f64, Vec3)> {
     let (mut t0, mut t1) = (0.0f64, f64::INFINITY);
     let mut n = Vec3::ZERO;
-    for (k, (lo, hi)) in [(LO.x, HI.x), (LO.y, HI.y), (LO.z, HI.z)].into_iter().enumerate() {
+    for (k, (lo, hi)) in [(LO.x, HI.x), (LO.y, HI.y), (LO.z, HI.z)]
+        .into_iter()
+        .enumerate()
+    {
         let (oc, dc) = ([o.x, o.y, o.z][k], [d.x, d.y, d.z][k]);
         if dc == 0.0 {
             if oc < lo || oc > hi {
@@ -109,7 +124,10 @@ fn true_edges(model: &Model, view: &View) -> Vec<(Point2, Point2)> {
     }
     // Ground shadow: corners pushed along -light to z = 0, hull in 2-D.
     let l = model.light;
-    let sh: Vec<Point2> = c.iter().map(|q| view.project(*q - l * (q.z / l.z)).unwrap()).collect();
+    let sh: Vec<Point2> = c
+        .iter()
+        .map(|q| view.project(*q - l * (q.z / l.z)).unwrap())
+        .collect();
     // The horizon of the ground: where the view ray is level.
     let (f, w, h) = (view.frame, view.frame.width, view.frame.height);
     let (z0, z1) = (view.ray(0.0, 0.0).z, view.ray(0.0, f.height).z);
@@ -128,11 +146,16 @@ fn true_edges(model: &Model, view: &View) -> Vec<(Point2, Point2)> {
 
 fn hull(mut pts: Vec<Point2>) -> Vec<Point2> {
     pts.sort_by(|a, b| a.u.total_cmp(&b.u).then(a.v.total_cmp(&b.v)));
-    let cross = |o: Point2, a: Point2, b: Point2| (a.u - o.u) * (b.v - o.v) - (a.v - o.v) * (b.u - o.u);
+    let cross =
+        |o: Point2, a: Point2, b: Point2| (a.u - o.u) * (b.v - o.v) - (a.v - o.v) * (b.u - o.u);
     let mut h: Vec<Point2> = Vec::new();
     for pass in 0..2 {
         let start = h.len();
-        let it: Box<dyn Iterator<Item = &Point2>> = if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
+        let it: Box<dyn Iterator<Item = &Point2>> = if pass == 0 {
+            Box::new(pts.iter())
+        } else {
+            Box::new(pts.iter().rev())
+        };
         for &p in it {
             while h.len() >= start + 2 && cross(h[h.len() - 2], h[h.len() - 1], p) <= 0.0 {
                 h.pop();
@@ -147,7 +170,11 @@ fn hull(mut pts: Vec<Point2>) -> Vec<Point2> {
 fn seg_dist(p: Point2, a: Point2, b: Point2) -> f64 {
     let (dx, dy) = (b.u - a.u, b.v - a.v);
     let l2 = dx * dx + dy * dy;
-    let t = if l2 == 0.0 { 0.0 } else { (((p.u - a.u) * dx + (p.v - a.v) * dy) / l2).clamp(0.0, 1.0) };
+    let t = if l2 == 0.0 {
+        0.0
+    } else {
+        (((p.u - a.u) * dx + (p.v - a.v) * dy) / l2).clamp(0.0, 1.0)
+    };
     (p.u - a.u - t * dx).hypot(p.v - a.v - t * dy)
 }
 
@@ -167,8 +194,14 @@ pub fn errors(eye: Vec3, light: Vec3, density: f64) -> (f64, f64) {
             let n = ((w[1].u - w[0].u).hypot(w[1].v - w[0].v) / 0.02).ceil() as usize + 1;
             for k in 0..=n {
                 let t = k as f64 / n as f64;
-                let q = Point2::new(w[0].u + (w[1].u - w[0].u) * t, w[0].v + (w[1].v - w[0].v) * t);
-                let d = edges.iter().map(|&(a, b)| seg_dist(q, a, b)).fold(f64::INFINITY, f64::min);
+                let q = Point2::new(
+                    w[0].u + (w[1].u - w[0].u) * t,
+                    w[0].v + (w[1].v - w[0].v) * t,
+                );
+                let d = edges
+                    .iter()
+                    .map(|&(a, b)| seg_dist(q, a, b))
+                    .fold(f64::INFINITY, f64::min);
                 if d > 0.1 && std::env::var_os("UMBRA_DEBUG").is_some() {
                     eprintln!("stray {q:?} on {:?} {:?} d {d}", w[0], w[1]);
                 }
@@ -187,7 +220,10 @@ pub fn errors(eye: Vec3, light: Vec3, density: f64) -> (f64, f64) {
         for k in 0..=n {
             let t = k as f64 / n as f64;
             let q = Point2::new(a.u + (b.u - a.u) * t, a.v + (b.v - a.v) * t);
-            let inside = q.u > 0.3 && q.v > 0.3 && q.u < view.frame.width - 0.3 && q.v < view.frame.height - 0.3;
+            let inside = q.u > 0.3
+                && q.v > 0.3
+                && q.u < view.frame.width - 0.3
+                && q.v < view.frame.height - 0.3;
             if !inside || ends.iter().any(|e| (e.u - q.u).hypot(e.v - q.v) < 0.3) {
                 continue;
             }
@@ -198,11 +234,17 @@ pub fn errors(eye: Vec3, light: Vec3, density: f64) -> (f64, f64) {
                 continue;
             }
             // Skip points where another edge is within the probe distance.
-            let near_other = edges.iter().filter(|&&(c, d)| (c, d) != (a, b) && seg_dist(q, c, d) < 2.0 * o).count();
+            let near_other = edges
+                .iter()
+                .filter(|&&(c, d)| (c, d) != (a, b) && seg_dist(q, c, d) < 2.0 * o)
+                .count();
             if near_other > 0 {
                 continue;
             }
-            let d = plotted.iter().map(|&(c, d)| seg_dist(q, c, d)).fold(f64::INFINITY, f64::min);
+            let d = plotted
+                .iter()
+                .map(|&(c, d)| seg_dist(q, c, d))
+                .fold(f64::INFINITY, f64::min);
             if d > 0.1 && std::env::var_os("UMBRA_DEBUG").is_some() {
                 eprintln!("uncovered {q:?} tones {l} {r} edge {a:?} {b:?} d {d}");
             }
@@ -223,8 +265,14 @@ const VIEWS: [(Vec3, Vec3); 3] = [
 fn box_on_the_ground_within_a_tenth_of_a_millimetre() {
     for (eye, light) in VIEWS {
         let (p, c) = errors(eye, light, plotter::DEFAULT_DENSITY);
-        assert!(p <= 0.1, "eye {eye:?}: a plotted point is {p} mm from every true edge");
-        assert!(c <= 0.1, "eye {eye:?}: a true boundary point is {c} mm from the plot");
+        assert!(
+            p <= 0.1,
+            "eye {eye:?}: a plotted point is {p} mm from every true edge"
+        );
+        assert!(
+            c <= 0.1,
+            "eye {eye:?}: a true boundary point is {c} mm from the plot"
+        );
     }
 }
 
@@ -233,7 +281,9 @@ fn box_on_the_ground_within_a_tenth_of_a_millimetre() {
 #[test]
 #[ignore]
 fn density_sweep() {
-    let only: Option<f64> = std::env::var("UMBRA_DENSITY").ok().and_then(|d| d.parse().ok());
+    let only: Option<f64> = std::env::var("UMBRA_DENSITY")
+        .ok()
+        .and_then(|d| d.parse().ok());
     for density in [0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 10.0] {
         if only.is_some_and(|o| o != density) {
             continue;
@@ -243,7 +293,9 @@ fn density_sweep() {
             let (p, c) = errors(eye, light, density);
             worst = (worst.0.max(p), worst.1.max(c));
         }
-        println!("density {density:5.1}/mm: plotted->true {:.4} mm, true->plotted {:.4} mm", worst.0, worst.1);
+        println!(
+            "density {density:5.1}/mm: plotted->true {:.4} mm, true->plotted {:.4} mm",
+            worst.0, worst.1
+        );
     }
 }
-

@@ -40,10 +40,10 @@ pub(crate) enum Stmt {
     Camera(CameraSpec),
     Light(LightSpec),
     Ground(GroundSpec),
+    /// `default { .. }`: each value with where it was set.
     Default {
         k: Option<(f64, Location)>,
         detail: Option<(Detail, Location)>,
-        at: Location,
     },
     Define(Definition),
     Line(SpaceLine),
@@ -253,6 +253,9 @@ impl Prop {
     }
 }
 
+/// Faces as read: each with the position of its first index.
+type Faces<'a> = Vec<(Vec<u32>, &'a str)>;
+
 /// What an object block collected.
 #[derive(Default)]
 struct Fields<'a> {
@@ -268,8 +271,7 @@ struct Fields<'a> {
     bottom: Option<f64>,
     top: Option<(f64, &'a str)>,
     vertices: Option<Vec<Vec3>>,
-    /// Each face with the position of its first index.
-    faces: Option<Vec<(Vec<u32>, &'a str)>>,
+    faces: Option<Faces<'a>>,
     points: Option<Vec<Vec3>>,
     counts: Vec<u64>,
     steps: Vec<Vec3>,
@@ -517,9 +519,9 @@ impl<'a> Grammar<'_, 'a> {
         Ok((i, (Vec3::new(x, y, z), false)))
     }
 
-    /// A block of fields `{ name value ... }` with each name at most once:
-    /// `field` parses the value after a name it knows, or returns `None` for
-    /// a name it does not know. Returns the text after `}`.
+    /// A block of fields `{ name value ... }`, each of `names` at most once
+    /// and no other: `field(name, position of the name, text after it)`
+    /// parses the value. Returns the text after `}`.
     fn fields(
         &self,
         i: &'a str,
@@ -810,14 +812,7 @@ impl<'a> Grammar<'_, 'a> {
                 Ok((r, ()))
             }
         })?;
-        Ok((
-            rest,
-            Stmt::Default {
-                k,
-                detail,
-                at: self.loc(kw),
-            },
-        ))
+        Ok((rest, Stmt::Default { k, detail }))
     }
 
     fn define(&self, kw: &'a str, i: &'a str) -> PResult<'a, Stmt> {
@@ -831,28 +826,28 @@ impl<'a> Grammar<'_, 'a> {
                 )
             }
         };
-        match peek(i) {
-            (Tok::Ident(w), start, rest) if Kind::from_word(w).is_some() => {
-                let kind = Kind::from_word(w).unwrap_or(Kind::Group);
-                let (rest, body) = self.object(start, kind, rest, 0)?;
-                Ok((
-                    rest,
-                    Stmt::Define(Definition {
-                        name: name.to_string(),
-                        body,
-                        at: self.loc(kw),
-                    }),
-                ))
-            }
-            (t, start, _) => failure(
+        let (t, start, rest) = peek(i);
+        let kind = match t {
+            Tok::Ident(w) => Kind::from_word(w),
+            _ => None,
+        };
+        let Some(kind) = kind else {
+            return failure(
                 start,
                 ErrorKind::Syntax,
                 format!(
                     "expected an object after `define {name}`, found {}",
                     describe(t)
                 ),
-            ),
-        }
+            );
+        };
+        let (rest, body) = self.object(start, kind, rest, 0)?;
+        let definition = Definition {
+            name: name.to_string(),
+            body,
+            at: self.loc(kw),
+        };
+        Ok((rest, Stmt::Define(definition)))
     }
 
     /// An object statement whose keyword starts at `kw`; `i` is the text
@@ -1220,8 +1215,7 @@ impl<'a> Grammar<'_, 'a> {
     }
 
     /// `{ I J K ..., I J K ...; ... }`: faces separated by `,` or `;`.
-    #[allow(clippy::type_complexity)]
-    fn faces(&self, i: &'a str) -> PResult<'a, Vec<(Vec<u32>, &'a str)>> {
+    fn faces(&self, i: &'a str) -> PResult<'a, Faces<'a>> {
         let opened = peek(i).1;
         let (mut i, ()) = self.open(i, "faces")?;
         let mut faces = Vec::new();

@@ -65,6 +65,31 @@ pub fn parse_file(path: &Path) -> Result<Scene> {
     Ok(loader.scene)
 }
 
+/// Parses a scene file like [`parse_file`], and also returns every file
+/// the parse read or tried to read: `path` first, then its includes in the
+/// order they were met (an include that could not be read is listed too,
+/// so a watcher notices when it appears). On an error the list holds the
+/// files up to the failure. Used by `umbra preview --serve` to know which
+/// files to watch.
+pub fn parse_file_with_sources(path: &Path) -> (Result<Scene>, Vec<PathBuf>) {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) => {
+            let error = Error::new(
+                ErrorKind::Io,
+                format!("cannot read {}: {e}", path.display()),
+            );
+            return (Err(error), vec![path.to_path_buf()]);
+        }
+    };
+    let mut loader = Loader::default();
+    loader.sources.push(path.to_path_buf());
+    loader.push(path);
+    let result = loader.file(&bytes, path);
+    let sources = std::mem::take(&mut loader.sources);
+    (result.map(|()| loader.scene), sources)
+}
+
 /// Parses scene text that came from `file` (used in error locations and to
 /// resolve includes; for text that is not in a file pass e.g. `<default>`,
 /// and includes resolve against the current folder).
@@ -104,6 +129,8 @@ struct Loader {
     default_k_at: Option<Location>,
     default_detail_at: Option<Location>,
     defined: HashMap<String, Location>,
+    /// Every file read or tried, in order (see [`parse_file_with_sources`]).
+    sources: Vec<PathBuf>,
 }
 
 impl Loader {
@@ -151,46 +178,49 @@ impl Loader {
         Ok(())
     }
 
-    /// An error when a one-per-scene statement comes twice.
+    /// An error when something that a scene has once comes twice:
+    /// `duplicate` says what, given where the first one is.
     fn once(
         src: &Source<'_>,
         first: &mut Option<Location>,
-        what: &str,
+        duplicate: impl FnOnce(&Location) -> String,
         at: &Location,
     ) -> Result<()> {
         if let Some(f) = first {
-            return Err(src.error_at_location(
-                at.clone(),
-                ErrorKind::Syntax,
-                format!("duplicate `{what}`: a scene has one, and the first is at {f}"),
-            ));
+            return Err(src.error_at_location(at.clone(), ErrorKind::Syntax, duplicate(f)));
         }
         *first = Some(at.clone());
         Ok(())
     }
 
     fn statement(&mut self, src: &Source<'_>, s: Stmt) -> Result<()> {
+        let statement = |what: &str, f: &Location| {
+            format!("duplicate `{what}`: a scene has one, and the first is at {f}")
+        };
+        let default =
+            |what: &str, f: &Location| format!("the default `{what}` is already set at {f}");
         match s {
             Stmt::Include { path, at } => self.include(src, &path, at)?,
             Stmt::Camera(c) => {
-                Loader::once(src, &mut self.camera_at, "camera", &c.at)?;
+                Loader::once(src, &mut self.camera_at, |f| statement("camera", f), &c.at)?;
                 self.scene.camera = Some(c);
             }
             Stmt::Light(l) => {
-                Loader::once(src, &mut self.light_at, "light", &l.at)?;
+                Loader::once(src, &mut self.light_at, |f| statement("light", f), &l.at)?;
                 self.scene.light = Some(l);
             }
             Stmt::Ground(g) => {
-                Loader::once(src, &mut self.ground_at, "ground", &g.at)?;
+                Loader::once(src, &mut self.ground_at, |f| statement("ground", f), &g.at)?;
                 self.scene.ground = Some(g);
             }
-            Stmt::Default { k, detail, at: _ } => {
+            Stmt::Default { k, detail } => {
                 if let Some((k, at)) = k {
-                    Loader::once(src, &mut self.default_k_at, "default k", &at)?;
+                    Loader::once(src, &mut self.default_k_at, |f| default("k", f), &at)?;
                     self.scene.defaults.k = Some(k);
                 }
                 if let Some((d, at)) = detail {
-                    Loader::once(src, &mut self.default_detail_at, "default detail", &at)?;
+                    let first = &mut self.default_detail_at;
+                    Loader::once(src, first, |f| default("detail", f), &at)?;
                     self.scene.defaults.detail = Some(d);
                 }
             }
@@ -233,6 +263,9 @@ impl Loader {
                 format!("include cycle: {}", chain.join(" -> ")),
             ));
         }
+        if !self.sources.contains(&target) {
+            self.sources.push(target.clone());
+        }
         let bytes = std::fs::read(&target).map_err(|e| {
             error(
                 ErrorKind::Io,
@@ -248,3 +281,44 @@ impl Loader {
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod sources_tests {
+    use super::*;
+
+    fn fixture(rel: &str) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../fixtures")
+            .join(rel)
+    }
+
+    #[test]
+    fn sources_list_the_file_and_its_includes_in_order() {
+        let path = fixture("lang/includes.scene");
+        let (scene, sources) = parse_file_with_sources(&path);
+        assert_eq!(scene.unwrap(), parse_file(&path).unwrap());
+        let names: Vec<String> = sources
+            .iter()
+            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(
+            names,
+            ["includes.scene", "setting.inc", "row.inc", "pillar.inc"]
+        );
+    }
+
+    #[test]
+    fn sources_include_a_missing_include_and_survive_errors() {
+        let dir = std::env::temp_dir().join(format!("umbra-sources-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let main = dir.join("main.scene");
+        std::fs::write(&main, "include \"missing.inc\"\n").unwrap();
+        let (scene, sources) = parse_file_with_sources(&main);
+        assert_eq!(scene.unwrap_err().kind, ErrorKind::Io);
+        assert_eq!(sources, [main.clone(), dir.join("missing.inc")]);
+        let (scene, sources) = parse_file_with_sources(&dir.join("absent.scene"));
+        assert!(scene.is_err());
+        assert_eq!(sources, [dir.join("absent.scene")]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

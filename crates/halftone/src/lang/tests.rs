@@ -246,7 +246,7 @@ fn defaults_are_read_and_merged() {
             detail: Some(Detail::Auto)
         }
     );
-    bad!(Syntax 2:11, "duplicate `default k`: a scene has one, and the first is at t.scene:1:11", "default { k 0.5 }\ndefault { k 0.6 }");
+    bad!(Syntax 2:11, "the default `k` is already set at t.scene:1:11", "default { k 0.5 }\ndefault { k 0.6 }");
     bad!(Syntax 1:11, "unknown default field `size`", "default { size 1 }");
 }
 
@@ -550,7 +550,7 @@ fn a_short_vector_hints_at_the_missing_numbers() {
     bad!(Syntax 1:27, "or another number after `scale`)", "box { size 1 2 3  scale 2 y 1 }");
     bad!(Syntax 1:28, "or another number after `detail`)", "sphere { radius 1 detail 8 m }");
     bad!(Syntax 1:18, "or another number after `count`)", "grid { count 2 2 setp 1 0 0 }");
-    let e = bad!(Syntax 1:20, "unknown property `x` in box (expected one of: size, k, translate, at, rotate, scale)", "box { size 1 2 3  x 1 }");
+    let e = bad!(Syntax 1:19, "unknown property `x` in box (expected one of: size, k, translate, at, rotate, scale)", "box { size 1 2 3  x 1 }");
     assert!(!e.message.contains("number"), "{e}");
     let e = bad!(Syntax 1:18, "unknown property `y` in repeat", "repeat { count 2 y 1 }");
     assert!(!e.message.contains("number"), "{e}");

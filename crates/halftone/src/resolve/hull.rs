@@ -1,9 +1,12 @@
 //! The convex hull of a point set, as polygon faces.
 //!
-//! Incremental construction: a first tetrahedron from four non-coplanar
-//! points, then each further point replaces the faces it sees (strictly:
-//! [`side_of_plane`] positive) by a cone of triangles from the horizon to
-//! it. Every visibility and coplanarity decision goes through the exact
+//! Incremental construction with conflict lists: a first tetrahedron from
+//! four non-coplanar points; every other point waits on a face it sees
+//! (strictly: [`side_of_plane`] positive), or is dropped as inside; then
+//! each waiting point, in input order, replaces the patch of faces it sees
+//! (walked from its face) by a cone of triangles from the patch's horizon
+//! to it, and the points that waited on the removed faces wait on a new
+//! face they see (or, rarely, any face they see; else they are inside). Every visibility and coplanarity decision goes through the exact
 //! predicate [`side_of_plane`], so the result is exactly convex on the input
 //! doubles. Adjacent triangles that are exactly coplanar are then merged
 //! into one polygon face (the hull of a cube's 8 corners has 6 quads), and
@@ -113,34 +116,51 @@ pub fn convex_hull(points: &[Vec3]) -> Result<Mesh, HullError> {
     hull.add([b, a, d]);
     hull.add([c, b, d]);
     hull.add([a, c, d]);
-    for (i, &q) in p.iter().enumerate() {
-        if i == i0 || i == i1 || i == i2 || i == i3 {
-            continue;
+    // Conflict lists: each point not yet on the hull waits on one face it
+    // sees; a point that sees no face is inside and dropped.
+    hull.waiting = vec![NONE; p.len()];
+    let first: Vec<usize> = (0..4).collect();
+    for i in 0..p.len() {
+        if i != i0 && i != i1 && i != i2 && i != i3 {
+            hull.assign(p, i, &first);
         }
-        hull.insert(p, i, q);
+    }
+    for i in 0..p.len() {
+        if hull.waiting[i] != NONE {
+            hull.insert(p, i);
+        }
     }
     Ok(hull.finish(p))
 }
+
+/// No face: a point that waits on none.
+const NONE: usize = usize::MAX;
 
 #[derive(Default)]
 struct Builder {
     faces: Vec<[usize; 3]>,
     alive: Vec<bool>,
-    /// Ids of the live faces.
-    live: Vec<usize>,
     /// Directed edge -> the live face that has it.
     edges: HashMap<(usize, usize), usize>,
+    /// Per face: the points waiting on it (they see it).
+    conflicts: Vec<Vec<usize>>,
+    /// Per point: the face it waits on, or [`NONE`].
+    waiting: Vec<usize>,
+    /// Per face: the last point whose visible set included it.
+    stamp: Vec<usize>,
 }
 
 impl Builder {
-    fn add(&mut self, f: [usize; 3]) {
+    fn add(&mut self, f: [usize; 3]) -> usize {
         let id = self.faces.len();
         self.faces.push(f);
         self.alive.push(true);
-        self.live.push(id);
+        self.conflicts.push(Vec::new());
+        self.stamp.push(NONE);
         for k in 0..3 {
             self.edges.insert((f[k], f[(k + 1) % 3]), id);
         }
+        id
     }
 
     fn remove(&mut self, id: usize) {
@@ -154,47 +174,82 @@ impl Builder {
         }
     }
 
-    fn insert(&mut self, p: &[Vec3], i: usize, q: Vec3) {
-        let mut visible: Vec<usize> = self
-            .live
+    fn sees(&self, p: &[Vec3], f: usize, q: Vec3) -> bool {
+        let [a, b, c] = self.faces[f];
+        side_of_plane(p[a], p[b], p[c], q) == Sign::Positive
+    }
+
+    /// Puts point `i` on the conflict list of a face among `candidates`
+    /// that it sees, else of any live face it sees, else drops it (inside).
+    fn assign(&mut self, p: &[Vec3], i: usize, candidates: &[usize]) {
+        let q = p[i];
+        let found = candidates
             .iter()
             .copied()
-            .filter(|&f| {
-                let [a, b, c] = self.faces[f];
-                side_of_plane(p[a], p[b], p[c], q) == Sign::Positive
-            })
-            .collect();
-        visible.sort_unstable();
-        if visible.is_empty() {
-            return; // inside, or on the surface
+            .find(|&f| self.alive[f] && self.sees(p, f, q))
+            .or_else(|| (0..self.faces.len()).find(|&f| self.alive[f] && self.sees(p, f, q)));
+        match found {
+            Some(f) => {
+                self.waiting[i] = f;
+                self.conflicts[f].push(i);
+            }
+            None => self.waiting[i] = NONE,
         }
-        let is_visible = |f: usize, vis: &[usize]| vis.binary_search(&f).is_ok();
+    }
+
+    /// Adds point `i` (which sees the face it waits on) to the hull.
+    fn insert(&mut self, p: &[Vec3], i: usize) {
+        let q = p[i];
+        let start = self.waiting[i];
+        self.waiting[i] = NONE;
+        // The faces `q` sees form a connected patch: walk it from `start`.
+        let mut visible = vec![start];
+        self.stamp[start] = i;
+        let mut at = 0;
+        while at < visible.len() {
+            let t = self.faces[visible[at]];
+            at += 1;
+            for k in 0..3 {
+                let (u, v) = (t[k], t[(k + 1) % 3]);
+                if let Some(&g) = self.edges.get(&(v, u)) {
+                    if self.stamp[g] != i && self.sees(p, g, q) {
+                        self.stamp[g] = i;
+                        visible.push(g);
+                    }
+                }
+            }
+        }
         let mut horizon = Vec::new();
         for &f in &visible {
             let t = self.faces[f];
             for k in 0..3 {
                 let (u, v) = (t[k], t[(k + 1) % 3]);
                 let other = self.edges.get(&(v, u)).copied();
-                if other.is_none_or(|o| !is_visible(o, &visible)) {
+                if other.is_none_or(|o| self.stamp[o] != i) {
                     horizon.push((u, v));
                 }
             }
         }
+        let mut orphans = Vec::new();
         for &f in &visible {
+            orphans.append(&mut self.conflicts[f]);
             self.remove(f);
         }
-        let alive = &self.alive;
-        self.live.retain(|&f| alive[f]);
-        for (u, v) in horizon {
-            self.add([u, v, i]);
+        let new: Vec<usize> = horizon
+            .into_iter()
+            .map(|(u, v)| self.add([u, v, i]))
+            .collect();
+        for o in orphans {
+            if o != i && self.waiting[o] != NONE {
+                self.assign(p, o, &new);
+            }
         }
     }
 
     /// Merges coplanar neighbours into polygons, drops vertices on edges,
     /// and renumbers the used points.
     fn finish(self, p: &[Vec3]) -> Mesh {
-        let mut live = self.live.clone();
-        live.sort_unstable();
+        let live: Vec<usize> = (0..self.faces.len()).filter(|&f| self.alive[f]).collect();
         let mut parent: Vec<usize> = (0..self.faces.len()).collect();
         fn root(parent: &mut [usize], mut x: usize) -> usize {
             while parent[x] != x {

@@ -1192,3 +1192,55 @@ fn random_box_pairs_agree_with_the_exact_answer() {
         })
         .unwrap();
 }
+
+// ---- through the scene language -------------------------------------------
+
+fn parse(text: &str) -> Scene {
+    crate::parse_str(text, std::path::Path::new("<test>")).unwrap()
+}
+
+#[test]
+fn parsed_scenes_resolve() {
+    let s = parse(
+        "sphere { radius 1 }\n\
+         box \"slab\" { size 2 at 3 0 0 }\n\
+         repeat { count 3 step 0 3 0 cylinder { radius 0.5 height 1 detail 12 } at 0 3 0 }\n",
+    );
+    let m = run(&s).unwrap();
+    let names: Vec<&str> = m.polyhedra.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names[..2], ["sphere@1:1", "slab"]);
+    assert!(
+        names[2].starts_with("cylinder@3:") && names[2].ends_with("[0]"),
+        "{names:?}"
+    );
+    assert_eq!(m.polyhedra[4].vertices.len(), 24);
+    assert_eq!(m.polyhedra[4].min.y, 8.5);
+}
+
+#[test]
+fn parsed_scene_errors() {
+    let e = run(&parse(
+        "box \"a\" { size 1 }\nbox \"b\" { size 1 at 0.5 0 0 }\n",
+    ))
+    .unwrap_err();
+    assert_eq!(
+        (e.kind, e.object.as_deref()),
+        (ErrorKind::Interpenetrating, Some("a"))
+    );
+    assert!(e.message.contains("'b'"), "{e}");
+    let e = run(&parse("box { size 1 }\nuse nothing\n")).unwrap_err();
+    assert_eq!(e.kind, ErrorKind::UnknownName);
+    assert_eq!(e.location.map(|l| l.line), Some(2));
+    let t = Instant::now();
+    let e = run(&parse(
+        "repeat { count 1000 step 1 0 0 repeat { count 1000 step 0 1 0 repeat { count 1000 step 0 0 1 box { size 1 } } } }\n",
+    ))
+    .unwrap_err();
+    assert_eq!(e.kind, ErrorKind::TooLarge);
+    assert!(t.elapsed().as_secs_f64() < 1.0);
+    let e = run(&parse("box \"low\" { size 1 at 0 0 -0.5 }\n")).unwrap_err();
+    assert_eq!(
+        (e.kind, e.object.as_deref()),
+        (ErrorKind::BelowGround, Some("low"))
+    );
+}

@@ -55,7 +55,9 @@ impl Plot {
     pub fn bounds(&self) -> Option<(f64, f64, f64, f64)> {
         let mut it = self.strokes.iter().flat_map(|s| s.points.iter());
         let &(x, y) = it.next()?;
-        Some(it.fold((x, y, x, y), |(a, b, c, d), &(x, y)| (a.min(x), b.min(y), c.max(x), d.max(y))))
+        Some(it.fold((x, y, x, y), |(a, b, c, d), &(x, y)| {
+            (a.min(x), b.min(y), c.max(x), d.max(y))
+        }))
     }
 }
 
@@ -91,14 +93,17 @@ impl std::error::Error for ReadError {}
 fn number(i: &[u8]) -> IResult<&[u8], &[u8]> {
     recognize((
         opt(one_of("+-")),
-        alt((recognize((digit1, opt((char('.'), digit0)))), recognize((char('.'), digit1)))),
+        alt((
+            recognize((digit1, opt((char('.'), digit0)))),
+            recognize((char('.'), digit1)),
+        )),
     ))
     .parse(i)
 }
 
 const ACCEPTED: [&[u8; 2]; 22] = [
-    b"LT", b"VS", b"FS", b"CS", b"CA", b"SS", b"SI", b"SL", b"DI", b"DR", b"OI", b"OS", b"OE", b"OP", b"OH", b"OC",
-    b"OF", b"OD", b"OA", b"TL", b"XT", b"YT",
+    b"LT", b"VS", b"FS", b"CS", b"CA", b"SS", b"SI", b"SL", b"DI", b"DR", b"OI", b"OS", b"OE",
+    b"OP", b"OH", b"OC", b"OF", b"OD", b"OA", b"TL", b"XT", b"YT",
 ];
 
 struct State {
@@ -126,7 +131,10 @@ const P2: (f64, f64) = (10603.0, 7721.0);
 impl State {
     fn warn(&mut self, offset: usize, message: impl Into<String>) {
         if self.warnings.len() < MAX_WARNINGS - 1 {
-            self.warnings.push(Warning { offset, message: message.into() });
+            self.warnings.push(Warning {
+                offset,
+                message: message.into(),
+            });
         } else {
             self.dropped += 1;
         }
@@ -156,7 +164,10 @@ impl State {
                 self.pen = 1;
             }
             self.count(offset)?;
-            self.stroke = Some(PlotStroke { pen: self.pen, points: vec![self.pos] });
+            self.stroke = Some(PlotStroke {
+                pen: self.pen,
+                points: vec![self.pos],
+            });
         }
         Ok(())
     }
@@ -164,7 +175,10 @@ impl State {
         self.points += 1;
         if self.points > self.max_points {
             let n = self.max_points;
-            return Err(ReadError { offset, message: format!("more than {n} points: refusing the plot") });
+            return Err(ReadError {
+                offset,
+                message: format!("more than {n} points: refusing the plot"),
+            });
         }
         Ok(())
     }
@@ -185,9 +199,19 @@ impl State {
     }
     fn move_to(&mut self, offset: usize, x: f64, y: f64) -> Result<(), ReadError> {
         let (dx, dy) = self.user(x, y, !self.absolute);
-        let to = if self.absolute { (dx, dy) } else { (self.pos.0 + dx, self.pos.1 + dy) };
-        if !(to.0.is_finite() && to.1.is_finite()) || to.0.abs() > MAX_COORD || to.1.abs() > MAX_COORD {
-            self.warn(offset, format!("coordinate {x},{y} is out of range; ignored"));
+        let to = if self.absolute {
+            (dx, dy)
+        } else {
+            (self.pos.0 + dx, self.pos.1 + dy)
+        };
+        if !(to.0.is_finite() && to.1.is_finite())
+            || to.0.abs() > MAX_COORD
+            || to.1.abs() > MAX_COORD
+        {
+            self.warn(
+                offset,
+                format!("coordinate {x},{y} is out of range; ignored"),
+            );
             return Ok(());
         }
         if self.down {
@@ -209,9 +233,16 @@ pub fn parse(input: &[u8]) -> Result<(Plot, Vec<Warning>), ReadError> {
     parse_capped(input, MAX_BYTES, MAX_POINTS)
 }
 
-fn parse_capped(input: &[u8], max_bytes: usize, max_points: usize) -> Result<(Plot, Vec<Warning>), ReadError> {
+fn parse_capped(
+    input: &[u8],
+    max_bytes: usize,
+    max_points: usize,
+) -> Result<(Plot, Vec<Warning>), ReadError> {
     if input.len() > max_bytes {
-        return Err(ReadError { offset: 0, message: format!("file is larger than {max_bytes} bytes") });
+        return Err(ReadError {
+            offset: 0,
+            message: format!("file is larger than {max_bytes} bytes"),
+        });
     }
     let mut st = State {
         plot: Plot::default(),
@@ -238,7 +269,8 @@ fn parse_capped(input: &[u8], max_bytes: usize, max_points: usize) -> Result<(Pl
             i += 1;
             continue;
         }
-        let is_cmd = b.is_ascii_alphabetic() && i + 1 < input.len() && input[i + 1].is_ascii_alphabetic();
+        let is_cmd =
+            b.is_ascii_alphabetic() && i + 1 < input.len() && input[i + 1].is_ascii_alphabetic();
         if !is_cmd {
             junk.get_or_insert(i);
             i += 1;
@@ -248,10 +280,16 @@ fn parse_capped(input: &[u8], max_bytes: usize, max_points: usize) -> Result<(Pl
             st.warn(o, format!("skipped {} unexpected byte(s)", i - o));
         }
         let start = i;
-        let m = [input[i].to_ascii_uppercase(), input[i + 1].to_ascii_uppercase()];
+        let m = [
+            input[i].to_ascii_uppercase(),
+            input[i + 1].to_ascii_uppercase(),
+        ];
         i += 2;
         if &m == b"LB" {
-            let end = input[i..].iter().position(|&c| c == st.terminator).map_or(input.len(), |p| i + p + 1);
+            let end = input[i..]
+                .iter()
+                .position(|&c| c == st.terminator)
+                .map_or(input.len(), |p| i + p + 1);
             st.warn(start, "label (LB) text is not drawn");
             i = end;
             continue;
@@ -284,7 +322,9 @@ fn parse_capped(input: &[u8], max_bytes: usize, max_points: usize) -> Result<(Pl
             _ => {}
         }
         loop {
-            while i < input.len() && (input[i] == b' ' || input[i] == b',' || input[i].is_ascii_whitespace()) {
+            while i < input.len()
+                && (input[i] == b' ' || input[i] == b',' || input[i].is_ascii_whitespace())
+            {
                 i += 1;
             }
             if i >= input.len() {
@@ -301,8 +341,15 @@ fn parse_capped(input: &[u8], max_bytes: usize, max_points: usize) -> Result<(Pl
             match number(&input[i..]) {
                 Ok((rest, text)) => {
                     i = input.len() - rest.len();
-                    let v = std::str::from_utf8(text).ok().and_then(|s| s.parse::<f64>().ok()).unwrap_or(f64::NAN);
-                    let v = if v.is_finite() { v.trunc() } else { f64::INFINITY };
+                    let v = std::str::from_utf8(text)
+                        .ok()
+                        .and_then(|s| s.parse::<f64>().ok())
+                        .unwrap_or(f64::NAN);
+                    let v = if v.is_finite() {
+                        v.trunc()
+                    } else {
+                        f64::INFINITY
+                    };
                     if pairs {
                         match pending.take() {
                             None => pending = Some(v),
@@ -313,13 +360,26 @@ fn parse_capped(input: &[u8], max_bytes: usize, max_points: usize) -> Result<(Pl
                     }
                 }
                 Err(_) => {
-                    st.warn(at, format!("unexpected byte 0x{:02x} in the parameters of {}", input[i], show(&m)));
+                    st.warn(
+                        at,
+                        format!(
+                            "unexpected byte 0x{:02x} in the parameters of {}",
+                            input[i],
+                            show(&m)
+                        ),
+                    );
                     i += 1;
                 }
             }
         }
         if pending.is_some() {
-            st.warn(start, format!("{} has an odd number of coordinates; the last one is ignored", show(&m)));
+            st.warn(
+                start,
+                format!(
+                    "{} has an odd number of coordinates; the last one is ignored",
+                    show(&m)
+                ),
+            );
         }
         match &m {
             b"PU" | b"PD" | b"PA" | b"PR" => {}
@@ -343,7 +403,11 @@ fn parse_capped(input: &[u8], max_bytes: usize, max_points: usize) -> Result<(Pl
                 } else if params.len() >= 2 && params.iter().all(|v| v.abs() <= MAX_COORD) {
                     let d = (st.p2.0 - st.p1.0, st.p2.1 - st.p1.1);
                     st.p1 = (params[0], params[1]);
-                    st.p2 = if params.len() >= 4 { (params[2], params[3]) } else { (params[0] + d.0, params[1] + d.1) };
+                    st.p2 = if params.len() >= 4 {
+                        (params[2], params[3])
+                    } else {
+                        (params[0] + d.0, params[1] + d.1)
+                    };
                 } else {
                     st.warn(start, "IP needs 2 or 4 coordinates in range; ignored");
                 }
@@ -351,10 +415,17 @@ fn parse_capped(input: &[u8], max_bytes: usize, max_points: usize) -> Result<(Pl
             b"SC" => {
                 if params.is_empty() {
                     st.scale = None;
-                } else if params.len() >= 4 && params[0] != params[1] && params[2] != params[3] && params.iter().all(|v| v.is_finite()) {
+                } else if params.len() >= 4
+                    && params[0] != params[1]
+                    && params[2] != params[3]
+                    && params.iter().all(|v| v.is_finite())
+                {
                     st.scale = Some([params[0], params[1], params[2], params[3]]);
                 } else {
-                    st.warn(start, "SC needs xmin,xmax,ymin,ymax with xmin != xmax and ymin != ymax; ignored");
+                    st.warn(
+                        start,
+                        "SC needs xmin,xmax,ymin,ymax with xmin != xmax and ymin != ymax; ignored",
+                    );
                 }
             }
             _ if ACCEPTED.contains(&&m) => {}
@@ -367,7 +438,10 @@ fn parse_capped(input: &[u8], max_bytes: usize, max_points: usize) -> Result<(Pl
     st.finish();
     if st.dropped > 0 {
         let n = st.dropped;
-        st.warnings.push(Warning { offset: input.len(), message: format!("{n} more warning(s) not shown") });
+        st.warnings.push(Warning {
+            offset: input.len(),
+            message: format!("{n} more warning(s) not shown"),
+        });
     }
     Ok((st.plot, st.warnings))
 }
@@ -389,7 +463,10 @@ mod tests {
     #[test]
     fn strict_and_lenient_spellings_agree() {
         let strict = strokes("IN;SP1;PA;PU100,200;PD300,200,300,400;PU;SP0;");
-        assert_eq!(strict, vec![(1, vec![(100.0, 200.0), (300.0, 200.0), (300.0, 400.0)])]);
+        assert_eq!(
+            strict,
+            vec![(1, vec![(100.0, 200.0), (300.0, 200.0), (300.0, 400.0)])]
+        );
         for s in [
             "in;sp1;pa;pu100,200;pd300,200,300,400;pu;sp0;",
             "IN SP1 PA PU 100 200 PD 300 200 300 400 PU SP0",
@@ -412,8 +489,14 @@ mod tests {
     fn warnings_have_offsets_and_unknowns_are_skipped() {
         let (p, w) = parse(b"IN;SP1;XX12,3;PD10,10;LBhello\x03PD20,20;ZZ").unwrap();
         assert_eq!(p.strokes.len(), 1);
-        assert_eq!(p.strokes[0].points, vec![(0.0, 0.0), (10.0, 10.0), (20.0, 20.0)]);
-        assert!(w.iter().any(|w| w.offset == 7 && w.message.contains("XX")), "{w:?}");
+        assert_eq!(
+            p.strokes[0].points,
+            vec![(0.0, 0.0), (10.0, 10.0), (20.0, 20.0)]
+        );
+        assert!(
+            w.iter().any(|w| w.offset == 7 && w.message.contains("XX")),
+            "{w:?}"
+        );
         assert!(w.iter().any(|w| w.message.contains("LB")), "{w:?}");
         assert!(w.iter().any(|w| w.message.contains("ZZ")), "{w:?}");
     }

@@ -86,7 +86,14 @@ mod tests {
     use halftone::Point2;
 
     fn drawing(strokes: Vec<Stroke>) -> Drawing {
-        Drawing { width: 250.0, height: 180.0, tones: 10, pen_width: 0.3, strokes, stats: PathStats::default() }
+        Drawing {
+            width: 250.0,
+            height: 180.0,
+            tones: 10,
+            pen_width: 0.3,
+            strokes,
+            stats: PathStats::default(),
+        }
     }
 
     #[test]
@@ -97,11 +104,17 @@ mod tests {
             let n = 2 + (i as usize * 7) % 90;
             let points = (0..n)
                 .map(|_| {
-                    x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    x = x
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
                     Point2::new((x >> 40) as f64 % 250.0, (x >> 20) as f64 % 180.0)
                 })
                 .collect();
-            strokes.push(Stroke { pen: 1 + i / 10, tone: i % 10, points });
+            strokes.push(Stroke {
+                pen: 1 + i / 10,
+                tone: i % 10,
+                points,
+            });
         }
         let d = drawing(strokes);
         let place = Device::DEFAULT.place(250.0, 180.0);
@@ -137,13 +150,21 @@ mod tests {
                 (s.pen, pts)
             })
             .collect();
-        let got: Vec<(u32, Vec<(f64, f64)>)> = plot.strokes.into_iter().map(|s| (s.pen, s.points)).collect();
+        let got: Vec<(u32, Vec<(f64, f64)>)> = plot
+            .strokes
+            .into_iter()
+            .map(|s| (s.pen, s.points))
+            .collect();
         assert_eq!(got, expected);
     }
 
     #[test]
     fn strokes_that_round_to_a_point_are_dropped() {
-        let d = drawing(vec![Stroke { pen: 1, tone: 1, points: vec![Point2::new(1.0, 1.0), Point2::new(1.001, 1.0)] }]);
+        let d = drawing(vec![Stroke {
+            pen: 1,
+            tone: 1,
+            points: vec![Point2::new(1.0, 1.0), Point2::new(1.001, 1.0)],
+        }]);
         let text = String::from_utf8(to_bytes(&d, &Device::DEFAULT.place(250.0, 180.0))).unwrap();
         assert_eq!(text, "IN;\nPA;\nPU;\nSP0;\n");
     }

@@ -1,0 +1,218 @@
+//! Checks shared by the stability suite and the fuzz targets (the fuzz
+//! crate includes this file with `#[path]`): the [`Spans`] guarantees, and
+//! agreement with the independent ray-casting oracle
+//! ([`halftone::raycast::sample`]) away from span boundaries.
+//!
+//! # The boundary-distance rule
+//!
+//! A sample point `(u, v)` on a scanline is compared with the oracle unless
+//! it lies within [`BOUNDARY`] frame units of a boundary of the span that
+//! covers it: horizontally from either end of the span (the frame borders
+//! excepted), or perpendicularly from the frame line of the edge that ends
+//! the span on the left or on the right. Those points are counted as
+//! `near_boundary`, not checked: there the span positions (computed from
+//! edges) and the oracle (a ray per point) may round to different sides.
+//! The perpendicular distance matters for edges nearly parallel to the
+//! scanline, whose crossing moves far along the line for a tiny change.
+
+use halftone::raycast;
+use halftone::{Light, Model, Span, Spans, Surface, View};
+
+/// The boundary distance, in frame units (cells on the printer, mm on the
+/// plotter), within which a sample point is not compared with the oracle.
+pub const BOUNDARY: f64 = 1e-6;
+
+/// SplitMix64: a tiny seeded generator, so every sample is reproducible.
+#[derive(Clone, Debug)]
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    pub fn f(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [a, b).
+    pub fn range(&mut self, a: f64, b: f64) -> f64 {
+        a + (b - a) * self.f()
+    }
+}
+
+/// Checks the documented guarantees of [`Spans`] for a render of `plan`
+/// lines: per scanline an ordered partition of [0, width] (first span at 0,
+/// last ending at `width`, each starting where the previous ended), x0 < x1,
+/// every number finite (no NaN), darkness in [0, 1] and consistent with the
+/// light state (background 0, shade and shadow 1, lit with cos > 0).
+pub fn check_spans(spans: &Spans, plan: &[f64]) -> Result<(), String> {
+    if spans.lines != plan {
+        return Err(format!("{} scanlines rendered for a plan of {}", spans.lines.len(), plan.len()));
+    }
+    if spans.starts.len() != plan.len() + 1
+        || spans.starts.first() != Some(&0)
+        || spans.starts.last() != Some(&spans.spans.len())
+        || spans.starts.windows(2).any(|w| w[0] > w[1])
+    {
+        return Err(format!("bad scanline index: starts {:?}", &spans.starts[..spans.starts.len().min(8)]));
+    }
+    if !(spans.width.is_finite() && spans.width > 0.0) {
+        return Err(format!("bad frame width {}", spans.width));
+    }
+    for (i, (v, s)) in spans.iter().enumerate() {
+        let at = |k: usize, what: &str| format!("line {i} (v = {v}) span {k}: {what}: {:?}", s[k]);
+        if !v.is_finite() {
+            return Err(format!("line {i}: v = {v}"));
+        }
+        if s.is_empty() {
+            return Err(format!("line {i} (v = {v}) has no spans"));
+        }
+        if s[0].x0 != 0.0 {
+            return Err(at(0, "does not start at 0"));
+        }
+        if s[s.len() - 1].x1 != spans.width {
+            return Err(at(s.len() - 1, "does not end at the frame width"));
+        }
+        if s[0].left_edge.is_some() {
+            return Err(at(0, "has a left edge at the frame border"));
+        }
+        for (k, sp) in s.iter().enumerate() {
+            if !(sp.x0.is_finite() && sp.x1.is_finite() && sp.darkness.is_finite()) {
+                return Err(at(k, "not finite"));
+            }
+            if sp.x0 >= sp.x1 {
+                return Err(at(k, "x0 >= x1"));
+            }
+            if k > 0 && s[k - 1].x1 != sp.x0 {
+                return Err(at(k, "does not start where the previous span ended"));
+            }
+            if !(0.0..=1.0).contains(&sp.darkness) {
+                return Err(at(k, "darkness outside [0, 1]"));
+            }
+            if let Some(l) = sp.left_edge {
+                if !(l.a.is_finite() && l.b.is_finite() && l.c.is_finite()) {
+                    return Err(at(k, "left edge not finite"));
+                }
+            }
+            let consistent = match (sp.surface, sp.light) {
+                (Surface::Background, Light::None) => sp.darkness == 0.0,
+                (Surface::Background, _) | (_, Light::None) => false,
+                (_, Light::Shade | Light::Shadow { .. }) => sp.darkness == 1.0,
+                (_, Light::Lit { cos }) => cos.is_finite() && cos > 0.0 && cos <= 1.0 + 1e-12,
+            };
+            if !consistent {
+                return Err(at(k, "light state and darkness disagree"));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The distance from `(u, v)` to the nearest boundary of span `k` of the
+/// scanline `s` (see the module docs).
+pub fn boundary_distance(s: &[Span], k: usize, u: f64, v: f64, width: f64) -> f64 {
+    let sp = &s[k];
+    let mut d = f64::INFINITY;
+    if sp.x0 > 0.0 {
+        d = d.min(u - sp.x0);
+    }
+    if sp.x1 < width {
+        d = d.min(sp.x1 - u);
+    }
+    let right = s.get(k + 1).and_then(|n| n.left_edge);
+    for l in [sp.left_edge, right].into_iter().flatten() {
+        let n = l.a.hypot(l.b);
+        if n > 0.0 {
+            d = d.min((l.a * u + l.b * v + l.c).abs() / n);
+        }
+    }
+    d
+}
+
+/// The span covering `u` on scanline `i`, with its index.
+pub fn span_at(spans: &Spans, i: usize, u: f64) -> (usize, &Span) {
+    let (_, s) = spans.line(i);
+    let k = s.partition_point(|sp| sp.x1 <= u).min(s.len() - 1);
+    (k, &s[k])
+}
+
+/// The tally of an agreement check.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Agreement {
+    /// Points compared with the oracle (all agreed).
+    pub checked: usize,
+    /// Points within [`BOUNDARY`] of a span boundary, not compared.
+    pub near_boundary: usize,
+}
+
+impl Agreement {
+    /// Adds another tally to this one.
+    pub fn add(&mut self, other: Agreement) {
+        self.checked += other.checked;
+        self.near_boundary += other.near_boundary;
+    }
+}
+
+/// Compares the spans with the oracle at the points `us` of scanline `i`;
+/// the first disagreement is an error that shows the scanline.
+pub fn agree_line(
+    model: &Model,
+    view: &View,
+    spans: &Spans,
+    i: usize,
+    us: impl IntoIterator<Item = f64>,
+    tally: &mut Agreement,
+) -> Result<(), String> {
+    let (v, s) = spans.line(i);
+    for u in us {
+        let (k, sp) = span_at(spans, i, u);
+        if boundary_distance(s, k, u, v, spans.width) < BOUNDARY {
+            tally.near_boundary += 1;
+            continue;
+        }
+        let o = raycast::sample(model, view, u, v);
+        let same_light = match (o.light, sp.light) {
+            (Light::Lit { cos: a }, Light::Lit { cos: b }) => (a - b).abs() <= 1e-9,
+            (a, b) => a == b,
+        };
+        if o.surface != sp.surface || !same_light || (o.darkness - sp.darkness).abs() > 1e-9 {
+            return Err(format!(
+                "disagreement at line {i} (v = {v}), u = {u}:\n  oracle {o:?}\n  span   {sp:?}\n  line:\n{}",
+                compact(s)
+            ));
+        }
+        tally.checked += 1;
+    }
+    Ok(())
+}
+
+/// Compares the spans with the oracle at `columns` evenly spaced points of
+/// every scanline (the cell centres when `columns` is the frame width in
+/// cells) plus `extra` seeded random points per scanline.
+pub fn agree(model: &Model, view: &View, spans: &Spans, columns: usize, extra: usize, rng: &mut Rng) -> Result<Agreement, String> {
+    let mut tally = Agreement::default();
+    let w = spans.width;
+    for i in 0..spans.len() {
+        let us: Vec<f64> = (0..columns)
+            .map(|c| (c as f64 + 0.5) * w / columns as f64)
+            .chain((0..extra).map(|_| rng.f() * w))
+            .collect();
+        agree_line(model, view, spans, i, us, &mut tally)?;
+    }
+    Ok(tally)
+}
+
+/// One line per span, for failure messages.
+pub fn compact(s: &[Span]) -> String {
+    s.iter()
+        .map(|sp| format!("    {:>14.8} .. {:>14.8}  {:?}  {:?}", sp.x0, sp.x1, sp.surface, sp.light))
+        .collect::<Vec<_>>()
+        .join("\n")
+}

@@ -1,0 +1,337 @@
+//! The named stability scenes: each parses, resolves and renders at the
+//! printer plan (one scanline per cell centre, plus seeded random
+//! scanlines) and at a plotter plan (300 scanlines); every render keeps the
+//! Spans guarantees and agrees with the ray-casting oracle at every cell
+//! centre and at seeded random points, except points within
+//! [`check::BOUNDARY`] of a span boundary, which are counted and must be
+//! rare. Each test then asserts what makes its scene a hard case.
+
+use super::check::{self, Agreement, Rng};
+use super::{index, load};
+use halftone::{Frame, Light, Model, ScanPlan, Spans, Surface, Vec3, View};
+
+/// Near-boundary points may be at most this fraction of the checked ones.
+const RARE: f64 = 0.01;
+
+/// A scene rendered for the printer, checked.
+struct Printed {
+    model: Model,
+    view: View,
+    /// At the cell centres: 180 scanlines.
+    spans: Spans,
+}
+
+fn seed_of(name: &str) -> u64 {
+    name.bytes().fold(0xCBF2_9CE4_8422_2325, |h, b| (h ^ b as u64).wrapping_mul(0x100_0000_01B3))
+}
+
+fn render_checked(model: &Model, view: &View, plan: &ScanPlan, what: &str) -> Spans {
+    let spans = halftone::render(model, view, plan);
+    if let Err(e) = check::check_spans(&spans, &plan.lines) {
+        panic!("{what}: {e}");
+    }
+    spans
+}
+
+fn agree_checked(model: &Model, view: &View, spans: &Spans, columns: usize, extra: usize, rng: &mut Rng, what: &str) -> Agreement {
+    check::agree(model, view, spans, columns, extra, rng).unwrap_or_else(|e| panic!("{what}: {e}"))
+}
+
+/// Renders scene `name` at the printer and plotter plans, checks the
+/// invariants and the oracle everywhere away from boundaries, and returns
+/// the printer render.
+fn run(name: &str) -> Printed {
+    let mut rng = Rng(seed_of(name));
+    let mut tally = Agreement::default();
+
+    let model = load(name, Frame::PRINTER, 20);
+    let view = View::new(&model.camera, Frame::PRINTER);
+    let plan = ScanPlan::cell_centres(180);
+    let spans = render_checked(&model, &view, &plan, &format!("{name} (printer)"));
+    tally.add(agree_checked(&model, &view, &spans, 135, 20, &mut rng, &format!("{name} (printer)")));
+
+    let mut lines: Vec<f64> = (0..40).map(|_| rng.range(0.0, 180.0)).collect();
+    lines.sort_by(f64::total_cmp);
+    lines.dedup();
+    let random = ScanPlan { lines };
+    let s = render_checked(&model, &view, &random, &format!("{name} (random scanlines)"));
+    tally.add(agree_checked(&model, &view, &s, 135, 20, &mut rng, &format!("{name} (random scanlines)")));
+
+    let pmodel = load(name, Frame::PLOTTER, 10);
+    let pview = View::new(&pmodel.camera, Frame::PLOTTER);
+    let pplan = ScanPlan::uniform(Frame::PLOTTER.height, 300);
+    let p = render_checked(&pmodel, &pview, &pplan, &format!("{name} (plotter)"));
+    tally.add(agree_checked(&pmodel, &pview, &p, 250, 10, &mut rng, &format!("{name} (plotter)")));
+
+    eprintln!("{name}: {} points agree with the oracle, {} skipped within {:e} of a boundary", tally.checked, tally.near_boundary, check::BOUNDARY);
+    assert!(tally.checked > 100_000, "{name}: {tally:?}");
+    assert!(tally.near_boundary as f64 <= RARE * tally.checked as f64, "{name}: too many points near boundaries: {tally:?}");
+    Printed { model, view, spans }
+}
+
+/// Whether some span of the render shows polyhedron `p`.
+fn shows(spans: &Spans, p: u32) -> bool {
+    spans.spans.iter().any(|s| matches!(s.surface, Surface::Face { polyhedron, .. } if polyhedron == p))
+}
+
+/// The face of polyhedron `p` whose outward normal is closest to `n`.
+fn face_towards(model: &Model, p: u32, n: Vec3) -> u32 {
+    let faces = &model.polyhedra[p as usize].faces;
+    (0..faces.len()).max_by(|&a, &b| faces[a].plane.normal.dot(n).total_cmp(&faces[b].plane.normal.dot(n))).unwrap() as u32
+}
+
+/// The casters of the shadows that fall on `surface` in the render.
+fn casters_on(spans: &Spans, surface: Surface) -> Vec<u32> {
+    let mut c: Vec<u32> = spans
+        .spans
+        .iter()
+        .filter(|s| s.surface == surface)
+        .filter_map(|s| match s.light {
+            Light::Shadow { caster } => Some(caster),
+            _ => None,
+        })
+        .collect();
+    c.sort_unstable();
+    c.dedup();
+    c
+}
+
+#[test]
+fn touching_along_a_face() {
+    let r = run("touch_face.scene");
+    let (base, top, right) = (index(&r.model, "base"), index(&r.model, "top"), index(&r.model, "right"));
+    let base_top = Surface::Face { polyhedron: base, face: face_towards(&r.model, base, Vec3::Z) };
+    assert!(casters_on(&r.spans, base_top).contains(&top), "the top box shadows the base it stands on");
+    assert!(shows(&r.spans, right));
+}
+
+#[test]
+fn touching_along_an_edge() {
+    let r = run("touch_edge.scene");
+    for name in ["a", "b", "c"] {
+        assert!(shows(&r.spans, index(&r.model, name)), "{name} is seen");
+    }
+}
+
+#[test]
+fn touching_at_a_vertex() {
+    let r = run("touch_vertex.scene");
+    for name in ["low", "high", "gem_low", "gem_high"] {
+        assert!(shows(&r.spans, index(&r.model, name)), "{name} is seen");
+    }
+}
+
+#[test]
+fn coplanar_faces_of_different_polyhedra() {
+    let r = run("coplanar_faces.scene");
+    for name in ["left", "right", "apart"] {
+        let p = index(&r.model, name);
+        let top = Surface::Face { polyhedron: p, face: face_towards(&r.model, p, Vec3::Z) };
+        let front = Surface::Face { polyhedron: p, face: face_towards(&r.model, p, -Vec3::Y) };
+        assert!(r.spans.spans.iter().any(|s| s.surface == top), "{name}'s top is seen");
+        assert!(r.spans.spans.iter().any(|s| s.surface == front), "{name}'s front is seen");
+    }
+}
+
+#[test]
+fn vertex_on_a_scanline_and_edge_along_one() {
+    let r = run("scanline_vertex.scene");
+    // The scene is built so that box corners land on the cell-centre
+    // scanlines v = 89.5 and 90.5 (up to the rounding of tan 45 degrees).
+    let vs: Vec<f64> = r
+        .model
+        .polyhedra
+        .iter()
+        .flat_map(|p| p.vertices.iter())
+        .filter_map(|&x| r.view.project(x))
+        .map(|q| q.v)
+        .collect();
+    for target in [89.5, 90.5] {
+        assert!(vs.iter().any(|v| (v - target).abs() < 1e-9), "a vertex projects to v = {target}: {vs:?}");
+    }
+    // Exactly on: scanlines through every projected vertex, as the view
+    // computes it (horizontal edges then lie along the scanlines).
+    let mut lines: Vec<f64> = vs.into_iter().filter(|v| *v > 0.0 && *v < 180.0).collect();
+    lines.sort_by(f64::total_cmp);
+    lines.dedup();
+    assert!(lines.len() >= 4, "{lines:?}");
+    let plan = ScanPlan { lines };
+    let spans = render_checked(&r.model, &r.view, &plan, "vertex scanlines");
+    let mut rng = Rng(3);
+    let a = agree_checked(&r.model, &r.view, &spans, 135, 50, &mut rng, "vertex scanlines");
+    eprintln!("scanlines through vertices: {a:?}");
+    assert!(a.checked > 10_000 && a.near_boundary * 10 <= a.checked, "{a:?}");
+}
+
+#[test]
+fn face_edge_on_to_the_eye() {
+    let r = run("edge_on.scene");
+    let cube = index(&r.model, "cube");
+    let bar = index(&r.model, "bar");
+    for (p, n) in [(cube, Vec3::Z), (cube, Vec3::X), (bar, Vec3::Z)] {
+        let f = Surface::Face { polyhedron: p, face: face_towards(&r.model, p, n) };
+        assert!(!r.spans.spans.iter().any(|s| s.surface == f), "edge-on face {f:?} has no span");
+    }
+    assert!(shows(&r.spans, cube) && shows(&r.spans, bar));
+}
+
+#[test]
+fn light_parallel_to_faces() {
+    let r = run("light_parallel.scene");
+    let mut lit = 0;
+    for s in &r.spans.spans {
+        match (s.surface, s.light) {
+            (Surface::Ground, l) => assert_eq!(l, Light::Shade, "the ground is parallel to the light: {s:?}"),
+            (Surface::Face { polyhedron, face }, Light::Lit { cos }) => {
+                let n = r.model.polyhedra[polyhedron as usize].faces[face as usize].plane.normal;
+                assert!(n.dot(r.model.light) > 0.0 && cos > 0.0, "{s:?}");
+                lit += 1;
+            }
+            _ => {}
+        }
+    }
+    assert!(lit > 0, "the faces turned to the light are lit");
+    for name in ["a", "b"] {
+        let p = index(&r.model, name);
+        let top = Surface::Face { polyhedron: p, face: face_towards(&r.model, p, Vec3::Z) };
+        assert!(r.spans.spans.iter().filter(|s| s.surface == top).all(|s| s.light == Light::Shade), "{name}'s top is in shade");
+    }
+}
+
+#[test]
+fn light_grazing_the_ground() {
+    let r = run("light_grazing.scene");
+    let casters = casters_on(&r.spans, Surface::Ground);
+    for name in ["a", "b", "p"] {
+        assert!(casters.contains(&index(&r.model, name)), "{name} casts a long shadow: {casters:?}");
+    }
+    assert!(r.spans.spans.iter().any(|s| s.surface == Surface::Ground && matches!(s.light, Light::Lit { .. })));
+    // The shadows run out of the frame: some reach its right border.
+    let reach = (0..r.spans.len()).any(|i| {
+        let (_, s) = r.spans.line(i);
+        let last = &s[s.len() - 1];
+        last.surface == Surface::Ground && matches!(last.light, Light::Shadow { .. })
+    });
+    assert!(reach, "a grazing shadow leaves the frame");
+}
+
+#[test]
+fn eye_close_to_a_face() {
+    let r = run("eye_close.scene");
+    let wall = index(&r.model, "wall");
+    let front = Surface::Face { polyhedron: wall, face: face_towards(&r.model, wall, -Vec3::Y) };
+    let covered: f64 = r.spans.spans.iter().filter(|s| s.surface == front).map(|s| s.x1 - s.x0).sum();
+    assert!(covered > 0.05 * 135.0 * 180.0, "the near wall fills much of the frame: {covered}");
+    assert!(shows(&r.spans, index(&r.model, "block")) && shows(&r.spans, index(&r.model, "far")));
+}
+
+#[test]
+fn polyhedra_across_the_frame_edges_and_behind_the_eye() {
+    let r = run("frame_and_behind.scene");
+    assert!(!shows(&r.spans, index(&r.model, "behind")), "a box behind the eye is not seen");
+    for name in ["straddle", "straddle_r", "tall", "low"] {
+        assert!(shows(&r.spans, index(&r.model, name)), "{name} is seen");
+    }
+    // Something is cut by each frame border.
+    let (n, w) = (r.spans.len(), r.spans.width);
+    let face = |s: &halftone::Span| matches!(s.surface, Surface::Face { .. });
+    assert!(r.spans.line(0).1.iter().any(face), "top border");
+    assert!(r.spans.line(n - 1).1.iter().any(face), "bottom border");
+    assert!((0..n).any(|i| face(r.spans.at(i, 0.0))), "left border");
+    assert!((0..n).any(|i| face(r.spans.at(i, w - 1e-9))), "right border");
+}
+
+#[test]
+fn three_polyhedra_in_cyclic_overlap() {
+    let r = run("cyclic_overlap.scene");
+    let sticks: Vec<u32> = (0..3).map(|i| index(&r.model, &format!("stick{i}"))).collect();
+    // At each crossing the spans switch from one stick to the next: every
+    // stick is seen ending at (covering up to) some other stick, and every
+    // stick covers another somewhere (each is over the next).
+    for &p in &sticks {
+        assert!(shows(&r.spans, p));
+    }
+    let mut pairs = Vec::new();
+    for (_, s) in r.spans.iter() {
+        for w in s.windows(2) {
+            if let (Surface::Face { polyhedron: a, .. }, Surface::Face { polyhedron: b, .. }) = (w[0].surface, w[1].surface) {
+                if a != b {
+                    pairs.push((a.min(b), a.max(b)));
+                }
+            }
+        }
+    }
+    pairs.sort_unstable();
+    pairs.dedup();
+    assert_eq!(pairs.len(), 3, "each pair of sticks meets in the picture: {pairs:?}");
+}
+
+#[test]
+fn many_shadows_stacked_on_one_face() {
+    let r = run("stacked_shadows.scene");
+    let slab = index(&r.model, "slab");
+    let top = Surface::Face { polyhedron: slab, face: face_towards(&r.model, slab, Vec3::Z) };
+    let casters = casters_on(&r.spans, top);
+    assert!(casters.len() >= 12, "many casters shadow the slab's top: {casters:?}");
+}
+
+/// Cell tones of a cell-centre render (20 tones), with the distance of
+/// each cell centre to the nearest span boundary.
+pub fn tones(spans: &Spans, columns: usize) -> Vec<(u32, f64)> {
+    let mut out = Vec::with_capacity(columns * spans.len());
+    for i in 0..spans.len() {
+        let (v, s) = spans.line(i);
+        for c in 0..columns {
+            let u = (c as f64 + 0.5) * spans.width / columns as f64;
+            let (k, sp) = check::span_at(spans, i, u);
+            let t = ((20.0 * sp.darkness).floor() as u32).min(19);
+            out.push((t, check::boundary_distance(s, k, u, v, spans.width)));
+        }
+    }
+    out
+}
+
+/// Counts the cells whose tones differ, of those farther than `tol` from a
+/// boundary in both renders; returns (compared, differing, skipped).
+pub fn compare_tones(a: &[(u32, f64)], b: &[(u32, f64)], tol: f64) -> (usize, usize, usize) {
+    assert_eq!(a.len(), b.len());
+    let (mut compared, mut differ, mut skipped) = (0, 0, 0);
+    for (x, y) in a.iter().zip(b) {
+        if x.1 < tol || y.1 < tol {
+            skipped += 1;
+        } else {
+            compared += 1;
+            differ += usize::from(x.0 != y.0);
+        }
+    }
+    (compared, differ, skipped)
+}
+
+#[test]
+fn coordinates_at_1e_minus_6_and_1e6_scale() {
+    let small = run("scale_small.scene");
+    let large = run("scale_large.scene");
+    // The same picture at both scales, and at unit scale (the small scene
+    // scaled up by 1e6 in the model).
+    let mut unit = small.model.clone();
+    unit.polyhedra = small
+        .model
+        .polyhedra
+        .iter()
+        .map(|p| {
+            let faces = p.faces.iter().map(|f| f.vertices.clone()).collect();
+            halftone::Polyhedron::new(&p.name, p.k, p.vertices.iter().map(|&v| v * 1e6).collect(), faces).unwrap()
+        })
+        .collect();
+    unit.camera.eye = small.model.camera.eye * 1e6;
+    unit.camera.target = small.model.camera.target * 1e6;
+    let uview = View::new(&unit.camera, Frame::PRINTER);
+    let uspans = render_checked(&unit, &uview, &ScanPlan::cell_centres(180), "unit scale");
+    let t_unit = tones(&uspans, 135);
+    for (what, r) in [("1e-6", &small), ("1e6", &large)] {
+        let (compared, differ, skipped) = compare_tones(&tones(&r.spans, 135), &t_unit, 1e-6);
+        eprintln!("scale {what} against unit: {compared} cells compared, {differ} differ, {skipped} skipped");
+        assert_eq!(differ, 0, "scale {what}");
+        assert!(skipped * 100 < compared, "scale {what}");
+    }
+}
