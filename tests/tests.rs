@@ -1,4 +1,5 @@
 mod plot;
 mod print;
 mod scene;
+mod stability;
 mod util;

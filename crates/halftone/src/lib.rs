@@ -20,6 +20,12 @@
 //!   plane counts as on it (planarity); a vertex this close outside a face
 //!   plane does not break convexity; two vertices this close are the same
 //!   (and rejected as repeated).
+//! - **Contact tolerance** ([`resolve::validate::CONTACT_TOLERANCE`], 1e-9
+//!   relative to the larger of a polyhedron's extent and its largest
+//!   absolute coordinate): two polyhedra interpenetrate only when a common
+//!   point lies deeper than this inside both (touching is allowed); a
+//!   vertex may be this far below the ground; the eye must be farther than
+//!   this outside every polyhedron.
 //!
 //! # Dependencies
 //!

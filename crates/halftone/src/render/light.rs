@@ -34,7 +34,7 @@ pub(crate) struct ShadowVolume {
 /// The shadow volume of `p` under the light `l`; `cos[f]` is `N.L` of
 /// face `f`.
 pub(crate) fn shadow_volume(p: &Polyhedron, cos: &[f64], l: Vec3) -> ShadowVolume {
-    let mut planes = Vec::new();
+    let mut planes = Vec::with_capacity(p.faces.len() + p.edges.len() / 2);
     for (f, face) in p.faces.iter().enumerate() {
         if cos[f] >= 0.0 {
             planes.push(SvPlane { n: face.plane.normal, off: face.plane.offset, edge: None });
@@ -117,11 +117,12 @@ pub(crate) fn ground_shadow(
     l: Vec3,
     far: f64,
     centre: Vec3,
-    pts: &mut Vec<Point2>,
+    pts: &mut (Vec<Point2>, Vec<Point2>),
     out: &mut Vec<PVert>,
     tmp: &mut Vec<PVert>,
 ) {
     out.clear();
+    let (pts, hbuf) = (&mut pts.0, &mut pts.1);
     pts.clear();
     let s_max = 4.0 * far;
     for &v in &p.vertices {
@@ -129,7 +130,7 @@ pub(crate) fn ground_shadow(
         let q = if s == 0.0 { v } else { v - l * s };
         pts.push(Point2::new(q.x, q.y));
     }
-    hull(pts);
+    hull(pts, hbuf);
     if pts.len() < 3 {
         return;
     }
@@ -152,13 +153,14 @@ pub(crate) fn ground_shadow(
 
 /// Convex hull in place (Andrew's monotone chain with the exact `orient2d`),
 /// counter-clockwise seen from +z, no repeated or collinear points.
-pub(crate) fn hull(pts: &mut Vec<Point2>) {
+/// `h` is scratch space.
+pub(crate) fn hull(pts: &mut Vec<Point2>, h: &mut Vec<Point2>) {
     pts.sort_by(|a, b| a.u.total_cmp(&b.u).then(a.v.total_cmp(&b.v)));
     pts.dedup();
     if pts.len() < 3 {
         return;
     }
-    let mut h: Vec<Point2> = Vec::with_capacity(pts.len() + 1);
+    h.clear();
     let add = |h: &mut Vec<Point2>, start: usize, q: Point2| {
         while h.len() >= start + 2 && orient2d(h[h.len() - 2], h[h.len() - 1], q) != Sign::Positive {
             h.pop();
@@ -166,15 +168,15 @@ pub(crate) fn hull(pts: &mut Vec<Point2>) {
         h.push(q);
     };
     for &q in pts.iter() {
-        add(&mut h, 0, q);
+        add(h, 0, q);
     }
     h.pop();
     let start = h.len();
     for &q in pts.iter().rev() {
-        add(&mut h, start, q);
+        add(h, start, q);
     }
     h.pop();
-    *pts = h;
+    std::mem::swap(pts, h);
 }
 
 /// Light-space bounds of a polyhedron: two coordinates across the light
@@ -313,7 +315,7 @@ mod tests {
             Point2::new(1.0, 1.0),
             Point2::new(0.0, 0.0),
         ];
-        hull(&mut pts);
+        hull(&mut pts, &mut Vec::new());
         assert_eq!(pts.len(), 4, "{pts:?}");
     }
 

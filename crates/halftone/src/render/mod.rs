@@ -133,8 +133,8 @@ impl<'m> Renderer<'m> {
             model,
             view: *view,
             w_near,
-            edges: Vec::new(),
-            faces: Vec::new(),
+            edges: Vec::with_capacity(model.polyhedra.iter().map(|p| p.edges.len() * 2).sum()),
+            faces: Vec::with_capacity(model.polyhedra.iter().map(|p| p.faces.len() / 2 + 1).sum()),
             polys: Vec::new(),
             shadows: Vec::new(),
             ground_shadows: Vec::new(),
@@ -219,7 +219,7 @@ impl<'m> Renderer<'m> {
             if l.z > 0.0 {
                 let far = FAR_RELATIVE * scale;
                 let centre = Vec3::new(eye.x, eye.y, 0.0);
-                let mut pts = Vec::new();
+                let mut pts = (Vec::new(), Vec::new());
                 for (pi, p) in model.polyhedra.iter().enumerate() {
                     light::ground_shadow(p, l, far, centre, &mut pts, &mut poly3, &mut tmp);
                     if poly3.len() < 3 {

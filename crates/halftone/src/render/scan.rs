@@ -166,7 +166,7 @@ impl Renderer<'_> {
             face_parts: vec![[0, 0]; self.faces.len()],
             parts: Vec::new(),
             stamp: 0,
-            out: Vec::new(),
+            out: Vec::with_capacity(plan.lines.len() * 8),
             line_start: 0,
             cursor: 0.0,
         };
@@ -433,7 +433,7 @@ impl Scan<'_, '_> {
     /// Face `g` (an index into the renderer's faces) up to `x`.
     fn face(&mut self, g: u32, x: f64, v: f64, left: Option<Line2>) {
         let r = self.r;
-        let f = r.faces[g as usize];
+        let f = &r.faces[g as usize];
         let surface = Surface::Face { polyhedron: f.poly, face: f.face };
         if !matches!(f.light, Light::Lit { .. }) || f.shadows[0] == f.shadows[1] {
             self.emit(x, surface, f.light, f.darkness, left);
@@ -469,7 +469,8 @@ impl Scan<'_, '_> {
     /// No polyhedron up to `x`: the ground where rays meet it, else the
     /// background.
     fn empty(&mut self, x: f64, v: f64, left: Option<Line2>) {
-        let Some(g) = self.r.ground else {
+        let r = self.r;
+        let Some(g) = &r.ground else {
             self.emit(x, Surface::Background, Light::None, 0.0, left);
             return;
         };
