@@ -1,4 +1,5 @@
 mod plot;
+mod preview;
 mod print;
 mod scene;
 mod stability;

@@ -8,8 +8,10 @@ mod chart;
 mod common;
 mod emulate;
 mod plot;
+mod preview;
 mod print;
 mod scene_cmd;
+mod serve;
 
 #[derive(Parser, Debug)]
 #[command(name = "umbra", version, about = "Half-tone pictures of convex polyhedra for line printers and pen plotters (Nishita & Nakamae 1974)")]
@@ -32,6 +34,8 @@ enum Command {
     Chart(chart::ChartArgs),
     /// Draw what a device would make of a file: an ASA printout or an HPGL plot, as PNG.
     Emulate(emulate::EmulateArgs),
+    /// An HTML preview: the plot SVG (layers, pen-up travel) beside the printed page; --serve for a live one.
+    Preview(preview::PreviewArgs),
 }
 
 fn main() -> ExitCode {
@@ -48,6 +52,7 @@ fn main() -> ExitCode {
         Command::Print(a) => print::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Emulate(a) => emulate::run(a),
+        Command::Preview(a) => preview::run(a),
         Command::Chart(a) => chart::run(a),
     };
     match result {

@@ -206,12 +206,10 @@ fn light_grazing_the_ground() {
         assert!(casters.contains(&index(&r.model, name)), "{name} casts a long shadow: {casters:?}");
     }
     assert!(r.spans.spans.iter().any(|s| s.surface == Surface::Ground && matches!(s.light, Light::Lit { .. })));
-    // The shadows run out of the frame: some reach its right border.
-    let reach = (0..r.spans.len()).any(|i| {
-        let (_, s) = r.spans.line(i);
-        let last = &s[s.len() - 1];
-        last.surface == Surface::Ground && matches!(last.light, Light::Shadow { .. })
-    });
+    // The shadows, a thousand times longer than the objects are tall, run
+    // towards a vanishing point outside the frame: some reach a border.
+    let ground_shadow = |sp: &halftone::Span| sp.surface == Surface::Ground && matches!(sp.light, Light::Shadow { .. });
+    let reach = r.spans.iter().any(|(_, s)| ground_shadow(&s[0]) || ground_shadow(&s[s.len() - 1]));
     assert!(reach, "a grazing shadow leaves the frame");
 }
 

@@ -19,7 +19,10 @@ use std::time::Duration;
 struct ThreadCpu;
 
 fn thread_cpu_ns() -> u64 {
-    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
     // SAFETY: clock_gettime writes one timespec through a valid pointer.
     let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
     assert_eq!(rc, 0, "clock_gettime failed");
@@ -67,7 +70,12 @@ impl ValueFormatter for CpuFormatter {
         }
         unit
     }
-    fn scale_throughputs(&self, _typical: f64, _t: &Throughput, values: &mut [f64]) -> &'static str {
+    fn scale_throughputs(
+        &self,
+        _typical: f64,
+        _t: &Throughput,
+        values: &mut [f64],
+    ) -> &'static str {
         for v in values {
             *v = 1e9 / *v;
         }
@@ -106,7 +114,13 @@ fn tetra(name: &str, c: Vec3, r: f64, h: f64) -> Polyhedron {
         v.push(c + Vec3::new(r * a.cos(), r * a.sin(), 0.0));
     }
     v.push(c + Vec3::new(0.0, 0.0, h));
-    Polyhedron::new(name, 0.6, v, vec![vec![0, 1, 2], vec![0, 1, 3], vec![1, 2, 3], vec![0, 2, 3]]).unwrap()
+    Polyhedron::new(
+        name,
+        0.6,
+        v,
+        vec![vec![0, 1, 2], vec![0, 1, 3], vec![1, 2, 3], vec![0, 2, 3]],
+    )
+    .unwrap()
 }
 
 /// Like Table 1 (e): 27 polyhedra (12 boxes, 8 hexagonal prisms, 7
@@ -116,10 +130,18 @@ fn table1e() -> Model {
     let mut polyhedra = Vec::new();
     for k in 0..27 {
         let (i, j) = ((k % 6) as f64, (k / 6) as f64);
-        let c = Vec3::new(i * 2.2 + rng.range(-0.3, 0.3), j * 2.2 + rng.range(-0.3, 0.3), 0.0);
+        let c = Vec3::new(
+            i * 2.2 + rng.range(-0.3, 0.3),
+            j * 2.2 + rng.range(-0.3, 0.3),
+            0.0,
+        );
         let h = rng.range(0.5, 2.5);
         let p = match k % 27 {
-            0..=11 => cuboid(&format!("box{k}"), c - Vec3::new(0.7, 0.6, 0.0), c + Vec3::new(0.7, 0.6, h)),
+            0..=11 => cuboid(
+                &format!("box{k}"),
+                c - Vec3::new(0.7, 0.6, 0.0),
+                c + Vec3::new(0.7, 0.6, h),
+            ),
             12..=19 => prism(&format!("prism{k}"), c, 0.8, h),
             _ => tetra(&format!("tetra{k}"), c, 0.9, h),
         };
@@ -142,7 +164,12 @@ fn table1e() -> Model {
 /// `UMBRA_LOOP=N` runs the Table 1 (e)-like printer render N times and
 /// exits, for counting instructions with `perf stat` (load-independent).
 fn fixed_loop(m: &Model) {
-    let Some(n) = std::env::var("UMBRA_LOOP").ok().and_then(|s| s.parse::<u32>().ok()) else { return };
+    let Some(n) = std::env::var("UMBRA_LOOP")
+        .ok()
+        .and_then(|s| s.parse::<u32>().ok())
+    else {
+        return;
+    };
     let view = View::new(&m.camera, Frame::PRINTER);
     let plan = ScanPlan::cell_centres(180);
     let mut spans = 0;
@@ -157,16 +184,27 @@ fn bench_table1e(c: &mut Crit) {
     let m = table1e();
     fixed_loop(&m);
     let s = m.stats();
-    eprintln!("table1e-like: {} polyhedra, {} vertices, {} planes", s.polyhedra, s.vertices, s.planes);
+    eprintln!(
+        "table1e-like: {} polyhedra, {} vertices, {} planes",
+        s.polyhedra, s.vertices, s.planes
+    );
     let printer = View::new(&m.camera, Frame::PRINTER);
     let plan = ScanPlan::cell_centres(180);
-    c.bench_function("table1e/printer/render", |b| b.iter(|| halftone::render(black_box(&m), &printer, &plan)));
-    c.bench_function("table1e/printer/prepare", |b| b.iter(|| Renderer::new(black_box(&m), &printer)));
+    c.bench_function("table1e/printer/render", |b| {
+        b.iter(|| halftone::render(black_box(&m), &printer, &plan))
+    });
+    c.bench_function("table1e/printer/prepare", |b| {
+        b.iter(|| Renderer::new(black_box(&m), &printer))
+    });
     let r = Renderer::new(&m, &printer);
-    c.bench_function("table1e/printer/scan", |b| b.iter(|| r.scan(black_box(&plan))));
+    c.bench_function("table1e/printer/scan", |b| {
+        b.iter(|| r.scan(black_box(&plan)))
+    });
     let plotter = View::new(&m.camera, Frame::PLOTTER);
     let plan = ScanPlan::uniform(180.0, 4000);
-    c.bench_function("table1e/plotter4000/render", |b| b.iter(|| halftone::render(black_box(&m), &plotter, &plan)));
+    c.bench_function("table1e/plotter4000/render", |b| {
+        b.iter(|| halftone::render(black_box(&m), &plotter, &plan))
+    });
     let mut g = c.benchmark_group("raycast");
     g.sample_size(10);
     g.bench_function("table1e/printer/135x180", |b| {
@@ -186,7 +224,11 @@ fn bench_boxes(c: &mut Crit) {
             g.measurement_time(Duration::from_secs(if n >= 100_000 { 20 } else { 5 }));
         }
         g.bench_function(format!("{n}"), |b| {
-            b.iter_batched(|| (), |_| halftone::render(black_box(&m), &view, &plan), BatchSize::SmallInput)
+            b.iter_batched(
+                || (),
+                |_| halftone::render(black_box(&m), &view, &plan),
+                BatchSize::SmallInput,
+            )
         });
     }
     g.finish();
@@ -194,16 +236,27 @@ fn bench_boxes(c: &mut Crit) {
 
 fn bench_fixtures(c: &mut Crit) {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/paper");
-    let Ok(entries) = std::fs::read_dir(&dir) else { return };
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        return;
+    };
     let mut files: Vec<_> = entries.filter_map(|e| e.ok()).map(|e| e.path()).collect();
     files.sort();
     let plan = ScanPlan::cell_centres(180);
-    for path in files.iter().filter(|p| p.extension().is_some_and(|e| e == "scene")) {
-        let Ok(scene) = halftone::parse_file(path) else { continue };
-        let Ok(m) = halftone::resolve(&scene, &halftone::ResolveOptions::default()) else { continue };
+    for path in files
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "scene"))
+    {
+        let Ok(scene) = halftone::parse_file(path) else {
+            continue;
+        };
+        let Ok(m) = halftone::resolve(&scene, &halftone::ResolveOptions::default()) else {
+            continue;
+        };
         let view = View::new(&m.camera, Frame::PRINTER);
         let name = path.file_stem().unwrap().to_string_lossy().to_string();
-        c.bench_function(&format!("fixture/{name}/printer"), |b| b.iter(|| halftone::render(black_box(&m), &view, &plan)));
+        c.bench_function(&format!("fixture/{name}/printer"), |b| {
+            b.iter(|| halftone::render(black_box(&m), &view, &plan))
+        });
     }
 }
 

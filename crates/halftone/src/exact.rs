@@ -361,3 +361,38 @@ mod tests {
         assert!((h.t_in - 2.0).abs() < 1e-12);
     }
 }
+
+#[cfg(test)]
+mod resolved_tests {
+    use super::*;
+    use crate::{parse_str, resolve, Frame, ResolveOptions};
+    use std::path::Path;
+
+    /// Resolution records the true solid of each curved primitive: every
+    /// facet vertex lies on (inscribed in) it, transforms included.
+    #[test]
+    fn facet_vertices_lie_on_the_true_solids() {
+        let text = "camera { eye 20 -20 10 look_at 0 0 0 }\n\
+                    sphere { radius 1.5 detail 16 at 1 2 0 }\n\
+                    cylinder { radius 0.7 height 2 detail 12 rotate 30 about z scale 1 2 1 at -4 0 0 }\n\
+                    cone { radius 1 height 3 top 0.25 detail 10 at 4 -3 0 }\n";
+        let scene = parse_str(text, Path::new("<test>")).unwrap();
+        let model = resolve(&scene, &ResolveOptions { frame: Frame::PRINTER, tones: 20 }).unwrap();
+        assert_eq!(model.polyhedra.len(), 3);
+        for p in &model.polyhedra {
+            let c = Canonical::new(p.curved.as_ref().expect("curved recorded")).unwrap();
+            for &v in &p.vertices {
+                let q = mat_vec(&c.inv, v - c.offset);
+                let on = match c.kind {
+                    CurvedKind::Sphere => (q.dot(q) - 1.0).abs() < 1e-9,
+                    CurvedKind::Cylinder => ((q.x * q.x + q.y * q.y) - 1.0).abs() < 1e-9 && (q.z.abs() < 1e-9 || (q.z - 1.0).abs() < 1e-9),
+                    CurvedKind::Cone { top } => {
+                        let r = (q.x * q.x + q.y * q.y).sqrt();
+                        (r - (1.0 - (1.0 - top) * q.z)).abs() < 1e-9
+                    }
+                };
+                assert!(on, "{}: vertex {v:?} -> {q:?} not on the {:?}", p.name, c.kind);
+            }
+        }
+    }
+}

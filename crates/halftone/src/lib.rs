@@ -26,6 +26,28 @@
 //!   point lies deeper than this inside both (touching is allowed); a
 //!   vertex may be this far below the ground; the eye must be farther than
 //!   this outside every polyhedron.
+//! - **Near plane** (rendering; [`render::NEAR_RELATIVE`], 1e-6): faces and
+//!   shadow polygons are clipped to depth `w >= w_near` before the
+//!   perspective division, with `w_near` = 1e-6 x the smaller of the scene
+//!   scale (bounding box of polyhedra and eye) and a lower bound of the eye's
+//!   distance to every polyhedron (and to the ground when it is seen), but at
+//!   least 1e-12 x the scene scale. What is cut away lies outside the frame.
+//! - **Far bound** ([`render::FAR_RELATIVE`], 1e9 x the scene scale): a
+//!   ground shadow reaching farther from the eye (light grazing the ground)
+//!   is cut there; beyond it the ground is within 1e-9 radian of the
+//!   horizon.
+//! - **Depth order fallback** ([`render::DEPTH_TOLERANCE`], 1e-9 relative):
+//!   only for two polyhedra that no bounding-box plane or face plane
+//!   separates exactly, their entry distances along a shared ray are
+//!   compared; a relative gap under this tries another ray.
+//! - **Frame coordinates** are clamped to +-1e200 (points just in front of
+//!   the near plane, far outside the frame).
+//! - Everything else in rendering is exact predicates (`side_of_plane`,
+//!   `orient2d`) or plain float sign tests that the oracle
+//!   ([`raycast`]) makes the same way: `N.L <= 0` is shade (also exactly
+//!   0), `L.z <= 0` shades the ground, a ray meets the ground when its
+//!   z component is negative. The agreement tests skip sample points within
+//!   1e-7 x the frame size of a span boundary.
 //!
 //! # Dependencies
 //!

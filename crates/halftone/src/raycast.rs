@@ -24,7 +24,10 @@ use crate::view::View;
 /// What the oracle sees at one frame point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
+    /// The surface the ray from the eye meets first.
     pub surface: Surface,
+    /// How that point is lit (the caster is the polyhedron a ray from the
+    /// point towards the light meets first).
     pub light: Light,
     /// The paper's H / Hmax (eq. 5).
     pub darkness: f64,
@@ -114,32 +117,63 @@ pub fn sample(model: &Model, view: &View, u: f64, v: f64) -> Sample {
     if let Some((t, i, face)) = hit {
         let p = &model.polyhedra[i];
         let cos = p.faces[face].plane.normal.dot(l);
-        let surface = Surface::Face { polyhedron: i as u32, face: face as u32 };
+        let surface = Surface::Face {
+            polyhedron: i as u32,
+            face: face as u32,
+        };
         if cos <= 0.0 {
-            return Sample { surface, light: Light::Shade, darkness: 1.0 };
+            return Sample {
+                surface,
+                light: Light::Shade,
+                darkness: 1.0,
+            };
         }
         let x = eye + d * t;
         return match caster(model, x, Some(i)) {
-            Some(c) => Sample { surface, light: Light::Shadow { caster: c }, darkness: 1.0 },
-            None => Sample { surface, light: Light::Lit { cos }, darkness: 1.0 - p.k * cos },
+            Some(c) => Sample {
+                surface,
+                light: Light::Shadow { caster: c },
+                darkness: 1.0,
+            },
+            None => Sample {
+                surface,
+                light: Light::Lit { cos },
+                darkness: 1.0 - p.k * cos,
+            },
         };
     }
     if let Some(g) = model.ground {
         if eye.z > 0.0 && d.z < 0.0 {
             let surface = Surface::Ground;
             if l.z <= 0.0 {
-                return Sample { surface, light: Light::Shade, darkness: 1.0 };
+                return Sample {
+                    surface,
+                    light: Light::Shade,
+                    darkness: 1.0,
+                };
             }
             let t = -eye.z / d.z;
             let x = eye + d * t;
             let x = Vec3::new(x.x, x.y, 0.0);
             return match caster(model, x, None) {
-                Some(c) => Sample { surface, light: Light::Shadow { caster: c }, darkness: 1.0 },
-                None => Sample { surface, light: Light::Lit { cos: l.z }, darkness: 1.0 - g.k * l.z },
+                Some(c) => Sample {
+                    surface,
+                    light: Light::Shadow { caster: c },
+                    darkness: 1.0,
+                },
+                None => Sample {
+                    surface,
+                    light: Light::Lit { cos: l.z },
+                    darkness: 1.0 - g.k * l.z,
+                },
             };
         }
     }
-    Sample { surface: Surface::Background, light: Light::None, darkness: 0.0 }
+    Sample {
+        surface: Surface::Background,
+        light: Light::None,
+        darkness: 0.0,
+    }
 }
 
 /// The darkness of a `columns` x `rows` mesh of unit cells on the view's
@@ -147,7 +181,10 @@ pub fn sample(model: &Model, view: &View, u: f64, v: f64) -> Sample {
 /// the cell centre), row after row from the top.
 pub fn darkness_mesh(model: &Model, view: &View, columns: u32, rows: u32, n: u32) -> Vec<f64> {
     let n = n.max(1);
-    let (sx, sy) = (view.frame.width / columns.max(1) as f64, view.frame.height / rows.max(1) as f64);
+    let (sx, sy) = (
+        view.frame.width / columns.max(1) as f64,
+        view.frame.height / rows.max(1) as f64,
+    );
     let mut out = Vec::with_capacity(columns as usize * rows as usize);
     for r in 0..rows {
         for c in 0..columns {
@@ -167,7 +204,14 @@ pub fn darkness_mesh(model: &Model, view: &View, columns: u32, rows: u32, n: u32
 
 /// The tone mesh with `tones` steps: tone `t = min(T - 1, floor(T d))` of
 /// each cell's darkness `d` from [`darkness_mesh`].
-pub fn tone_mesh(model: &Model, view: &View, columns: u32, rows: u32, n: u32, tones: u32) -> Vec<u32> {
+pub fn tone_mesh(
+    model: &Model,
+    view: &View,
+    columns: u32,
+    rows: u32,
+    n: u32,
+    tones: u32,
+) -> Vec<u32> {
     let t = tones.max(1);
     darkness_mesh(model, view, columns, rows, n)
         .into_iter()
@@ -214,12 +258,23 @@ mod tests {
             polyhedra: vec![cube(Vec3::new(-0.5, -0.5, 0.0), 1.0)],
             ground: Some(Ground { k: 0.8 }),
             light: Vec3::new(0.6, 0.0, 0.8),
-            camera: Camera { eye: Vec3::new(0.0, 0.0, 10.0), target: Vec3::ZERO, up: Vec3::Y, fov_deg: 40.0 },
+            camera: Camera {
+                eye: Vec3::new(0.0, 0.0, 10.0),
+                target: Vec3::ZERO,
+                up: Vec3::Y,
+                fov_deg: 40.0,
+            },
             lines: Vec::new(),
         };
         let view = View::new(&model.camera, Frame::plotter(100.0, 100.0));
         let centre = sample(&model, &view, 50.0, 50.0);
-        assert_eq!(centre.surface, Surface::Face { polyhedron: 0, face: 1 });
+        assert_eq!(
+            centre.surface,
+            Surface::Face {
+                polyhedron: 0,
+                face: 1
+            }
+        );
         assert!((centre.darkness - (1.0 - 0.5 * 0.8)).abs() < 1e-12);
         // Light from +x: the shadow falls towards -x (left on the page,
         // as right = +x when looking down with up = +y).

@@ -18,14 +18,27 @@ fn run_seeds(seeds: std::ops::Range<u64>, lines: u32) -> Agreement {
             eprintln!("seed {seed}");
         }
         let model = random_scene(seed);
-        let frame = if seed % 3 == 2 { Frame::PLOTTER } else { Frame::PRINTER };
+        let frame = if seed % 3 == 2 {
+            Frame::PLOTTER
+        } else {
+            Frame::PRINTER
+        };
         let view = View::new(&model.camera, frame);
         let plan = ScanPlan::uniform(frame.height, lines);
         let spans = Renderer::new(&model, &view).scan(&plan);
         check_spans(&spans, lines as usize);
         let mut rng = Rng(seed ^ 0xABCD);
         let tol = BOUNDARY * frame.width.max(frame.height);
-        let a = agree(&model, &view, &spans, 135, 8, &mut rng, tol, &format!("seed {seed}"));
+        let a = agree(
+            &model,
+            &view,
+            &spans,
+            135,
+            8,
+            &mut rng,
+            tol,
+            &format!("seed {seed}"),
+        );
         total.checked += a.checked;
         total.skipped += a.skipped;
     }
@@ -35,7 +48,10 @@ fn run_seeds(seeds: std::ops::Range<u64>, lines: u32) -> Agreement {
 #[test]
 fn random_scenes_agree_with_the_oracle() {
     let a = run_seeds(0..1000, 25);
-    eprintln!("oracle agreement: {} points checked, {} skipped as near a boundary", a.checked, a.skipped);
+    eprintln!(
+        "oracle agreement: {} points checked, {} skipped as near a boundary",
+        a.checked, a.skipped
+    );
     assert!(a.checked > 3_000_000);
     assert!((a.skipped as f64) < 1e-3 * a.checked as f64, "{a:?}");
 }
@@ -51,7 +67,16 @@ fn run_scaled(seeds: std::ops::Range<u64>, s: f64) -> Agreement {
         check_spans(&spans, 7);
         let mut rng = Rng(seed);
         let tol = BOUNDARY * frame.height;
-        let a = agree(&model, &view, &spans, 135, 4, &mut rng, tol, &format!("seed {seed} x {s:e}"));
+        let a = agree(
+            &model,
+            &view,
+            &spans,
+            135,
+            4,
+            &mut rng,
+            tol,
+            &format!("seed {seed} x {s:e}"),
+        );
         total.checked += a.checked;
         total.skipped += a.skipped;
     }
@@ -62,7 +87,10 @@ fn run_scaled(seeds: std::ops::Range<u64>, s: f64) -> Agreement {
 fn random_scenes_at_scale_1e_minus_6_and_1e6_agree() {
     for s in [1e-6, 1e6] {
         let a = run_scaled(2000..2200, s);
-        eprintln!("scale {s:e}: {} points checked, {} skipped", a.checked, a.skipped);
+        eprintln!(
+            "scale {s:e}: {} points checked, {} skipped",
+            a.checked, a.skipped
+        );
         assert!((a.skipped as f64) < 1e-3 * a.checked as f64, "{a:?}");
     }
 }
@@ -77,7 +105,8 @@ fn crowded_random_scenes_agree_with_the_oracle() {
             let o = random_scene(extra);
             let shift = halftone::Vec3::new(0.0, 7.0 * (k as f64 + 1.0), 0.0);
             if o.ground.is_some() == m.ground.is_some() {
-                m.polyhedra.extend(o.polyhedra.iter().map(|p| common::translated(p, shift)));
+                m.polyhedra
+                    .extend(o.polyhedra.iter().map(|p| common::translated(p, shift)));
             }
         }
         m.camera.target = m.camera.target + halftone::Vec3::new(0.0, 5.0, 0.0);
@@ -86,10 +115,89 @@ fn crowded_random_scenes_agree_with_the_oracle() {
         let spans = halftone::render(&m, &view, &ScanPlan::uniform(180.0, 15));
         check_spans(&spans, 15);
         let mut rng = Rng(seed);
-        let a = agree(&m, &view, &spans, 135, 10, &mut rng, BOUNDARY * 180.0, &format!("crowded {seed}"));
+        let a = agree(
+            &m,
+            &view,
+            &spans,
+            135,
+            10,
+            &mut rng,
+            BOUNDARY * 180.0,
+            &format!("crowded {seed}"),
+        );
         total.checked += a.checked;
         total.skipped += a.skipped;
     }
-    eprintln!("crowded: {} points checked, {} skipped", total.checked, total.skipped);
-    assert!((total.skipped as f64) < 1e-3 * total.checked as f64, "{total:?}");
+    eprintln!(
+        "crowded: {} points checked, {} skipped",
+        total.checked, total.skipped
+    );
+    assert!(
+        (total.skipped as f64) < 1e-3 * total.checked as f64,
+        "{total:?}"
+    );
+}
+
+fn scene_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            scene_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "scene") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn fixture_scenes_agree_with_the_oracle() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
+    let mut files = Vec::new();
+    scene_files(&root, &mut files);
+    files.sort();
+    let mut total = Agreement::default();
+    let mut rendered = 0;
+    for path in &files {
+        let Ok(scene) = halftone::parse_file(path) else {
+            eprintln!("{}: does not parse, skipped", path.display());
+            continue;
+        };
+        for frame in [Frame::PRINTER, Frame::PLOTTER] {
+            let opts = halftone::ResolveOptions { frame, tones: 20 };
+            let Ok(model) = halftone::resolve(&scene, &opts) else {
+                eprintln!("{}: does not resolve, skipped", path.display());
+                continue;
+            };
+            let view = View::new(&model.camera, frame);
+            let spans = halftone::render(&model, &view, &ScanPlan::uniform(frame.height, 30));
+            check_spans(&spans, 30);
+            let mut rng = Rng(3);
+            let what = format!("{} ({:?})", path.display(), frame.unit);
+            let a = agree(
+                &model,
+                &view,
+                &spans,
+                135,
+                10,
+                &mut rng,
+                BOUNDARY * frame.width.max(frame.height),
+                &what,
+            );
+            total.checked += a.checked;
+            total.skipped += a.skipped;
+            rendered += 1;
+        }
+    }
+    eprintln!(
+        "fixtures: {rendered} renders, {} points checked, {} skipped",
+        total.checked, total.skipped
+    );
+    assert!(rendered > 0, "no fixture resolved");
+    assert!(
+        (total.skipped as f64) < 1e-3 * total.checked as f64,
+        "{total:?}"
+    );
 }

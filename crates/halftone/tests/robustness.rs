@@ -17,7 +17,10 @@ fn check(m: &Model, plan: &ScanPlan, what: &str) -> Spans {
     let mut rng = Rng(1);
     let a = agree(m, &view, &spans, 135, 40, &mut rng, BOUNDARY * 180.0, what);
     assert!(a.checked > 0);
-    assert!((a.skipped as f64) <= 0.01 * a.checked as f64 + 2.0, "{what}: {a:?}");
+    assert!(
+        (a.skipped as f64) <= 0.01 * a.checked as f64 + 2.0,
+        "{what}: {a:?}"
+    );
     spans
 }
 
@@ -32,7 +35,11 @@ fn surfaces(spans: &Spans) -> Vec<Surface> {
 fn cyclic_overlap_of_three_long_boxes() {
     // Fig. 5 (b): three sticks round a triangle, each high at its start
     // and low at its end, so each lies over the next at a corner.
-    let corners = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(4.0, 0.0, 0.0), Vec3::new(2.0, 3.4, 0.0)];
+    let corners = [
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(4.0, 0.0, 0.0),
+        Vec3::new(2.0, 3.4, 0.0),
+    ];
     let mut sticks = Vec::new();
     for i in 0..3 {
         let (a, b) = (corners[i], corners[(i + 1) % 3]);
@@ -44,11 +51,19 @@ fn cyclic_overlap_of_three_long_boxes() {
         let n2 = axis.cross(n1).normalized().unwrap() * 0.1;
         sticks.push(parallelepiped(&format!("stick{i}"), s, e, n1, n2));
     }
-    let m = model(sticks, Vec3::new(2.0, 1.2, 12.0), Vec3::new(2.0, 1.2, 0.5), Vec3::new(0.3, 0.4, 1.0), true);
+    let m = model(
+        sticks,
+        Vec3::new(2.0, 1.2, 12.0),
+        Vec3::new(2.0, 1.2, 0.5),
+        Vec3::new(0.3, 0.4, 1.0),
+        true,
+    );
     let spans = check(&m, &ScanPlan::cell_centres(180), "cyclic");
     // Each stick is seen in front of another somewhere.
     for i in 0..3u32 {
-        assert!(surfaces(&spans).iter().any(|s| matches!(s, Surface::Face { polyhedron, .. } if *polyhedron == i)));
+        assert!(surfaces(&spans)
+            .iter()
+            .any(|s| matches!(s, Surface::Face { polyhedron, .. } if *polyhedron == i)));
     }
 }
 
@@ -68,14 +83,22 @@ fn stacked_and_touching_boxes() {
     );
     let spans = check(&m, &ScanPlan::per_row(180, 2), "stacked");
     // The top box shadows the base's top face.
-    assert!(spans.spans.iter().any(|s| s.surface == Surface::Face { polyhedron: 0, face: 1 }
+    assert!(spans.spans.iter().any(|s| s.surface
+        == Surface::Face {
+            polyhedron: 0,
+            face: 1
+        }
         && s.light == Light::Shadow { caster: 1 }));
 }
 
 #[test]
 fn vertex_exactly_on_a_scanline() {
     let m = model(
-        vec![cuboid("b", Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 1.0, 1.0))],
+        vec![cuboid(
+            "b",
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 1.0),
+        )],
         Vec3::new(3.0, -2.5, 2.2),
         Vec3::new(0.5, 0.5, 0.5),
         Vec3::new(0.2, -0.6, 0.7),
@@ -92,7 +115,13 @@ fn vertex_exactly_on_a_scanline() {
     lines.sort_by(f64::total_cmp);
     lines.dedup();
     assert!(lines.len() >= 6);
-    let spans = check(&m, &ScanPlan { lines: lines.clone() }, "vertex on scanline");
+    let spans = check(
+        &m,
+        &ScanPlan {
+            lines: lines.clone(),
+        },
+        "vertex on scanline",
+    );
     // No sliver: on a scanline through a vertex, every span is wide.
     for (_, s) in spans.iter() {
         for sp in s {
@@ -106,7 +135,11 @@ fn edge_along_a_scanline() {
     // Eye level with the target, looking along +y: horizontal edges
     // parallel to x project to horizontal frame lines.
     let m = model(
-        vec![cuboid("b", Vec3::new(-1.0, 4.0, 0.0), Vec3::new(1.0, 5.0, 1.0))],
+        vec![cuboid(
+            "b",
+            Vec3::new(-1.0, 4.0, 0.0),
+            Vec3::new(1.0, 5.0, 1.0),
+        )],
         Vec3::new(0.0, 0.0, 2.0),
         Vec3::new(0.0, 5.0, 2.0),
         Vec3::new(0.3, -0.5, 0.8),
@@ -117,17 +150,37 @@ fn edge_along_a_scanline() {
     let other = view.project(Vec3::new(1.0, 4.0, 1.0)).unwrap();
     assert_eq!(top_front.v, other.v);
     let top_back = view.project(Vec3::new(-1.0, 5.0, 1.0)).unwrap();
-    let plan = ScanPlan { lines: vec![top_front.v - 0.25, top_back.v, top_front.v + 0.25] };
+    let plan = ScanPlan {
+        lines: vec![top_front.v - 0.25, top_back.v, top_front.v + 0.25],
+    };
     check(&m, &plan, "edge along scanline");
     // On the edge's own line the samples are on the edge: either face
     // sharing it is right. The box spans exactly the edge's extent.
-    let spans = halftone::render(&m, &view, &ScanPlan { lines: vec![top_front.v] });
+    let spans = halftone::render(
+        &m,
+        &view,
+        &ScanPlan {
+            lines: vec![top_front.v],
+        },
+    );
     check_spans(&spans, 1);
     let (_, s) = spans.line(0);
-    let faces: Vec<_> = s.iter().filter(|sp| matches!(sp.surface, Surface::Face { .. })).collect();
+    let faces: Vec<_> = s
+        .iter()
+        .filter(|sp| matches!(sp.surface, Surface::Face { .. }))
+        .collect();
     assert!(!faces.is_empty());
     for sp in &faces {
-        assert!(matches!(sp.surface, Surface::Face { polyhedron: 0, face: 1 | 2 }), "{sp:?}");
+        assert!(
+            matches!(
+                sp.surface,
+                Surface::Face {
+                    polyhedron: 0,
+                    face: 1 | 2
+                }
+            ),
+            "{sp:?}"
+        );
     }
     assert!((faces[0].x0 - top_front.u).abs() < 1e-9);
     assert!((faces[faces.len() - 1].x1 - other.u).abs() < 1e-9);
@@ -139,9 +192,21 @@ fn polyhedron_behind_the_eye_and_crossing_the_near_plane() {
     // entirely behind the eye.
     let m = model(
         vec![
-            cuboid("wall", Vec3::new(1.0, -30.0, 0.0), Vec3::new(1.5, 30.0, 2.0)),
-            cuboid("behind", Vec3::new(-1.0, -8.0, 0.0), Vec3::new(0.0, -6.0, 1.0)),
-            cuboid("ahead", Vec3::new(-1.5, 6.0, 0.0), Vec3::new(-0.5, 7.0, 1.5)),
+            cuboid(
+                "wall",
+                Vec3::new(1.0, -30.0, 0.0),
+                Vec3::new(1.5, 30.0, 2.0),
+            ),
+            cuboid(
+                "behind",
+                Vec3::new(-1.0, -8.0, 0.0),
+                Vec3::new(0.0, -6.0, 1.0),
+            ),
+            cuboid(
+                "ahead",
+                Vec3::new(-1.5, 6.0, 0.0),
+                Vec3::new(-0.5, 7.0, 1.5),
+            ),
         ],
         Vec3::new(0.0, 0.0, 1.0),
         Vec3::new(0.0, 10.0, 0.8),
@@ -150,8 +215,12 @@ fn polyhedron_behind_the_eye_and_crossing_the_near_plane() {
     );
     let spans = check(&m, &ScanPlan::cell_centres(180), "near plane");
     let s = surfaces(&spans);
-    assert!(s.iter().any(|s| matches!(s, Surface::Face { polyhedron: 0, .. })));
-    assert!(!s.iter().any(|s| matches!(s, Surface::Face { polyhedron: 1, .. })));
+    assert!(s
+        .iter()
+        .any(|s| matches!(s, Surface::Face { polyhedron: 0, .. })));
+    assert!(!s
+        .iter()
+        .any(|s| matches!(s, Surface::Face { polyhedron: 1, .. })));
 }
 
 #[test]
@@ -171,7 +240,17 @@ fn light_exactly_parallel_to_a_face() {
     assert_eq!(m.light.y, 0.0);
     let spans = check(&m, &ScanPlan::cell_centres(180), "grazing face");
     // The -y face of box a (face 2) is visible and in shade.
-    let f = spans.spans.iter().find(|s| s.surface == Surface::Face { polyhedron: 0, face: 2 }).unwrap();
+    let f = spans
+        .spans
+        .iter()
+        .find(|s| {
+            s.surface
+                == Surface::Face {
+                    polyhedron: 0,
+                    face: 2,
+                }
+        })
+        .unwrap();
     assert_eq!(f.light, Light::Shade);
 }
 
@@ -189,24 +268,37 @@ fn light_grazing_the_ground() {
             l,
             true,
         );
-        let spans = check(&m, &ScanPlan::cell_centres(180), &format!("grazing ground {lz:e}"));
+        let spans = check(
+            &m,
+            &ScanPlan::cell_centres(180),
+            &format!("grazing ground {lz:e}"),
+        );
         // The long shadow reaches far: some ground is in shadow.
-        assert!(spans.spans.iter().any(|s| s.surface == Surface::Ground
-            && matches!(s.light, Light::Shadow { .. })));
+        assert!(spans
+            .spans
+            .iter()
+            .any(|s| s.surface == Surface::Ground && matches!(s.light, Light::Shadow { .. })));
     }
 }
 
 #[test]
 fn light_below_the_horizon_shades_the_ground() {
     let m = model(
-        vec![cuboid("a", Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 1.0, 1.0))],
+        vec![cuboid(
+            "a",
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 1.0),
+        )],
         Vec3::new(5.0, -4.0, 3.0),
         Vec3::new(0.5, 0.5, 0.5),
         Vec3::new(0.5, 0.5, -0.2),
         true,
     );
     let spans = check(&m, &ScanPlan::cell_centres(180), "light below horizon");
-    assert!(spans.spans.iter().all(|s| s.surface != Surface::Ground || s.light == Light::Shade));
+    assert!(spans
+        .spans
+        .iter()
+        .all(|s| s.surface != Surface::Ground || s.light == Light::Shade));
 }
 
 #[test]
@@ -224,7 +316,10 @@ fn view_edge_on_to_faces() {
     );
     let spans = check(&m, &ScanPlan::per_row(180, 3), "edge-on");
     // Neither top face (face 1) is seen.
-    assert!(spans.spans.iter().all(|s| !matches!(s.surface, Surface::Face { face: 1, .. })));
+    assert!(spans
+        .spans
+        .iter()
+        .all(|s| !matches!(s.surface, Surface::Face { face: 1, .. })));
 }
 
 #[test]
@@ -255,7 +350,11 @@ fn extreme_scales() {
 #[test]
 fn odd_plans_do_not_panic() {
     let m = model(
-        vec![cuboid("a", Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 1.0, 1.0))],
+        vec![cuboid(
+            "a",
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 1.0),
+        )],
         Vec3::new(5.0, -4.0, 3.0),
         Vec3::new(0.5, 0.5, 0.5),
         Vec3::new(0.5, 0.5, 0.7),
@@ -264,7 +363,9 @@ fn odd_plans_do_not_panic() {
     let view = View::new(&m.camera, Frame::PRINTER);
     // Unsorted, repeated and outside the frame: still a partition per line,
     // in the plan's order.
-    let plan = ScanPlan { lines: vec![120.0, 3.0, 90.0, 90.0, -5.0, 400.0, 0.0, 180.0] };
+    let plan = ScanPlan {
+        lines: vec![120.0, 3.0, 90.0, 90.0, -5.0, 400.0, 0.0, 180.0],
+    };
     let spans = halftone::render(&m, &view, &plan);
     check_spans(&spans, plan.lines.len());
     assert_eq!(spans.lines, plan.lines);

@@ -36,9 +36,17 @@ pub(crate) fn polygon(points: impl IntoIterator<Item = Vec3>, out: &mut Vec<PVer
 /// from the lexicographically smaller end, so that the result does not
 /// depend on the direction in which the segment is walked.
 pub(crate) fn crossing(p: Vec3, dp: f64, q: Vec3, dq: f64) -> Vec3 {
-    let (p, dp, q, dq) = if lex_less(q, p) { (q, dq, p, dp) } else { (p, dp, q, dq) };
+    let (p, dp, q, dq) = if lex_less(q, p) {
+        (q, dq, p, dp)
+    } else {
+        (p, dp, q, dq)
+    };
     let t = dp / (dp - dq);
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.5 };
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
     p.lerp(q, t)
 }
 
@@ -83,7 +91,13 @@ pub(crate) fn clip(
         }
         if a_in && !b_in {
             let x = crossing(a.p, da, b.p, db);
-            let k = push(out, PVert { p: x, src: new_src.unwrap_or([x, x]) });
+            let k = push(
+                out,
+                PVert {
+                    p: x,
+                    src: new_src.unwrap_or([x, x]),
+                },
+            );
             own = if new_src.is_none() { Some(k) } else { None };
         } else if !a_in && b_in {
             let y = crossing(a.p, da, b.p, db);
@@ -136,11 +150,20 @@ mod tests {
         assert_eq!(out.len(), 4);
         // The bottom edge (0,0)-(1,0) is cut at x = 0.5 but keeps its source.
         assert_eq!(out[0].p, Vec3::new(0.0, 0.0, 0.0));
-        assert_eq!(out[0].src, [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0)]);
+        assert_eq!(
+            out[0].src,
+            [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0)]
+        );
         assert_eq!(out[1].p, Vec3::new(0.5, 0.0, 0.0));
         // The new edge along x = 0.5 is its own source.
-        assert_eq!(out[1].src, [Vec3::new(0.5, 0.0, 0.0), Vec3::new(0.5, 1.0, 0.0)]);
-        assert_eq!(out[2].src, [Vec3::new(1.0, 1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)]);
+        assert_eq!(
+            out[1].src,
+            [Vec3::new(0.5, 0.0, 0.0), Vec3::new(0.5, 1.0, 0.0)]
+        );
+        assert_eq!(
+            out[2].src,
+            [Vec3::new(1.0, 1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)]
+        );
     }
 
     #[test]

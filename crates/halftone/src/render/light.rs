@@ -37,7 +37,11 @@ pub(crate) fn shadow_volume(p: &Polyhedron, cos: &[f64], l: Vec3) -> ShadowVolum
     let mut planes = Vec::with_capacity(p.faces.len() + p.edges.len() / 2);
     for (f, face) in p.faces.iter().enumerate() {
         if cos[f] >= 0.0 {
-            planes.push(SvPlane { n: face.plane.normal, off: face.plane.offset, edge: None });
+            planes.push(SvPlane {
+                n: face.plane.normal,
+                off: face.plane.offset,
+                edge: None,
+            });
         }
     }
     for e in &p.edges {
@@ -47,14 +51,24 @@ pub(crate) fn shadow_volume(p: &Polyhedron, cos: &[f64], l: Vec3) -> ShadowVolum
         }
         let a = p.vertices[e.vertices[0] as usize];
         let b = p.vertices[e.vertices[1] as usize];
-        let Some(mut n) = (b - a).cross(l).normalized() else { continue };
+        let Some(mut n) = (b - a).cross(l).normalized() else {
+            continue;
+        };
         // Outward: away from the solid, which lies on one side; the vertex
         // farthest from the plane tells which.
-        let far = p.vertices.iter().map(|&v| n.dot(v - a)).fold(0.0, |m: f64, d| if d.abs() > m.abs() { d } else { m });
+        let far = p
+            .vertices
+            .iter()
+            .map(|&v| n.dot(v - a))
+            .fold(0.0, |m: f64, d| if d.abs() > m.abs() { d } else { m });
         if far > 0.0 {
             n = -n;
         }
-        planes.push(SvPlane { n, off: n.dot(a), edge: Some([a, b]) });
+        planes.push(SvPlane {
+            n,
+            off: n.dot(a),
+            edge: Some([a, b]),
+        });
     }
     ShadowVolume { planes }
 }
@@ -126,7 +140,11 @@ pub(crate) fn ground_shadow(
     pts.clear();
     let s_max = 4.0 * far;
     for &v in &p.vertices {
-        let s = if v.z == 0.0 { 0.0 } else { (v.z / l.z).min(s_max) };
+        let s = if v.z == 0.0 {
+            0.0
+        } else {
+            (v.z / l.z).min(s_max)
+        };
         let q = if s == 0.0 { v } else { v - l * s };
         pts.push(Point2::new(q.x, q.y));
     }
@@ -135,8 +153,15 @@ pub(crate) fn ground_shadow(
         return;
     }
     super::clip::polygon(pts.iter().map(|q| Vec3::new(q.u, q.v, 0.0)), out);
-    let (x0, x1, y0, y1) = (centre.x - far, centre.x + far, centre.y - far, centre.y + far);
-    let beyond = pts.iter().any(|q| q.u < x0 || q.u > x1 || q.v < y0 || q.v > y1);
+    let (x0, x1, y0, y1) = (
+        centre.x - far,
+        centre.x + far,
+        centre.y - far,
+        centre.y + far,
+    );
+    let beyond = pts
+        .iter()
+        .any(|q| q.u < x0 || q.u > x1 || q.v < y0 || q.v > y1);
     if beyond {
         let walls: [&dyn Fn(Vec3) -> f64; 4] =
             [&|x| x.x - x1, &|x| x0 - x.x, &|x| x.y - y1, &|x| y0 - x.y];
@@ -162,7 +187,8 @@ pub(crate) fn hull(pts: &mut Vec<Point2>, h: &mut Vec<Point2>) {
     }
     h.clear();
     let add = |h: &mut Vec<Point2>, start: usize, q: Point2| {
-        while h.len() >= start + 2 && orient2d(h[h.len() - 2], h[h.len() - 1], q) != Sign::Positive {
+        while h.len() >= start + 2 && orient2d(h[h.len() - 2], h[h.len() - 1], q) != Sign::Positive
+        {
             h.pop();
         }
         h.push(q);
@@ -233,8 +259,12 @@ pub(crate) fn candidate_pairs(boxes: &[LightBox], wanted: &[bool]) -> Vec<(u32, 
     if n < 2 {
         return pairs;
     }
-    let (mut x0, mut x1, mut y0, mut y1) =
-        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
     let mut mean = 0.0;
     for b in boxes {
         x0 = x0.min(b.a[0]);
@@ -324,14 +354,20 @@ mod tests {
         // Pseudo-random boxes; compare with the quadratic reference.
         let mut seed = 12345u64;
         let mut rnd = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
         let boxes: Vec<LightBox> = (0..300)
             .map(|_| {
                 let (x, y, d) = (rnd() * 50.0, rnd() * 50.0, rnd() * 10.0);
                 let s = rnd() * rnd() * 8.0;
-                LightBox { a: [x, x + s], b: [y, y + s * rnd()], d: [d, d + s] }
+                LightBox {
+                    a: [x, x + s],
+                    b: [y, y + s * rnd()],
+                    d: [d, d + s],
+                }
             })
             .collect();
         let wanted = vec![true; boxes.len()];

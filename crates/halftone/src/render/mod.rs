@@ -121,13 +121,19 @@ impl<'m> Renderer<'m> {
         // A lower bound of the distance from the eye to anything drawn.
         let mut dist = f64::INFINITY;
         for p in &model.polyhedra {
-            let d = p.faces.iter().map(|f| f.plane.distance(eye)).fold(f64::NEG_INFINITY, f64::max);
+            let d = p
+                .faces
+                .iter()
+                .map(|f| f.plane.distance(eye))
+                .fold(f64::NEG_INFINITY, f64::max);
             dist = dist.min(d.max(0.0));
         }
         if ground_visible {
             dist = dist.min(eye.z);
         }
-        let w_near = (NEAR_RELATIVE * scale).min(NEAR_RELATIVE * dist).max(1e-12 * scale);
+        let w_near = (NEAR_RELATIVE * scale)
+            .min(NEAR_RELATIVE * dist)
+            .max(1e-12 * scale);
 
         let mut r = Renderer {
             model,
@@ -152,7 +158,10 @@ impl<'m> Renderer<'m> {
             let (mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY);
             // Fast path: the whole polyhedron in front of the near plane;
             // vertices projected and edge lines computed once.
-            let whole = p.vertices.iter().all(|&x| project::depth(view, x) >= w_near);
+            let whole = p
+                .vertices
+                .iter()
+                .all(|&x| project::depth(view, x) >= w_near);
             if whole {
                 hv.clear();
                 hv.extend(p.vertices.iter().map(|&x| view.project_h(x)));
@@ -168,7 +177,10 @@ impl<'m> Renderer<'m> {
                 let bb = if whole {
                     r.face_edges(p, f, &hv, &mut line_cache)
                 } else {
-                    clip::polygon(f.vertices.iter().map(|&i| p.vertices[i as usize]), &mut poly3);
+                    clip::polygon(
+                        f.vertices.iter().map(|&i| p.vertices[i as usize]),
+                        &mut poly3,
+                    );
                     project::project_polygon(view, w_near, &poly3, &mut tmp, &mut r.edges)
                 };
                 let Some(bb) = bb else {
@@ -200,7 +212,12 @@ impl<'m> Renderer<'m> {
             }
             let last = r.faces.len() as u32;
             if last > first {
-                r.polys.push(VisPoly { index: pi as u32, faces: [first, last], vmin, vmax });
+                r.polys.push(VisPoly {
+                    index: pi as u32,
+                    faces: [first, last],
+                    vmin,
+                    vmax,
+                });
             }
         }
 
@@ -209,13 +226,24 @@ impl<'m> Renderer<'m> {
 
         // The ground and its shadows.
         if let (Some(g), true) = (model.ground, ground_visible) {
-            let (light, darkness) =
-                if l.z > 0.0 { (Light::Lit { cos: l.z }, 1.0 - g.k * l.z) } else { (Light::Shade, 1.0) };
+            let (light, darkness) = if l.z > 0.0 {
+                (Light::Lit { cos: l.z }, 1.0 - g.k * l.z)
+            } else {
+                (Light::Shade, 1.0)
+            };
             let horizon = ground_line(view);
             let n = horizon.a.hypot(horizon.b);
-            let edge = (n > 0.0 && n.is_finite())
-                .then(|| Line2 { a: horizon.a / n, b: horizon.b / n, c: horizon.c / n });
-            r.ground = Some(GroundView { light, darkness, horizon, edge });
+            let edge = (n > 0.0 && n.is_finite()).then(|| Line2 {
+                a: horizon.a / n,
+                b: horizon.b / n,
+                c: horizon.c / n,
+            });
+            r.ground = Some(GroundView {
+                light,
+                darkness,
+                horizon,
+                edge,
+            });
             if l.z > 0.0 {
                 let far = FAR_RELATIVE * scale;
                 let centre = Vec3::new(eye.x, eye.y, 0.0);
@@ -251,7 +279,11 @@ impl<'m> Renderer<'m> {
     /// Number of visible (front, in frame) faces, face shadow polygons and
     /// ground shadow polygons, for statistics and benchmarks.
     pub fn counts(&self) -> (usize, usize, usize) {
-        (self.faces.len(), self.shadows.len(), self.ground_shadows.len())
+        (
+            self.faces.len(),
+            self.shadows.len(),
+            self.ground_shadows.len(),
+        )
     }
 
     /// The frame edges of face `f` of `p` (entirely in front of the near
@@ -266,7 +298,12 @@ impl<'m> Renderer<'m> {
     ) -> Option<[f64; 4]> {
         let n = f.vertices.len();
         let start = self.edges.len();
-        let mut bb = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+        let mut bb = [
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
         for i in 0..n {
             let (ia, ib) = (f.vertices[i] as usize, f.vertices[(i + 1) % n] as usize);
             let (u0, v0) = project::from_h(hv[ia]);
@@ -281,7 +318,13 @@ impl<'m> Renderer<'m> {
                 }
             });
             if let Some(line) = line.or_else(|| project::line_through(u0, v0, u1, v1)) {
-                self.edges.push(Edge2 { u0, v0, u1, v1, line });
+                self.edges.push(Edge2 {
+                    u0,
+                    v0,
+                    u1,
+                    v1,
+                    line,
+                });
             }
         }
         (self.edges.len() - start >= 2).then_some(bb)
@@ -303,8 +346,10 @@ impl<'m> Renderer<'m> {
             return;
         }
         let basis = light::light_basis(l);
-        let boxes: Vec<light::LightBox> =
-            polys.iter().map(|p| light::light_box(p.vertices.iter().copied(), basis, l)).collect();
+        let boxes: Vec<light::LightBox> = polys
+            .iter()
+            .map(|p| light::light_box(p.vertices.iter().copied(), basis, l))
+            .collect();
         let mut pairs = light::candidate_pairs(&boxes, &wanted);
         pairs.sort_unstable_by_key(|&(c, p)| (p, c));
         let mut volumes: Vec<Option<light::ShadowVolume>> = vec![None; polys.len()];
@@ -325,23 +370,33 @@ impl<'m> Renderer<'m> {
                     continue;
                 }
                 let f = &p.faces[vf.face as usize];
-                let fb = light::light_box(f.vertices.iter().map(|&i| p.vertices[i as usize]), basis, l);
+                let fb =
+                    light::light_box(f.vertices.iter().map(|&i| p.vertices[i as usize]), basis, l);
                 if !light::may_shadow(&boxes[caster as usize], &fb) {
                     continue;
                 }
                 clip::polygon(f.vertices.iter().map(|&i| p.vertices[i as usize]), poly3);
                 let [ta, tb, tc] = order::face_triple(p, f);
                 let on_plane = move |x: Vec3| side_of_plane(ta, tb, tc, x) == Sign::Zero;
-                let receiver_plane =
-                    light::Receiver { n: f.plane.normal, off: f.plane.offset, on_plane: &on_plane };
+                let receiver_plane = light::Receiver {
+                    n: f.plane.normal,
+                    off: f.plane.offset,
+                    on_plane: &on_plane,
+                };
                 if !light::clip_to_volume(poly3, tmp, sv, l, &receiver_plane) {
                     continue;
                 }
                 let e0 = self.edges.len() as u32;
-                match project::project_polygon(&self.view, self.w_near, poly3, tmp, &mut self.edges) {
+                match project::project_polygon(&self.view, self.w_near, poly3, tmp, &mut self.edges)
+                {
                     Some(bb) => found.push((
                         g,
-                        ShadowPoly { caster, edges: [e0, self.edges.len() as u32], vmin: bb[2], vmax: bb[3] },
+                        ShadowPoly {
+                            caster,
+                            edges: [e0, self.edges.len() as u32],
+                            vmin: bb[2],
+                            vmax: bb[3],
+                        },
                     )),
                     None => self.edges.truncate(e0 as usize),
                 }

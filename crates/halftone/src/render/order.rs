@@ -55,7 +55,9 @@ impl Hasher for PairHasher {
         }
     }
     fn write_u64(&mut self, x: u64) {
-        self.0 = (self.0 ^ x).wrapping_mul(0x9E37_79B9_7F4A_7C15).rotate_left(29);
+        self.0 = (self.0 ^ x)
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            .rotate_left(29);
     }
     fn write_u32(&mut self, x: u32) {
         self.write_u64(x as u64);
@@ -91,7 +93,9 @@ fn aabb_test(a: &Polyhedron, b: &Polyhedron, src: Source) -> Option<Sep> {
         } else {
             None
         };
-        let Some((low_first, high_first, lo, hi)) = pair else { continue };
+        let Some((low_first, high_first, lo, hi)) = pair else {
+            continue;
+        };
         match src {
             Source::Point(e) => {
                 let e = axes(e)[k];
@@ -271,7 +275,10 @@ mod tests {
 
     #[test]
     fn boxes_in_a_row_from_either_end() {
-        let polys = vec![cube("a", Vec3::ZERO, 1.0), cube("b", Vec3::new(2.0, 0.0, 0.0), 1.0)];
+        let polys = vec![
+            cube("a", Vec3::ZERO, 1.0),
+            cube("b", Vec3::new(2.0, 0.0, 0.0), 1.0),
+        ];
         let probe = |_s: f64| (Vec3::new(-5.0, 0.5, 0.5), Vec3::X);
         let mut o = Order::default();
         let eye = Source::Point(Vec3::new(-5.0, 0.5, 0.5));
@@ -312,14 +319,21 @@ mod tests {
         let mut o = Order::default();
         assert!(o.first(&polys, 0, 1, Source::Point(eye), probe));
         let mut o = Order::default();
-        assert!(o.first(&polys, 1, 0, Source::Point(Vec3::new(5.0, 5.0, 0.2)), |_s| {
-            (Vec3::new(5.0, 5.0, 0.2), target - Vec3::new(5.0, 5.0, 0.2))
-        }));
+        assert!(o.first(
+            &polys,
+            1,
+            0,
+            Source::Point(Vec3::new(5.0, 5.0, 0.2)),
+            |_s| { (Vec3::new(5.0, 5.0, 0.2), target - Vec3::new(5.0, 5.0, 0.2)) }
+        ));
     }
 
     #[test]
     fn touching_boxes_are_ordered_by_their_common_face() {
-        let polys = vec![cube("a", Vec3::ZERO, 1.0), cube("b", Vec3::new(0.0, 0.0, 1.0), 1.0)];
+        let polys = vec![
+            cube("a", Vec3::ZERO, 1.0),
+            cube("b", Vec3::new(0.0, 0.0, 1.0), 1.0),
+        ];
         let mut o = Order::default();
         let probe = |_s: f64| (Vec3::new(0.5, 0.5, 9.0), -Vec3::Z);
         assert!(o.first(&polys, 1, 0, Source::Point(Vec3::new(0.5, 0.5, 9.0)), probe));

@@ -31,7 +31,10 @@ pub(crate) fn project(view: &View, p: Vec3) -> (f64, f64) {
 pub(crate) fn from_h([uw, vw, w]: [f64; 3]) -> (f64, f64) {
     let u = (uw / w).clamp(-COORD_LIMIT, COORD_LIMIT);
     let v = (vw / w).clamp(-COORD_LIMIT, COORD_LIMIT);
-    (if u.is_nan() { 0.0 } else { u }, if v.is_nan() { 0.0 } else { v })
+    (
+        if u.is_nan() { 0.0 } else { u },
+        if v.is_nan() { 0.0 } else { v },
+    )
 }
 
 /// The frame line of the projection of the line through `a` and `b`:
@@ -58,7 +61,11 @@ pub(crate) fn line_h(p: [f64; 3], q: [f64; 3]) -> Option<Line2> {
     if n > 0.0 && n.is_finite() {
         let (la, lb, lc) = (la / n, lb / n, lc / n);
         if la.is_finite() && lb.is_finite() && lc.is_finite() {
-            return Some(Line2 { a: la, b: lb, c: lc });
+            return Some(Line2 {
+                a: la,
+                b: lb,
+                c: lc,
+            });
         }
     }
     None
@@ -91,18 +98,33 @@ pub(crate) fn project_polygon(
         return None;
     }
     let start = edges.len();
-    let mut bb = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+    let mut bb = [
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
     let first = project(view, poly[0].p);
     let mut cur = first;
     for i in 0..poly.len() {
-        let next = if i + 1 == poly.len() { first } else { project(view, poly[i + 1].p) };
+        let next = if i + 1 == poly.len() {
+            first
+        } else {
+            project(view, poly[i + 1].p)
+        };
         let (u0, v0) = cur;
         let (u1, v1) = next;
         bb = [bb[0].min(u0), bb[1].max(u0), bb[2].min(v0), bb[3].max(v0)];
-        let line = line_of(view, poly[i].src[0], poly[i].src[1])
-            .or_else(|| line_through(u0, v0, u1, v1));
+        let line =
+            line_of(view, poly[i].src[0], poly[i].src[1]).or_else(|| line_through(u0, v0, u1, v1));
         if let Some(line) = line {
-            edges.push(Edge2 { u0, v0, u1, v1, line });
+            edges.push(Edge2 {
+                u0,
+                v0,
+                u1,
+                v1,
+                line,
+            });
         }
         cur = next;
     }
@@ -148,7 +170,11 @@ pub(crate) fn interval(edges: &[Edge2], v: f64) -> Option<(f64, Line2, f64, Line
         }
     };
     for e in edges {
-        let (vmin, vmax) = if e.v0 <= e.v1 { (e.v0, e.v1) } else { (e.v1, e.v0) };
+        let (vmin, vmax) = if e.v0 <= e.v1 {
+            (e.v0, e.v1)
+        } else {
+            (e.v1, e.v0)
+        };
         if !(v >= vmin && v <= vmax) {
             continue;
         }
@@ -162,7 +188,11 @@ pub(crate) fn interval(edges: &[Edge2], v: f64) -> Option<(f64, Line2, f64, Line
             hit = true;
         }
         if !hit {
-            let (umin, umax) = if e.u0 <= e.u1 { (e.u0, e.u1) } else { (e.u1, e.u0) };
+            let (umin, umax) = if e.u0 <= e.u1 {
+                (e.u0, e.u1)
+            } else {
+                (e.u1, e.u0)
+            };
             let x = match e.line.u_at(v) {
                 Some(x) if x.is_finite() => x.clamp(umin, umax),
                 _ => {

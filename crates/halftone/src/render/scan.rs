@@ -59,7 +59,13 @@ impl Sweep {
         if ivs.len() == 1 {
             let a = ivs[0];
             if a.lo < a.hi {
-                runs.push(Run { x0: a.lo, x1: a.hi, id: 0, l0: a.llo, l1: a.lhi });
+                runs.push(Run {
+                    x0: a.lo,
+                    x1: a.hi,
+                    id: 0,
+                    l0: a.llo,
+                    l1: a.lhi,
+                });
             }
             return;
         }
@@ -102,7 +108,13 @@ impl Sweep {
                 (None, None) => continue,
             };
             if let Some((x0, l0, k)) = open {
-                runs.push(Run { x0, x1: x, id: k, l0, l1: line });
+                runs.push(Run {
+                    x0,
+                    x1: x,
+                    id: k,
+                    l0,
+                    l1: line,
+                });
             }
             open = new.map(|k| (x, line, k));
         }
@@ -238,7 +250,13 @@ fn shadow_runs(
         let edges = &r.edges[s.edges[0] as usize..s.edges[1] as usize];
         if let Some((lo, llo, hi, lhi)) = interval(edges, v) {
             if lo < hi {
-                ivs.push(Iv { lo, llo, hi, lhi, id: s.caster });
+                ivs.push(Iv {
+                    lo,
+                    llo,
+                    hi,
+                    lhi,
+                    id: s.caster,
+                });
             }
         }
     }
@@ -288,7 +306,12 @@ impl Scan<'_, '_> {
                 let edges = &r.edges[f.edges[0] as usize..f.edges[1] as usize];
                 if let Some((x0, l0, x1, l1)) = interval(edges, v) {
                     if x0 < x1 {
-                        self.pieces.push(Piece { x0, x1, l0, face: g });
+                        self.pieces.push(Piece {
+                            x0,
+                            x1,
+                            l0,
+                            face: g,
+                        });
                         if right.is_none_or(|(x, _)| x1 > x) {
                             right = Some((x1, l1));
                         }
@@ -306,14 +329,23 @@ impl Scan<'_, '_> {
                 p.x1 = p.x1.max(end);
                 end = p.x1;
             }
-            self.piece_ranges.push([p0 as u32, self.pieces.len() as u32]);
-            self.ivs.push(Iv { lo, llo, hi: end, lhi, id: vp.index });
+            self.piece_ranges
+                .push([p0 as u32, self.pieces.len() as u32]);
+            self.ivs.push(Iv {
+                lo,
+                llo,
+                hi: end,
+                lhi,
+                id: vp.index,
+            });
         }
 
         // Ground shadows on this line.
         self.ground_parts.clear();
         self.ground_next = 0;
-        if r.ground.is_some_and(|g| matches!(g.light, Light::Lit { .. })) {
+        if r.ground
+            .is_some_and(|g| matches!(g.light, Light::Lit { .. }))
+        {
             while self.next_ground < r.ground_shadows.len()
                 && r.ground_shadows[self.next_ground].vmin <= v
             {
@@ -381,7 +413,7 @@ impl Scan<'_, '_> {
     /// with the previous one when surface and light are the same.
     fn emit(&mut self, x: f64, surface: Surface, light: Light, darkness: f64, left: Option<Line2>) {
         let x = x.min(self.r.view.frame.width);
-        if !(x > self.cursor) {
+        if x.is_nan() || x <= self.cursor {
             return;
         }
         if self.out.len() > self.line_start {
@@ -393,7 +425,14 @@ impl Scan<'_, '_> {
             }
         }
         let left = if self.cursor == 0.0 { None } else { left };
-        self.out.push(Span { x0: self.cursor, x1: x, surface, light, darkness, left_edge: left });
+        self.out.push(Span {
+            x0: self.cursor,
+            x1: x,
+            surface,
+            light,
+            darkness,
+            left_edge: left,
+        });
         self.cursor = x;
     }
 
@@ -420,7 +459,13 @@ impl Scan<'_, '_> {
                 self.emit(p.x0, surface, light, darkness, left);
                 left = Some(p.l0);
             }
-            self.emit(p.x1.min(x), surface, Light::Shadow { caster: p.id }, 1.0, left);
+            self.emit(
+                p.x1.min(x),
+                surface,
+                Light::Shadow { caster: p.id },
+                1.0,
+                left,
+            );
             if p.x1 > x {
                 return;
             }
@@ -434,7 +479,10 @@ impl Scan<'_, '_> {
     fn face(&mut self, g: u32, x: f64, v: f64, left: Option<Line2>) {
         let r = self.r;
         let f = &r.faces[g as usize];
-        let surface = Surface::Face { polyhedron: f.poly, face: f.face };
+        let surface = Surface::Face {
+            polyhedron: f.poly,
+            face: f.face,
+        };
         if !matches!(f.light, Light::Lit { .. }) || f.shadows[0] == f.shadows[1] {
             self.emit(x, surface, f.light, f.darkness, left);
             return;
@@ -445,7 +493,9 @@ impl Scan<'_, '_> {
             let mut runs = std::mem::take(&mut self.shadow_runs);
             shadow_runs(
                 r,
-                r.shadows[f.shadows[0] as usize..f.shadows[1] as usize].iter().copied(),
+                r.shadows[f.shadows[0] as usize..f.shadows[1] as usize]
+                    .iter()
+                    .copied(),
                 v,
                 plane.normal,
                 plane.offset,
@@ -462,7 +512,15 @@ impl Scan<'_, '_> {
         let [p0, p1] = self.face_parts[g as usize];
         let parts = std::mem::take(&mut self.parts);
         let mut next = 0;
-        self.shaded(x, surface, f.light, f.darkness, left, &parts[p0 as usize..p1 as usize], &mut next);
+        self.shaded(
+            x,
+            surface,
+            f.light,
+            f.darkness,
+            left,
+            &parts[p0 as usize..p1 as usize],
+            &mut next,
+        );
         self.parts = parts;
     }
 
@@ -494,13 +552,27 @@ impl Scan<'_, '_> {
         let hl = g.edge;
         let mut left = left;
         if ground_lo > self.cursor {
-            self.emit(ground_lo.min(x), Surface::Background, Light::None, 0.0, left);
+            self.emit(
+                ground_lo.min(x),
+                Surface::Background,
+                Light::None,
+                0.0,
+                left,
+            );
             left = hl;
         }
         if ground_lo < x && ground_hi > self.cursor {
             let parts = std::mem::take(&mut self.ground_parts);
             let mut next = self.ground_next;
-            self.shaded(ground_hi.min(x), Surface::Ground, g.light, g.darkness, left, &parts, &mut next);
+            self.shaded(
+                ground_hi.min(x),
+                Surface::Ground,
+                g.light,
+                g.darkness,
+                left,
+                &parts,
+                &mut next,
+            );
             self.ground_next = next;
             self.ground_parts = parts;
             left = hl;

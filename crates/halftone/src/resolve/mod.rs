@@ -35,12 +35,13 @@ mod tests;
 
 use crate::error::{Error, ErrorKind, Result};
 use crate::geom::Vec3;
-use crate::model::{Model, Polyhedron};
+use crate::model::{Curved, CurvedKind, Model, Polyhedron};
 use crate::scene::{Detail, Scene, Shape};
 use crate::view::{Frame, View};
 
 use expand::{Expander, Leaf, MAX_VERTICES};
 use primitives::{Facets, MAX_COORDINATE};
+use transform::Affine;
 
 /// What resolution needs to know of the device: `detail auto` picks facet
 /// counts from the primitive's projected size on this frame and the tone
@@ -253,7 +254,7 @@ fn build(leaf: &Leaf, facets: Facets) -> Result<Polyhedron> {
             (place(&m.vertices)?, m.faces)
         }
     };
-    Polyhedron::new(&leaf.name, leaf.k, vertices, faces).map_err(|e| {
+    let polyhedron = Polyhedron::new(&leaf.name, leaf.k, vertices, faces).map_err(|e| {
         let e = if e.object.is_none() {
             e.object(&leaf.name)
         } else {
@@ -264,5 +265,26 @@ fn build(leaf: &Leaf, facets: Facets) -> Result<Polyhedron> {
         } else {
             e
         }
+    })?;
+    Ok(match curved(&obj.shape) {
+        Some((kind, local)) => polyhedron.with_curved(Curved { kind, to_world: local.then(&leaf.transform).m }),
+        None => polyhedron,
     })
+}
+
+/// The true curved solid a curved primitive stands for, as its canonical
+/// solid and the map from canonical to the primitive's own frame (see
+/// [`CurvedKind`] and the placement table in `primitives.rs`).
+fn curved(shape: &Shape) -> Option<(CurvedKind, Affine)> {
+    match *shape {
+        Shape::Sphere { radius } => Some((
+            CurvedKind::Sphere,
+            Affine::scale(Vec3::new(radius, radius, radius)).then(&Affine::translate(Vec3::new(0.0, 0.0, radius))),
+        )),
+        Shape::Cylinder { radius, height } => Some((CurvedKind::Cylinder, Affine::scale(Vec3::new(radius, radius, height)))),
+        Shape::Cone { radius, height, top } if top < radius => {
+            Some((CurvedKind::Cone { top: top / radius }, Affine::scale(Vec3::new(radius, radius, height))))
+        }
+        _ => None,
+    }
 }

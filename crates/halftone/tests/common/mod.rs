@@ -33,7 +33,11 @@ impl Rng {
     }
     pub fn unit(&mut self) -> Vec3 {
         loop {
-            let v = Vec3::new(self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0));
+            let v = Vec3::new(
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+            );
             let l = v.length();
             if l > 0.1 && l <= 1.0 {
                 return v / l;
@@ -45,7 +49,11 @@ impl Rng {
 /// An axis-aligned box.
 pub fn cuboid(name: &str, min: Vec3, max: Vec3) -> Polyhedron {
     let v = |x: bool, y: bool, z: bool| {
-        Vec3::new(if x { max.x } else { min.x }, if y { max.y } else { min.y }, if z { max.z } else { min.z })
+        Vec3::new(
+            if x { max.x } else { min.x },
+            if y { max.y } else { min.y },
+            if z { max.z } else { min.z },
+        )
     };
     Polyhedron::new(
         name,
@@ -66,7 +74,14 @@ pub fn cuboid(name: &str, min: Vec3, max: Vec3) -> Polyhedron {
 }
 
 fn box_faces() -> Vec<Vec<u32>> {
-    vec![vec![0, 3, 2, 1], vec![4, 5, 6, 7], vec![0, 1, 5, 4], vec![1, 2, 6, 5], vec![2, 3, 7, 6], vec![3, 0, 4, 7]]
+    vec![
+        vec![0, 3, 2, 1],
+        vec![4, 5, 6, 7],
+        vec![0, 1, 5, 4],
+        vec![1, 2, 6, 5],
+        vec![2, 3, 7, 6],
+        vec![3, 0, 4, 7],
+    ]
 }
 
 /// A rotation matrix (rows) from a random axis and angle.
@@ -93,7 +108,11 @@ pub fn random_shape(rng: &mut Rng, name: &str, radius: f64) -> Polyhedron {
     let rot = rotation(rng.unit(), rng.range(0.0, std::f64::consts::TAU));
     let (verts, faces): (Vec<Vec3>, Vec<Vec<u32>>) = match rng.below(4) {
         0 => {
-            let h = Vec3::new(rng.range(0.2, 0.57), rng.range(0.2, 0.57), rng.range(0.2, 0.57)) * radius;
+            let h = Vec3::new(
+                rng.range(0.2, 0.57),
+                rng.range(0.2, 0.57),
+                rng.range(0.2, 0.57),
+            ) * radius;
             let v = |x: f64, y: f64, z: f64| Vec3::new(x * h.x, y * h.y, z * h.z);
             (
                 vec![
@@ -110,10 +129,15 @@ pub fn random_shape(rng: &mut Rng, name: &str, radius: f64) -> Polyhedron {
             )
         }
         1 => loop {
-            let p: Vec<Vec3> = (0..4).map(|_| rng.unit() * (radius * rng.range(0.5, 1.0))).collect();
+            let p: Vec<Vec3> = (0..4)
+                .map(|_| rng.unit() * (radius * rng.range(0.5, 1.0)))
+                .collect();
             let vol = (p[1] - p[0]).cross(p[2] - p[0]).dot(p[3] - p[0]).abs();
             if vol > 0.05 * radius.powi(3) {
-                break (p, vec![vec![0, 1, 2], vec![0, 1, 3], vec![1, 2, 3], vec![0, 2, 3]]);
+                break (
+                    p,
+                    vec![vec![0, 1, 2], vec![0, 1, 3], vec![1, 2, 3], vec![0, 2, 3]],
+                );
             }
         },
         kind => {
@@ -122,11 +146,16 @@ pub fn random_shape(rng: &mut Rng, name: &str, radius: f64) -> Polyhedron {
             // Evenly spaced with jitter: sorted and distinct.
             let phase = rng.range(0.0, 1.0);
             let ang: Vec<f64> = (0..n)
-                .map(|i| (i as f64 + phase + rng.range(-0.3, 0.3)) * std::f64::consts::TAU / n as f64)
+                .map(|i| {
+                    (i as f64 + phase + rng.range(-0.3, 0.3)) * std::f64::consts::TAU / n as f64
+                })
                 .collect();
             let (rx, ry) = (radius * rng.range(0.4, 0.7), radius * rng.range(0.4, 0.7));
             let hz = radius * rng.range(0.2, 0.6);
-            let base: Vec<Vec3> = ang.iter().map(|a| Vec3::new(rx * a.cos(), ry * a.sin(), -hz)).collect();
+            let base: Vec<Vec3> = ang
+                .iter()
+                .map(|a| Vec3::new(rx * a.cos(), ry * a.sin(), -hz))
+                .collect();
             let n = base.len() as u32;
             let mut verts = base.clone();
             let mut faces = vec![(0..n).collect::<Vec<u32>>()];
@@ -138,7 +167,11 @@ pub fn random_shape(rng: &mut Rng, name: &str, radius: f64) -> Polyhedron {
                     faces.push(vec![i, j, j + n, i + n]);
                 }
             } else {
-                verts.push(Vec3::new(rx * rng.range(-0.3, 0.3), ry * rng.range(-0.3, 0.3), hz));
+                verts.push(Vec3::new(
+                    rx * rng.range(-0.3, 0.3),
+                    ry * rng.range(-0.3, 0.3),
+                    hz,
+                ));
                 for i in 0..n {
                     faces.push(vec![i, (i + 1) % n, n]);
                 }
@@ -153,7 +186,13 @@ pub fn random_shape(rng: &mut Rng, name: &str, radius: f64) -> Polyhedron {
 /// Moves a polyhedron by `d`.
 pub fn translated(p: &Polyhedron, d: Vec3) -> Polyhedron {
     let faces = p.faces.iter().map(|f| f.vertices.clone()).collect();
-    Polyhedron::new(&p.name, p.k, p.vertices.iter().map(|&v| v + d).collect(), faces).expect("valid")
+    Polyhedron::new(
+        &p.name,
+        p.k,
+        p.vertices.iter().map(|&v| v + d).collect(),
+        faces,
+    )
+    .expect("valid")
 }
 
 /// A random scene: a grid of cells, each holding a random shape, a stack
@@ -168,7 +207,11 @@ pub fn random_scene(seed: u64) -> Model {
     let mut polyhedra = Vec::new();
     for i in 0..nx {
         for j in 0..ny {
-            let c = Vec3::new(i as f64 * cell, j as f64 * cell, if ground { 0.0 } else { rng.range(-1.0, 1.0) });
+            let c = Vec3::new(
+                i as f64 * cell,
+                j as f64 * cell,
+                if ground { 0.0 } else { rng.range(-1.0, 1.0) },
+            );
             let name = format!("p{i}_{j}");
             match rng.below(10) {
                 0 => {}
@@ -176,7 +219,11 @@ pub fn random_scene(seed: u64) -> Model {
                     // Stacked: a box on a box, sharing the plane z = h.
                     let h = rng.range(0.2, 0.8);
                     let b = Vec3::new(c.x - 0.6, c.y - 0.5, c.z.max(0.0));
-                    polyhedra.push(cuboid(&format!("{name}a"), b, Vec3::new(c.x + 0.6, c.y + 0.5, b.z + h)));
+                    polyhedra.push(cuboid(
+                        &format!("{name}a"),
+                        b,
+                        Vec3::new(c.x + 0.6, c.y + 0.5, b.z + h),
+                    ));
                     polyhedra.push(cuboid(
                         &format!("{name}b"),
                         Vec3::new(c.x - 0.3, c.y - 0.4, b.z + h),
@@ -203,7 +250,12 @@ pub fn random_scene(seed: u64) -> Model {
                     let mut d = c;
                     if ground {
                         // On the ground, or floating above it.
-                        d.z = -s.min.z + if rng.f() < 0.5 { 0.0 } else { rng.range(0.0, 0.8) };
+                        d.z = -s.min.z
+                            + if rng.f() < 0.5 {
+                                0.0
+                            } else {
+                                rng.range(0.0, 0.8)
+                            };
                     }
                     let s = translated(&s, d);
                     polyhedra.push(if ground { clamp_to_ground(s) } else { s });
@@ -212,7 +264,11 @@ pub fn random_scene(seed: u64) -> Model {
         }
     }
     if polyhedra.is_empty() {
-        polyhedra.push(cuboid("lone", Vec3::new(-0.5, -0.5, 0.0), Vec3::new(0.5, 0.5, 1.0)));
+        polyhedra.push(cuboid(
+            "lone",
+            Vec3::new(-0.5, -0.5, 0.0),
+            Vec3::new(0.5, 0.5, 1.0),
+        ));
     }
     let (mut lo, mut hi) = (polyhedra[0].min, polyhedra[0].max);
     for p in &polyhedra {
@@ -232,7 +288,11 @@ pub fn random_scene(seed: u64) -> Model {
         }
     };
     let target = centre + rng.unit() * radius * 0.3;
-    let up = if rng.f() < 0.7 { Vec3::Z } else { (Vec3::Z + rng.unit() * 0.5).normalized().unwrap() };
+    let up = if rng.f() < 0.7 {
+        Vec3::Z
+    } else {
+        (Vec3::Z + rng.unit() * 0.5).normalized().unwrap()
+    };
     let fov_deg = rng.range(30.0, 80.0);
     let light = loop {
         let l = rng.unit();
@@ -242,9 +302,16 @@ pub fn random_scene(seed: u64) -> Model {
     };
     Model {
         polyhedra,
-        ground: ground.then_some(Ground { k: rng.range(0.2, 1.0) }),
+        ground: ground.then_some(Ground {
+            k: rng.range(0.2, 1.0),
+        }),
         light,
-        camera: Camera { eye, target, up, fov_deg },
+        camera: Camera {
+            eye,
+            target,
+            up,
+            fov_deg,
+        },
         lines: Vec::new(),
     }
 }
@@ -270,7 +337,11 @@ pub fn box_grid(count: usize) -> Model {
             }
             let (x, y) = (i as f64 * 2.0, j as f64 * 2.0);
             let h = rng.range(0.3, 1.8);
-            polyhedra.push(cuboid(&format!("b{i}_{j}"), Vec3::new(x, y, 0.0), Vec3::new(x + 1.0, y + 1.2, h)));
+            polyhedra.push(cuboid(
+                &format!("b{i}_{j}"),
+                Vec3::new(x, y, 0.0),
+                Vec3::new(x + 1.0, y + 1.2, h),
+            ));
         }
     }
     let extent = n as f64 * 2.0;
@@ -313,7 +384,10 @@ pub fn check_spans(spans: &Spans, lines: usize) {
             if k > 0 {
                 let p = &s[k - 1];
                 assert_eq!(p.x1, sp.x0, "line {i} span {k}");
-                assert!(p.surface != sp.surface || p.light != sp.light, "unmerged at line {i} span {k}");
+                assert!(
+                    p.surface != sp.surface || p.light != sp.light,
+                    "unmerged at line {i} span {k}"
+                );
             }
             match (sp.surface, sp.light) {
                 (Surface::Background, Light::None) => assert_eq!(sp.darkness, 0.0),
@@ -360,7 +434,17 @@ fn boundary_distance(s: &[halftone::Span], k: usize, u: f64, v: f64, width: f64)
 /// Compares every sample point with the oracle: the `columns` cell centres
 /// of every line plus `extra` random points per line. Points within `tol`
 /// (frame units) of a span boundary are skipped and counted.
-pub fn agree(model: &Model, view: &View, spans: &Spans, columns: usize, extra: usize, rng: &mut Rng, tol: f64, what: &str) -> Agreement {
+#[allow(clippy::too_many_arguments)]
+pub fn agree(
+    model: &Model,
+    view: &View,
+    spans: &Spans,
+    columns: usize,
+    extra: usize,
+    rng: &mut Rng,
+    tol: f64,
+    what: &str,
+) -> Agreement {
     let mut a = Agreement::default();
     let w = spans.width;
     for i in 0..spans.len() {
@@ -377,7 +461,9 @@ pub fn agree(model: &Model, view: &View, spans: &Spans, columns: usize, extra: u
                 continue;
             }
             let o = raycast::sample(model, view, u, v);
-            let ok = o.surface == sp.surface && o.light == sp.light && (o.darkness - sp.darkness).abs() <= 1e-9;
+            let ok = o.surface == sp.surface
+                && o.light == sp.light
+                && (o.darkness - sp.darkness).abs() <= 1e-9;
             assert!(
                 ok,
                 "{what}: disagreement at line {i} (v = {v}), u = {u}:\n  oracle {o:?}\n  span   {sp:?}\n  line:\n{}",
@@ -392,7 +478,12 @@ pub fn agree(model: &Model, view: &View, spans: &Spans, columns: usize, extra: u
 /// One line per span, for failure messages.
 pub fn compact(s: &[halftone::Span]) -> String {
     s.iter()
-        .map(|sp| format!("    {:>12.6} .. {:>12.6}  {:?}  {:?}", sp.x0, sp.x1, sp.surface, sp.light))
+        .map(|sp| {
+            format!(
+                "    {:>12.6} .. {:>12.6}  {:?}  {:?}",
+                sp.x0, sp.x1, sp.surface, sp.light
+            )
+        })
         .collect::<Vec<_>>()
         .join("\n")
 }
@@ -401,7 +492,9 @@ pub fn compact(s: &[halftone::Span]) -> String {
 /// along `n1` and `n2` (any three independent directions).
 pub fn parallelepiped(name: &str, s: Vec3, e: Vec3, n1: Vec3, n2: Vec3) -> Polyhedron {
     let v = |a: bool, b: bool, c: bool| {
-        (if a { e } else { s }) + n1 * (if b { 1.0 } else { -1.0 }) + n2 * (if c { 1.0 } else { -1.0 })
+        (if a { e } else { s })
+            + n1 * (if b { 1.0 } else { -1.0 })
+            + n2 * (if c { 1.0 } else { -1.0 })
     };
     Polyhedron::new(
         name,
@@ -429,7 +522,13 @@ pub fn scaled(m: &Model, s: f64) -> Model {
         .iter()
         .map(|p| {
             let faces = p.faces.iter().map(|f| f.vertices.clone()).collect();
-            Polyhedron::new(&p.name, p.k, p.vertices.iter().map(|&v| v * s).collect(), faces).expect("valid")
+            Polyhedron::new(
+                &p.name,
+                p.k,
+                p.vertices.iter().map(|&v| v * s).collect(),
+                faces,
+            )
+            .expect("valid")
         })
         .collect();
     out.camera.eye = m.camera.eye * s;
@@ -438,12 +537,23 @@ pub fn scaled(m: &Model, s: f64) -> Model {
 }
 
 /// A model with these polyhedra, camera and light, on the ground or not.
-pub fn model(polyhedra: Vec<Polyhedron>, eye: Vec3, target: Vec3, light: Vec3, ground: bool) -> Model {
+pub fn model(
+    polyhedra: Vec<Polyhedron>,
+    eye: Vec3,
+    target: Vec3,
+    light: Vec3,
+    ground: bool,
+) -> Model {
     Model {
         polyhedra,
         ground: ground.then_some(Ground { k: 0.7 }),
         light: light.normalized().expect("light"),
-        camera: Camera { eye, target, up: Vec3::Z, fov_deg: 45.0 },
+        camera: Camera {
+            eye,
+            target,
+            up: Vec3::Z,
+            fov_deg: 45.0,
+        },
         lines: Vec::new(),
     }
 }

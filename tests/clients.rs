@@ -1,0 +1,441 @@
+//! Real, independent clients read what umbra writes (issue 7). Run by
+//! `.ci/run` as `UMBRA_CLIENTS=1 cargo test --test clients` after it
+//! installs Debian's `chromium` and `hp2xx`; see `docs/preview.md`.
+//!
+//! Without `UMBRA_CLIENTS=1` every test that needs a client skips,
+//! printing why (so the README's `cargo test --workspace` passes on a
+//! machine without them); with it, a missing client is a failure. The ASA
+//! filter's own POSIX cases need only `awk` and always run when it exists.
+//!
+//! For every scene (`fixtures/paper/*.scene` and the default scene):
+//!
+//! - **Chromium** draws `umbra plot`'s SVG at its true size (96 CSS px per
+//!   inch); `umbra emulate` draws the same plot's HPGL at 96 dpi. Both ink
+//!   masks (grey < 160) are cropped to their bounding boxes, the second is
+//!   resampled to the first's size, and each ink pixel must lie within
+//!   [`DILATE`] px of ink in the other: the mismatch fraction (unmatched
+//!   ink pixels of both over all ink pixels of both) must be at most
+//!   [`TOLERANCE`]. The preview page must load with no console message at
+//!   all and show ink (the plot and the printer page).
+//! - **hp2xx** converts the HPGL (`-t -m png -d 96 -p 3`: true size, 96
+//!   dpi, 0.3 mm pens) and must report no ignored commands and no
+//!   unexpected events; its drawing is compared with the emulator's the
+//!   same way.
+//! - **ASA**: `ci/asa.awk` (POSIX `asa`; Debian has no `asa` command) turns
+//!   `umbra print --format asa` into exactly the bytes of `--format
+//!   overstrike`.
+
+#[allow(dead_code)]
+#[path = "util.rs"]
+mod util;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+use util::{ok, root, tempdir};
+
+/// Ink within this many pixels of ink in the other picture matches.
+const DILATE: usize = 2;
+/// Largest mismatch fraction allowed between two drawings of a plot.
+const TOLERANCE: f64 = 0.02;
+/// A pixel darker than this (0..255 grey) is ink.
+const INK: u8 = 160;
+
+fn required() -> bool {
+    std::env::var("UMBRA_CLIENTS").is_ok_and(|v| v == "1")
+}
+
+/// The program `name` on PATH, or None (after printing why the test skips;
+/// with UMBRA_CLIENTS=1 a missing program fails the test).
+fn client(name: &str) -> Option<PathBuf> {
+    if !required() {
+        eprintln!("skipping: set UMBRA_CLIENTS=1 to run the real-client tests (needs {name}; .ci/run installs it)");
+        return None;
+    }
+    let found = std::env::var_os("PATH")
+        .map(|paths| std::env::split_paths(&paths).map(|d| d.join(name)).find(|p| p.is_file()))
+        .unwrap_or(None);
+    match found {
+        Some(p) => Some(p),
+        None => panic!("UMBRA_CLIENTS=1 but {name} is not on PATH (Debian: apt-get install {name})"),
+    }
+}
+
+/// Runs `cmd`, killing it after `limit`.
+fn run_limited(cmd: &mut Command, limit: Duration) -> Output {
+    let mut child = cmd
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("cannot run {cmd:?}: {e}"));
+    let start = Instant::now();
+    // Read the pipes on threads so a chatty child cannot block.
+    let mut out = child.stdout.take().unwrap();
+    let mut err = child.stderr.take().unwrap();
+    let out = std::thread::spawn(move || {
+        let mut b = Vec::new();
+        let _ = std::io::Read::read_to_end(&mut out, &mut b);
+        b
+    });
+    let err = std::thread::spawn(move || {
+        let mut b = Vec::new();
+        let _ = std::io::Read::read_to_end(&mut err, &mut b);
+        b
+    });
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{cmd:?} took more than {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    Output { status, stdout: out.join().unwrap(), stderr: err.join().unwrap() }
+}
+
+/// The scenes: every paper fixture, then the default scene (None).
+fn scenes() -> Vec<Option<PathBuf>> {
+    let mut v: Vec<Option<PathBuf>> = std::fs::read_dir(root().join("fixtures/paper"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "scene"))
+        .map(Some)
+        .collect();
+    v.sort();
+    assert!(v.len() >= 6, "the paper fixtures are missing");
+    v.push(None);
+    v
+}
+
+fn scene_name(s: &Option<PathBuf>) -> String {
+    s.as_ref().map_or("default".to_string(), |p| p.file_stem().unwrap().to_string_lossy().into_owned())
+}
+
+/// `umbra SUB [SCENE] REST...` in `dir`.
+fn umbra_scene(dir: &Path, sub: &str, scene: &Option<PathBuf>, rest: &[&str]) -> String {
+    let mut args = vec![sub.to_string()];
+    if let Some(s) = scene {
+        args.push(s.display().to_string());
+    }
+    args.extend(rest.iter().map(|s| s.to_string()));
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    ok(dir, &args)
+}
+
+/// An ink mask: width, height, pixels (true = ink).
+#[derive(Clone)]
+struct Mask {
+    w: usize,
+    h: usize,
+    ink: Vec<bool>,
+}
+
+impl Mask {
+    fn load(path: &Path) -> Mask {
+        let img = image::open(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display())).to_luma8();
+        let (w, h) = (img.width() as usize, img.height() as usize);
+        Mask { w, h, ink: img.pixels().map(|p| p.0[0] < INK).collect() }
+    }
+
+    fn count(&self) -> usize {
+        self.ink.iter().filter(|&&b| b).count()
+    }
+
+    /// The bounding box of the ink, cropped out (None: no ink).
+    fn crop(&self) -> Option<Mask> {
+        let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
+        for y in 0..self.h {
+            for x in 0..self.w {
+                if self.ink[y * self.w + x] {
+                    x0 = x0.min(x);
+                    y0 = y0.min(y);
+                    x1 = x1.max(x);
+                    y1 = y1.max(y);
+                }
+            }
+        }
+        if x0 == usize::MAX {
+            return None;
+        }
+        let (w, h) = (x1 - x0 + 1, y1 - y0 + 1);
+        let mut ink = Vec::with_capacity(w * h);
+        for y in y0..=y1 {
+            ink.extend_from_slice(&self.ink[y * self.w + x0..=y * self.w + x1]);
+        }
+        Some(Mask { w, h, ink })
+    }
+
+    /// Nearest-neighbour resampling to `w` x `h`.
+    fn resample(&self, w: usize, h: usize) -> Mask {
+        let mut ink = Vec::with_capacity(w * h);
+        for y in 0..h {
+            let sy = ((y as f64 + 0.5) * self.h as f64 / h as f64) as usize;
+            for x in 0..w {
+                let sx = ((x as f64 + 0.5) * self.w as f64 / w as f64) as usize;
+                ink.push(self.ink[sy.min(self.h - 1) * self.w + sx.min(self.w - 1)]);
+            }
+        }
+        Mask { w, h, ink }
+    }
+
+    /// Square dilation by `r` pixels.
+    fn dilate(&self, r: usize) -> Mask {
+        let mut rows = vec![false; self.w * self.h];
+        for y in 0..self.h {
+            for x in 0..self.w {
+                let (a, b) = (x.saturating_sub(r), (x + r).min(self.w - 1));
+                rows[y * self.w + x] = self.ink[y * self.w + a..=y * self.w + b].iter().any(|&v| v);
+            }
+        }
+        let mut out = vec![false; self.w * self.h];
+        for y in 0..self.h {
+            let (a, b) = (y.saturating_sub(r), (y + r).min(self.h - 1));
+            for x in 0..self.w {
+                out[y * self.w + x] = (a..=b).any(|yy| rows[yy * self.w + x]);
+            }
+        }
+        Mask { w: self.w, h: self.h, ink: out }
+    }
+}
+
+/// The mismatch fraction of two drawings of one plot (see the module docs),
+/// and the two bounding-box sizes.
+fn mismatch(a: &Path, b: &Path) -> (f64, (usize, usize), (usize, usize)) {
+    let a = Mask::load(a).crop().unwrap_or_else(|| panic!("{} has no ink", a.display()));
+    let b = Mask::load(b).crop().unwrap_or_else(|| panic!("{} has no ink", b.display()));
+    let sizes = ((a.w, a.h), (b.w, b.h));
+    let b = b.resample(a.w, a.h);
+    let (da, db) = (a.dilate(DILATE), b.dilate(DILATE));
+    let unmatched_a = a.ink.iter().zip(&db.ink).filter(|(&x, &y)| x && !y).count();
+    let unmatched_b = b.ink.iter().zip(&da.ink).filter(|(&x, &y)| x && !y).count();
+    let total = a.count() + b.count();
+    ((unmatched_a + unmatched_b) as f64 / total as f64, sizes.0, sizes.1)
+}
+
+/// Asserts two drawings match; prints the figures.
+fn assert_same_drawing(what: &str, a: &Path, b: &Path) {
+    let (m, sa, sb) = mismatch(a, b);
+    println!("{what}: mismatch {:.4} (bounding boxes {}x{} and {}x{} px)", m, sa.0, sa.1, sb.0, sb.1);
+    let (dw, dh) = (sa.0.abs_diff(sb.0), sa.1.abs_diff(sb.1));
+    assert!(dw <= 4 && dh <= 4, "{what}: the drawings differ in size: {sa:?} vs {sb:?}");
+    assert!(m <= TOLERANCE, "{what}: mismatch {m:.4} is more than {TOLERANCE} ({} vs {})", a.display(), b.display());
+}
+
+/// Headless Chromium with the flags a closed, root-run CI needs.
+fn chromium(exe: &Path, profile: &Path) -> Command {
+    let mut c = Command::new(exe);
+    c.args([
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--hide-scrollbars",
+        "--force-device-scale-factor=1",
+    ]);
+    c.arg(format!("--user-data-dir={}", profile.display()));
+    c
+}
+
+fn file_url(p: &Path) -> String {
+    format!("file://{}", p.canonicalize().unwrap().display())
+}
+
+fn print_version(exe: &Path, args: &[&str]) {
+    let o = run_limited(Command::new(exe).args(args), Duration::from_secs(60));
+    let text = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    let line = text.lines().find(|l| !l.trim().is_empty() && !l.contains("unexpected operator")).unwrap_or("");
+    println!("client: {} {args:?}: {}", exe.display(), line.trim());
+}
+
+/// Reads the SVG's width and height (mm).
+fn svg_size_mm(svg: &str) -> (f64, f64) {
+    let attr = |name: &str| -> f64 {
+        let key = format!(" {name}=\"");
+        let i = svg.find(&key).unwrap() + key.len();
+        svg[i..].split("mm\"").next().unwrap().parse().unwrap()
+    };
+    (attr("width"), attr("height"))
+}
+
+#[test]
+fn chromium_draws_the_svg_as_the_emulator_draws_the_hpgl() {
+    let Some(exe) = client("chromium") else { return };
+    print_version(&exe, &["--version"]);
+    let dir = tempdir();
+    let d = dir.path();
+    for scene in scenes() {
+        let name = scene_name(&scene);
+        umbra_scene(d, "plot", &scene, &["-o", &format!("{name}.svg")]);
+        umbra_scene(d, "plot", &scene, &["-o", &format!("{name}.hpgl")]);
+        ok(d, &["emulate", &format!("{name}.hpgl"), "--dpi", "96", "-o", &format!("{name}-emu.png")]);
+        let svg = std::fs::read_to_string(d.join(format!("{name}.svg"))).unwrap();
+        let (w, h) = svg_size_mm(&svg);
+        let (wp, hp) = ((w / 25.4 * 96.0).ceil() as u32 + 16, (h / 25.4 * 96.0).ceil() as u32 + 16);
+        let shot = d.join(format!("{name}-chromium.png"));
+        let profile = tempdir();
+        let o = run_limited(
+            chromium(&exe, profile.path())
+                .arg(format!("--screenshot={}", shot.display()))
+                .arg(format!("--window-size={wp},{hp}"))
+                .arg(file_url(&d.join(format!("{name}.svg")))),
+            Duration::from_secs(120),
+        );
+        assert!(o.status.success() && shot.exists(), "chromium failed on {name}.svg:\n{}", String::from_utf8_lossy(&o.stderr));
+        assert_same_drawing(&format!("{name}: chromium SVG vs emulated HPGL"), &shot, &d.join(format!("{name}-emu.png")));
+    }
+}
+
+#[test]
+fn chromium_renders_the_preview_page_without_console_messages() {
+    let Some(exe) = client("chromium") else { return };
+    print_version(&exe, &["--version"]);
+    let dir = tempdir();
+    let d = dir.path();
+    for scene in scenes() {
+        let name = scene_name(&scene);
+        let page = d.join(format!("{name}.html"));
+        umbra_scene(d, "preview", &scene, &["-o", page.to_str().unwrap()]);
+        let shot = d.join(format!("{name}-page.png"));
+        let profile = tempdir();
+        let o = run_limited(
+            chromium(&exe, profile.path())
+                .args(["--enable-logging=stderr", "--v=0", "--window-size=2200,1400"])
+                .arg(format!("--screenshot={}", shot.display()))
+                .arg(file_url(&page)),
+            Duration::from_secs(120),
+        );
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success() && shot.exists(), "chromium failed on {name}.html:\n{stderr}");
+        let console: Vec<&str> = stderr.lines().filter(|l| l.contains("CONSOLE")).collect();
+        assert!(console.is_empty(), "{name}.html: console messages:\n{}", console.join("\n"));
+        let ink = Mask::load(&shot);
+        let (plot_half, page_half) = {
+            let half = ink.w / 2;
+            let left = (0..ink.h).flat_map(|y| (0..half).map(move |x| (x, y))).filter(|&(x, y)| ink.ink[y * ink.w + x]).count();
+            (left, ink.count() - left)
+        };
+        println!("{name}.html: {} ink pixels in the screenshot ({plot_half} left, {page_half} right)", ink.count());
+        assert!(plot_half > 2000, "{name}.html: the plot is not visible ({plot_half} ink pixels)");
+        assert!(page_half > 2000, "{name}.html: the printer page is not visible ({page_half} ink pixels)");
+    }
+}
+
+#[test]
+fn hp2xx_reads_every_plot_and_draws_what_the_emulator_draws() {
+    let Some(exe) = client("hp2xx") else { return };
+    let dir = tempdir();
+    let d = dir.path();
+    let mut version_printed = false;
+    for scene in scenes() {
+        let name = scene_name(&scene);
+        umbra_scene(d, "plot", &scene, &["-o", &format!("{name}.hpgl")]);
+        ok(d, &["emulate", &format!("{name}.hpgl"), "--dpi", "96", "-o", &format!("{name}-emu.png")]);
+        let out = d.join(format!("{name}-hp2xx.png"));
+        let o = run_limited(
+            Command::new(&exe)
+                .current_dir(d)
+                .args(["-t", "-m", "png", "-d", "96", "-p", "3", "-f"])
+                .arg(&out)
+                .arg(format!("{name}.hpgl")),
+            Duration::from_secs(120),
+        );
+        let log = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+        if !version_printed {
+            let v = log.lines().find(|l| l.contains(" V ")).unwrap_or("(no version line)");
+            println!("client: hp2xx {}", v.trim());
+            version_printed = true;
+        }
+        assert!(o.status.success() && out.exists(), "hp2xx failed on {name}.hpgl:\n{log}");
+        for expected in ["HPGL command(s) ignored: 0", "Unexpected event(s):  0"] {
+            assert!(log.contains(expected), "hp2xx on {name}.hpgl does not say {expected:?}:\n{log}");
+        }
+        let lower = log.to_ascii_lowercase();
+        for bad in ["unknown", "warning", "error", "not supported", "unsupported"] {
+            assert!(!lower.contains(bad), "hp2xx on {name}.hpgl says {bad:?}:\n{log}");
+        }
+        assert_same_drawing(&format!("{name}: hp2xx vs emulated HPGL"), &out, &d.join(format!("{name}-emu.png")));
+    }
+}
+
+/// Runs `ci/asa.awk` on `input`.
+fn asa(awk: &Path, input: &[u8]) -> Vec<u8> {
+    let dir = tempdir();
+    let f = dir.path().join("in.asa");
+    std::fs::write(&f, input).unwrap();
+    let o = run_limited(Command::new(awk).arg("-f").arg(root().join("ci/asa.awk")).arg(&f), Duration::from_secs(60));
+    assert!(o.status.success(), "awk -f ci/asa.awk failed:\n{}", String::from_utf8_lossy(&o.stderr));
+    o.stdout
+}
+
+/// `awk` on PATH (no UMBRA_CLIENTS needed: every POSIX system has it).
+fn awk() -> Option<PathBuf> {
+    let found = std::env::var_os("PATH")
+        .and_then(|paths| std::env::split_paths(&paths).map(|d| d.join("awk")).find(|p| p.is_file()));
+    if found.is_none() {
+        assert!(!required(), "UMBRA_CLIENTS=1 but awk is not on PATH");
+        eprintln!("skipping: no awk on PATH");
+    }
+    found
+}
+
+#[test]
+fn asa_filter_follows_posix() {
+    let Some(awk) = awk() else { return };
+    let o = run_limited(Command::new(&awk).args(["-W", "version"]), Duration::from_secs(10));
+    let v = String::from_utf8_lossy(&o.stdout);
+    println!("client: awk: {}", v.lines().next().unwrap_or("(version unknown)"));
+    // POSIX asa: ' ' next line, '0' a blank line first, '1' a new page,
+    // '+' overprints (the previous <newline> becomes a return), '+' first
+    // acts as ' ', other characters and empty lines as ' '.
+    let cases: [(&str, &str); 10] = [
+        ("", ""),
+        (" a\n", "a\n"),
+        (" a\n b\n", "a\nb\n"),
+        (" a\n+b\n+c\n d\n", "a\rb\rc\nd\n"),
+        (" a\n0b\n", "a\n\nb\n"),
+        ("0a\n", "\na\n"),
+        (" a\n1b\n", "a\n\u{c}b\n"),
+        ("1a\n+b\n", "\u{c}a\rb\n"),
+        ("+a\n", "a\n"),
+        ("xa\n\n c\n", "a\n\nc\n"),
+    ];
+    for (input, expected) in cases {
+        assert_eq!(String::from_utf8(asa(&awk, input.as_bytes())).unwrap(), expected, "asa of {input:?}");
+    }
+    // A last line without a newline is still a line.
+    assert_eq!(asa(&awk, b" a\n+b"), b"a\rb\n");
+}
+
+#[test]
+fn asa_printouts_give_the_overstrike_text() {
+    let Some(awk) = awk() else { return };
+    if !required() {
+        eprintln!("skipping: set UMBRA_CLIENTS=1 to run the real-client tests");
+        return;
+    }
+    let dir = tempdir();
+    let d = dir.path();
+    for scene in scenes() {
+        let name = scene_name(&scene);
+        umbra_scene(d, "print", &scene, &["--format", "asa", "-o", &format!("{name}.asa")]);
+        umbra_scene(d, "print", &scene, &["--format", "overstrike", "-o", &format!("{name}.txt")]);
+        let printed = std::fs::read(d.join(format!("{name}.asa"))).unwrap();
+        let expected = std::fs::read(d.join(format!("{name}.txt"))).unwrap();
+        let actual = asa(&awk, &printed);
+        let overstrikes = expected.iter().filter(|&&b| b == b'\r').count();
+        println!("{name}: asa filter output {} bytes, {overstrikes} overprints, identical: {}", actual.len(), actual == expected);
+        assert!(overstrikes > 0, "{name}: the printout has no overstrikes to check");
+        if actual != expected {
+            let first = actual.iter().zip(&expected).position(|(a, b)| a != b).unwrap_or(actual.len().min(expected.len()));
+            panic!("{name}: asa output differs from --format overstrike at byte {first} ({} vs {} bytes)", actual.len(), expected.len());
+        }
+    }
+}

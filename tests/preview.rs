@@ -1,0 +1,251 @@
+//! `umbra preview`: the self-contained page, and the live server.
+
+use crate::util::{fails, fixture, ok, tempdir, umbra};
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+use std::path::Path;
+use std::process::{Child, Stdio};
+use std::time::{Duration, Instant};
+
+/// References a self-contained page must not have: anything loaded from a
+/// network. (The SVG's `xmlns` namespace names are identifiers, not loads.)
+fn external_references(html: &str) -> Vec<String> {
+    let lower = html.to_ascii_lowercase();
+    let mut found = Vec::new();
+    for pattern in ["src=\"http", "href=\"http", "src='http", "href='http", "url(http", "url(\"http", "url('http", "@import", "src=\"//", "href=\"//"] {
+        if lower.contains(pattern) {
+            found.push(pattern.to_string());
+        }
+    }
+    for (i, _) in lower.match_indices("http") {
+        let before = &lower[i.saturating_sub(7)..i];
+        if !before.ends_with("xmlns=\"") && !lower[..i].ends_with("xmlns:inkscape=\"") {
+            found.push(lower[i..lower.len().min(i + 40)].to_string());
+        }
+    }
+    found
+}
+
+#[test]
+fn preview_writes_a_self_contained_page() {
+    let dir = tempdir();
+    ok(dir.path(), &["preview", "-o", "p.html"]);
+    let html = std::fs::read_to_string(dir.path().join("p.html")).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    assert_eq!(external_references(&html), Vec::<String>::new());
+    assert!(html.contains("<svg id=\"plot\" "), "the plot SVG is inline");
+    assert!(html.contains("src=\"data:image/png;base64,iVBORw0KGgo"), "the printer page is a data URI");
+    assert!(html.contains("inkscape:groupmode=\"layer\""));
+    assert!(html.contains("id=\"penup\""));
+    assert!(html.contains("id=\"fit\""));
+    assert!(html.contains("<table id=\"stats\">") && html.contains("<table id=\"times\">"));
+    assert!(!html.contains("fetch("), "a file page polls no server");
+}
+
+#[test]
+fn preview_inlines_the_same_svg_as_plot() {
+    let dir = tempdir();
+    let scene = fixture("paper/fig7a.scene");
+    let scene = scene.to_str().unwrap();
+    ok(dir.path(), &["preview", scene, "-o", "p.html"]);
+    ok(dir.path(), &["plot", scene, "-o", "x.svg"]);
+    let html = std::fs::read_to_string(dir.path().join("p.html")).unwrap();
+    let svg = std::fs::read_to_string(dir.path().join("x.svg")).unwrap();
+    // Every stroke of the plot is in the page, in the same order.
+    let paths: Vec<&str> = svg.lines().filter(|l| l.starts_with("<path")).collect();
+    assert!(!paths.is_empty());
+    let mut at = 0;
+    for p in &paths {
+        let i = html[at..].find(p).unwrap_or_else(|| panic!("stroke missing from the page: {p}"));
+        at += i + p.len();
+    }
+    let stats = ok(dir.path(), &["check", scene]);
+    let numbers: Vec<&str> = stats.split(|c: char| !c.is_ascii_digit()).filter(|s| !s.is_empty()).collect();
+    for n in numbers.iter().take(3) {
+        assert!(html.contains(&format!("<td>{n}</td>")), "Table 1 figure {n} missing; check said {stats}");
+    }
+}
+
+#[test]
+fn preview_to_standard_output_and_bad_input() {
+    let dir = tempdir();
+    let out = ok(dir.path(), &["preview", "-o", "-"]);
+    assert!(out.starts_with("<!DOCTYPE html>"));
+    std::fs::write(dir.path().join("bad.scene"), "box { size -1 }\n").unwrap();
+    let err = fails(dir.path(), &["preview", "bad.scene", "-o", "p.html"]);
+    assert!(err.contains("bad.scene"), "{err}");
+    assert!(!dir.path().join("p.html").exists());
+    fails(dir.path(), &["preview", "--port", "1"]);
+    fails(dir.path(), &["preview", "--serve", "-o", "x.html"]);
+}
+
+#[test]
+fn open_failure_is_a_warning() {
+    let dir = tempdir();
+    let o = umbra(dir.path())
+        .args(["preview", "-o", "p.html", "--open"])
+        .env("BROWSER", "/nonexistent/browser")
+        .env("PATH", "/nonexistent")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("warning"));
+    assert!(dir.path().join("p.html").exists());
+}
+
+/// The `--serve` child, killed when dropped (also when a test fails).
+struct Server {
+    child: Child,
+    addr: String,
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn serve(dir: &Path, scene: &str) -> Server {
+    let mut child = umbra(dir)
+        .args(["preview", scene, "--serve", "--port", "0"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("cannot start umbra preview --serve");
+    let mut line = String::new();
+    let stdout = child.stdout.take().unwrap();
+    let mut server = Server { child, addr: String::new() };
+    BufReader::new(stdout).read_line(&mut line).unwrap();
+    let url = line.trim();
+    let addr = url
+        .strip_prefix("http://")
+        .and_then(|a| a.strip_suffix('/'))
+        .unwrap_or_else(|| panic!("--serve printed {line:?}, not a URL"));
+    assert!(addr.starts_with("127.0.0.1:"), "{addr}");
+    server.addr = addr.to_string();
+    server
+}
+
+/// One raw HTTP exchange: (status, headers, body).
+fn request(addr: &str, raw: &str) -> (u16, String, Vec<u8>) {
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    s.write_all(raw.as_bytes()).unwrap();
+    let mut bytes = Vec::new();
+    s.read_to_end(&mut bytes).unwrap();
+    let end = bytes.windows(4).position(|w| w == b"\r\n\r\n").expect("a response head");
+    let head = String::from_utf8_lossy(&bytes[..end]).to_string();
+    let status = head.split(' ').nth(1).and_then(|c| c.parse().ok()).expect("a status");
+    (status, head, bytes[end + 4..].to_vec())
+}
+
+fn get(addr: &str, path: &str) -> (u16, String, Vec<u8>) {
+    request(addr, &format!("GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n"))
+}
+
+fn version(addr: &str) -> serde_json::Value {
+    let (status, _, body) = get(addr, "/version");
+    assert_eq!(status, 200);
+    serde_json::from_slice(&body).unwrap()
+}
+
+/// Waits until `/version` differs from `old`, returning it.
+fn next_version(addr: &str, old: &serde_json::Value) -> serde_json::Value {
+    let start = Instant::now();
+    loop {
+        let v = version(addr);
+        if v["version"] != old["version"] {
+            return v;
+        }
+        assert!(start.elapsed() < Duration::from_secs(30), "no re-render within 30 s (still {v})");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+const SCENE_A: &str = "camera { eye 8 -10 6  look_at 0 0 0.5 }\nlight { direction 1 -2 3 }\nground { k 0.5 }\ninclude \"part.inc\"\n";
+const PART_1: &str = "box { size 1 at 0 0 0.5 }\n";
+const PART_2: &str = "box { size 1 at 0 0 0.5 }\nbox { size 0.5 at 1.5 1 0.25 }\n";
+
+#[test]
+fn serve_routes_reloads_and_survives_errors() {
+    let dir = tempdir();
+    std::fs::write(dir.path().join("a.scene"), SCENE_A).unwrap();
+    std::fs::write(dir.path().join("part.inc"), PART_1).unwrap();
+    // The scene must be valid to start with: check it the ordinary way.
+    ok(dir.path(), &["check", "a.scene"]);
+    let server = serve(dir.path(), "a.scene");
+    let addr = server.addr.clone();
+
+    let (status, head, page) = get(&addr, "/");
+    assert_eq!(status, 200, "{head}");
+    assert!(head.contains("text/html"));
+    let page = String::from_utf8(page).unwrap();
+    assert!(page.contains("<svg id=\"plot\" ") && page.contains("fetch(\"/version\""));
+    let (status, head, svg1) = get(&addr, "/plot.svg");
+    assert_eq!(status, 200);
+    assert!(head.contains("image/svg+xml"));
+    let (status, _, png) = get(&addr, "/page.png");
+    assert_eq!(status, 200);
+    assert!(png.starts_with(b"\x89PNG"));
+    let (status, head, body) = request(&addr, &format!("HEAD / HTTP/1.1\r\nHost: {addr}\r\n\r\n"));
+    assert_eq!(status, 200);
+    assert!(body.is_empty() && head.contains("Content-Length:"));
+
+    for path in ["/../Cargo.toml", "/etc/passwd", "/%2e%2e/x", "/a.scene", "/part.inc", "/%2Fetc%2Fpasswd"] {
+        assert_eq!(get(&addr, path).0, 404, "{path}");
+    }
+    let (status, head, _) = request(&addr, &format!("POST / HTTP/1.1\r\nHost: {addr}\r\nContent-Length: 0\r\n\r\n"));
+    assert_eq!(status, 405);
+    assert!(head.contains("Allow: GET, HEAD"));
+    assert_eq!(request(&addr, "GET http://example.com/ HTTP/1.1\r\n\r\n").0, 400);
+    let huge = format!("GET / HTTP/1.1\r\nX: {}\r\n\r\n", "y".repeat(20_000));
+    assert_eq!(request(&addr, &huge).0, 431);
+
+    // Edit the include: a new picture.
+    let v1 = version(&addr);
+    assert_eq!(v1["ok"], true, "{v1}");
+    std::fs::write(dir.path().join("part.inc"), PART_2).unwrap();
+    let v2 = next_version(&addr, &v1);
+    assert_eq!(v2["ok"], true, "{v2}");
+    let (_, _, svg2) = get(&addr, "/plot.svg");
+    assert_ne!(svg1, svg2, "the edit shows in the served plot");
+
+    // Break the scene: the error shows, the last good picture stays.
+    std::fs::write(dir.path().join("a.scene"), format!("{SCENE_A}box {{ size 1 at 0 0 }}\n")).unwrap();
+    let v3 = next_version(&addr, &v2);
+    assert_eq!(v3["ok"], false, "{v3}");
+    let error = v3["error"].as_str().unwrap();
+    assert!(error.contains("a.scene:5:"), "the error names file:line:col: {error}");
+    let (status, _, page) = get(&addr, "/");
+    assert_eq!(status, 200);
+    let page = String::from_utf8(page).unwrap();
+    assert!(page.contains("class=\"error\"") && page.contains("a.scene:5:"), "the page shows the error");
+    assert!(page.contains("<svg id=\"plot\" "), "the last good picture stays");
+    assert_eq!(get(&addr, "/plot.svg").2, svg2);
+
+    // Fix it: it recovers.
+    std::fs::write(dir.path().join("a.scene"), SCENE_A).unwrap();
+    let v4 = next_version(&addr, &v3);
+    assert_eq!(v4["ok"], true, "{v4}");
+    let page = String::from_utf8(get(&addr, "/").2).unwrap();
+    assert!(!page.contains("class=\"error\""));
+    drop(server);
+}
+
+#[test]
+fn serve_starts_with_a_broken_scene_and_shows_the_error() {
+    let dir = tempdir();
+    std::fs::write(dir.path().join("b.scene"), "box { size }\n").unwrap();
+    let server = serve(dir.path(), "b.scene");
+    let v = version(&server.addr);
+    assert_eq!(v["ok"], false, "{v}");
+    assert!(v["error"].as_str().unwrap().contains("b.scene:1:"), "{v}");
+    assert_eq!(get(&server.addr, "/plot.svg").0, 503);
+    let page = String::from_utf8(get(&server.addr, "/").2).unwrap();
+    assert!(page.contains("class=\"error\""));
+    std::fs::write(dir.path().join("b.scene"), PART_1).unwrap();
+    let v2 = next_version(&server.addr, &v);
+    assert_eq!(v2["ok"], true, "{v2}");
+    assert_eq!(get(&server.addr, "/plot.svg").0, 200);
+}
