@@ -303,28 +303,40 @@ fn chromium_renders_the_preview_page_without_console_messages() {
         let name = scene_name(&scene);
         let page = d.join(format!("{name}.html"));
         umbra_scene(d, "preview", &scene, &["-o", page.to_str().unwrap()]);
-        let shot = d.join(format!("{name}-page.png"));
-        let profile = tempdir();
-        let o = run_limited(
-            chromium(&exe, profile.path())
-                .args(["--enable-logging=stderr", "--v=0", "--window-size=2200,1400"])
-                .arg(format!("--screenshot={}", shot.display()))
-                .arg(file_url(&page)),
-            Duration::from_secs(120),
-        );
-        let stderr = String::from_utf8_lossy(&o.stderr);
-        assert!(o.status.success() && shot.exists(), "chromium failed on {name}.html:\n{stderr}");
-        let console: Vec<&str> = stderr.lines().filter(|l| l.contains("CONSOLE")).collect();
-        assert!(console.is_empty(), "{name}.html: console messages:\n{}", console.join("\n"));
-        let ink = Mask::load(&shot);
-        let (plot_half, page_half) = {
+        // The same page without its two pictures: what text and controls
+        // alone put on the screen.
+        let html = std::fs::read_to_string(&page).unwrap();
+        let (s0, s1) = (html.find("<svg id=\"plot\"").unwrap(), html.find("</svg>").unwrap() + 6);
+        let bare = format!("{}{}", &html[..s0], &html[s1..]);
+        let (i0, i1) = (bare.find("<img id=\"page\"").unwrap(), 0);
+        let i1 = i1 + i0 + bare[i0..].find('>').unwrap() + 1;
+        let bare = format!("{}{}", &bare[..i0], &bare[i1..]);
+        let bare_page = d.join(format!("{name}-bare.html"));
+        std::fs::write(&bare_page, bare).unwrap();
+        let mut halves = Vec::new();
+        for (what, file) in [("page", &page), ("bare", &bare_page)] {
+            let shot = d.join(format!("{name}-{what}.png"));
+            let profile = tempdir();
+            let o = run_limited(
+                chromium(&exe, profile.path())
+                    .args(["--enable-logging=stderr", "--v=0", "--window-size=2200,1400"])
+                    .arg(format!("--screenshot={}", shot.display()))
+                    .arg(file_url(file)),
+                Duration::from_secs(120),
+            );
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            assert!(o.status.success() && shot.exists(), "chromium failed on {}:\n{stderr}", file.display());
+            let console: Vec<&str> = stderr.lines().filter(|l| l.contains("CONSOLE")).collect();
+            assert!(console.is_empty(), "{}: console messages:\n{}", file.display(), console.join("\n"));
+            let ink = Mask::load(&shot);
             let half = ink.w / 2;
             let left = (0..ink.h).flat_map(|y| (0..half).map(move |x| (x, y))).filter(|&(x, y)| ink.ink[y * ink.w + x]).count();
-            (left, ink.count() - left)
-        };
-        println!("{name}.html: {} ink pixels in the screenshot ({plot_half} left, {page_half} right)", ink.count());
-        assert!(plot_half > 2000, "{name}.html: the plot is not visible ({plot_half} ink pixels)");
-        assert!(page_half > 2000, "{name}.html: the printer page is not visible ({page_half} ink pixels)");
+            halves.push((left, ink.count() - left));
+        }
+        let (plot, printer) = (halves[0].0.saturating_sub(halves[1].0), halves[0].1.saturating_sub(halves[1].1));
+        println!("{name}.html: no console messages; ink of the pictures: plot {plot} px (left half), printer page {printer} px (right half)");
+        assert!(plot > 3000, "{name}.html: the plot is not visible ({plot} ink pixels more than the bare page)");
+        assert!(printer > 3000, "{name}.html: the printer page is not visible ({printer} ink pixels more than the bare page)");
     }
 }
 
@@ -349,7 +361,7 @@ fn hp2xx_reads_every_plot_and_draws_what_the_emulator_draws() {
         );
         let log = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
         if !version_printed {
-            let v = log.lines().find(|l| l.contains(" V ")).unwrap_or("(no version line)");
+            let v = log.lines().find(|l| l.trim_start().starts_with("V ")).unwrap_or("(no version line)");
             println!("client: hp2xx {}", v.trim());
             version_printed = true;
         }

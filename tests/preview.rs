@@ -17,9 +17,9 @@ fn external_references(html: &str) -> Vec<String> {
             found.push(pattern.to_string());
         }
     }
-    for (i, _) in lower.match_indices("http") {
-        let before = &lower[i.saturating_sub(7)..i];
-        if !before.ends_with("xmlns=\"") && !lower[..i].ends_with("xmlns:inkscape=\"") {
+    let urls = lower.match_indices("http://").chain(lower.match_indices("https://"));
+    for (i, _) in urls {
+        if !lower[..i].ends_with("xmlns=\"") && !lower[..i].ends_with("xmlns:inkscape=\"") {
             found.push(lower[i..lower.len().min(i + 40)].to_string());
         }
     }

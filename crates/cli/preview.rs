@@ -241,7 +241,7 @@ fn inline_svg(r: &Rendered) -> String {
         None => &text[..],
     };
     let mut penup = String::from(
-        r#"<g id="penup" inkscape:groupmode="layer" inkscape:label="pen-up travel" fill="none" stroke="#d22" stroke-width="0.15" stroke-dasharray="1 0.6" style="display:none">"#,
+        r##"<g id="penup" inkscape:groupmode="layer" inkscape:label="pen-up travel" fill="none" stroke="#d22" stroke-width="0.15" stroke-dasharray="1 0.6" style="display:none">"##,
     );
     if !r.pen_up.is_empty() {
         penup.push_str("<path d=\"");
@@ -273,9 +273,9 @@ h1 { font-size: 1.3em; margin: 0 0 .5em 0; }
 .pictures { display: flex; flex-wrap: wrap; gap: 1.5em; align-items: flex-start; }
 figure { margin: 0; background: #fff; padding: .5em; box-shadow: 0 0 3px #999; }
 figcaption { font-size: .9em; color: #555; margin-top: .3em; }
-.fit figure { max-width: 48vw; }
-.fit #plot { width: 46vw; height: auto; }
-.fit #page { width: 46vw; height: auto; }
+.fit figure { max-width: 47vw; }
+.fit #plot { width: 45vw; height: auto; max-height: 85vh; }
+.fit #page { width: auto; height: auto; max-width: 45vw; max-height: 85vh; }
 #plot { display: block; background: #fff; }
 table { border-collapse: collapse; margin-top: 1em; background: #fff; }
 td, th { border: 1px solid #bbb; padding: .2em .6em; text-align: right; }
@@ -368,7 +368,7 @@ pub fn page(title: &str, rendered: Option<&Rendered>, mode: &Mode<'_>) -> String
         );
     }
     if let Some(r) = rendered {
-        h.push_str("<div class=\"controls\">\n<label><input type=\"checkbox\" id=\"fit\"> fit to window (else true size)</label>\n");
+        h.push_str("<div class=\"controls\">\n<label><input type=\"checkbox\" id=\"fit\" checked> fit to the window (off: true size)</label>\n");
         h.push_str("<label><input type=\"checkbox\" data-layer=\"penup\"> pen-up travel</label>\n");
         for (t, n) in &r.layers {
             let _ = writeln!(

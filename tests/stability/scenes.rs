@@ -261,6 +261,10 @@ fn three_polyhedra_in_cyclic_overlap() {
     }
     pairs.sort_unstable();
     pairs.dedup();
+    for i in (0..180).step_by(2) {
+        let line: String = (0..135).map(|c| match r.spans.at(i, c as f64 + 0.5).surface { Surface::Face { polyhedron, .. } => char::from(b'0' + polyhedron as u8), Surface::Ground => '.', Surface::Background => ' ' }).collect();
+        eprintln!("DBG {line}");
+    }
     assert_eq!(pairs.len(), 3, "each pair of sticks meets in the picture: {pairs:?}");
 }
 

@@ -156,64 +156,54 @@ pub(crate) fn line_through(u0: f64, v0: f64, u1: f64, v1: f64) -> Option<Line2> 
 pub(crate) fn interval(edges: &[Edge2], v: f64) -> Option<(f64, Line2, f64, Line2)> {
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
-    let mut llo = None;
-    let mut lhi = None;
-    let mut take = |x: f64, l: Line2| {
-        // On ties prefer the steeper line (the less horizontal one).
-        if x < lo || (x == lo && llo.is_some_and(|m: Line2| l.a.abs() > m.a.abs())) {
-            lo = x;
-            llo = Some(l);
-        }
-        if x > hi || (x == hi && lhi.is_some_and(|m: Line2| l.a.abs() > m.a.abs())) {
-            hi = x;
-            lhi = Some(l);
-        }
-    };
-    for e in edges {
-        let (vmin, vmax) = if e.v0 <= e.v1 {
-            (e.v0, e.v1)
-        } else {
-            (e.v1, e.v0)
-        };
-        if !(v >= vmin && v <= vmax) {
+    let (mut ilo, mut ihi) = (usize::MAX, usize::MAX);
+    for (k, e) in edges.iter().enumerate() {
+        let (v0, v1) = (e.v0, e.v1);
+        let below = v < v0 && v < v1;
+        let above = v > v0 && v > v1;
+        if below || above || v.is_nan() {
             continue;
         }
-        let mut hit = false;
-        if e.v0 == v {
-            take(e.u0, e.line);
-            hit = true;
-        }
-        if e.v1 == v {
-            take(e.u1, e.line);
-            hit = true;
-        }
-        if !hit {
+        // Up to two candidates: the ends on the line, or the crossing.
+        let (xa, xb) = if v0 == v {
+            (e.u0, if v1 == v { e.u1 } else { e.u0 })
+        } else if v1 == v {
+            (e.u1, e.u1)
+        } else {
             let (umin, umax) = if e.u0 <= e.u1 {
                 (e.u0, e.u1)
             } else {
                 (e.u1, e.u0)
             };
-            let x = match e.line.u_at(v) {
-                Some(x) if x.is_finite() => x.clamp(umin, umax),
-                _ => {
-                    // Numerically horizontal line on a non-horizontal edge:
-                    // interpolate between the ends.
-                    let t = (v - e.v0) / (e.v1 - e.v0);
-                    let x = e.u0 + (e.u1 - e.u0) * t;
-                    if x.is_finite() {
-                        x.clamp(umin, umax)
-                    } else {
-                        umin
-                    }
+            let x = -(e.line.b * v + e.line.c) / e.line.a;
+            let x = if x.is_finite() {
+                x
+            } else {
+                // Numerically horizontal line on a non-horizontal edge:
+                // interpolate between the ends.
+                let t = (v - v0) / (v1 - v0);
+                let x = e.u0 + (e.u1 - e.u0) * t;
+                if x.is_finite() {
+                    x
+                } else {
+                    umin
                 }
             };
-            take(x, e.line);
+            let x = x.clamp(umin, umax);
+            (x, x)
+        };
+        let (xmin, xmax) = if xa <= xb { (xa, xb) } else { (xb, xa) };
+        // On ties prefer the steeper line (the less horizontal one).
+        if xmin < lo || (xmin == lo && e.line.a.abs() > edges[ilo].line.a.abs()) {
+            lo = xmin;
+            ilo = k;
+        }
+        if xmax > hi || (xmax == hi && e.line.a.abs() > edges[ihi].line.a.abs()) {
+            hi = xmax;
+            ihi = k;
         }
     }
-    match (llo, lhi) {
-        (Some(a), Some(b)) => Some((lo, a, hi, b)),
-        _ => None,
-    }
+    (ilo != usize::MAX && ihi != usize::MAX).then(|| (lo, edges[ilo].line, hi, edges[ihi].line))
 }
 
 #[cfg(test)]
