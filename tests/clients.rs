@@ -25,7 +25,6 @@
 //!   `umbra print --format asa` into exactly the bytes of `--format
 //!   overstrike`.
 
-#[allow(dead_code)]
 #[path = "util.rs"]
 mod util;
 
@@ -37,7 +36,7 @@ use util::{ok, root, tempdir};
 /// Ink within this many pixels of ink in the other picture matches.
 const DILATE: usize = 2;
 /// Largest mismatch fraction allowed between two drawings of a plot.
-const TOLERANCE: f64 = 0.02;
+const TOLERANCE: f64 = 0.01;
 /// A pixel darker than this (0..255 grey) is ink.
 const INK: u8 = 160;
 
@@ -53,11 +52,17 @@ fn client(name: &str) -> Option<PathBuf> {
         return None;
     }
     let found = std::env::var_os("PATH")
-        .map(|paths| std::env::split_paths(&paths).map(|d| d.join(name)).find(|p| p.is_file()))
+        .map(|paths| {
+            std::env::split_paths(&paths)
+                .map(|d| d.join(name))
+                .find(|p| p.is_file())
+        })
         .unwrap_or(None);
     match found {
         Some(p) => Some(p),
-        None => panic!("UMBRA_CLIENTS=1 but {name} is not on PATH (Debian: apt-get install {name})"),
+        None => {
+            panic!("UMBRA_CLIENTS=1 but {name} is not on PATH (Debian: apt-get install {name})")
+        }
     }
 }
 
@@ -94,7 +99,11 @@ fn run_limited(cmd: &mut Command, limit: Duration) -> Output {
         }
         std::thread::sleep(Duration::from_millis(20));
     };
-    Output { status, stdout: out.join().unwrap(), stderr: err.join().unwrap() }
+    Output {
+        status,
+        stdout: out.join().unwrap(),
+        stderr: err.join().unwrap(),
+    }
 }
 
 /// The scenes: every paper fixture, then the default scene (None).
@@ -112,7 +121,9 @@ fn scenes() -> Vec<Option<PathBuf>> {
 }
 
 fn scene_name(s: &Option<PathBuf>) -> String {
-    s.as_ref().map_or("default".to_string(), |p| p.file_stem().unwrap().to_string_lossy().into_owned())
+    s.as_ref().map_or("default".to_string(), |p| {
+        p.file_stem().unwrap().to_string_lossy().into_owned()
+    })
 }
 
 /// `umbra SUB [SCENE] REST...` in `dir`.
@@ -136,9 +147,15 @@ struct Mask {
 
 impl Mask {
     fn load(path: &Path) -> Mask {
-        let img = image::open(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display())).to_luma8();
+        let img = image::open(path)
+            .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()))
+            .to_luma8();
         let (w, h) = (img.width() as usize, img.height() as usize);
-        Mask { w, h, ink: img.pixels().map(|p| p.0[0] < INK).collect() }
+        Mask {
+            w,
+            h,
+            ink: img.pixels().map(|p| p.0[0] < INK).collect(),
+        }
     }
 
     fn count(&self) -> usize {
@@ -198,31 +215,54 @@ impl Mask {
                 out[y * self.w + x] = (a..=b).any(|yy| rows[yy * self.w + x]);
             }
         }
-        Mask { w: self.w, h: self.h, ink: out }
+        Mask {
+            w: self.w,
+            h: self.h,
+            ink: out,
+        }
     }
 }
 
 /// The mismatch fraction of two drawings of one plot (see the module docs),
 /// and the two bounding-box sizes.
 fn mismatch(a: &Path, b: &Path) -> (f64, (usize, usize), (usize, usize)) {
-    let a = Mask::load(a).crop().unwrap_or_else(|| panic!("{} has no ink", a.display()));
-    let b = Mask::load(b).crop().unwrap_or_else(|| panic!("{} has no ink", b.display()));
+    let a = Mask::load(a)
+        .crop()
+        .unwrap_or_else(|| panic!("{} has no ink", a.display()));
+    let b = Mask::load(b)
+        .crop()
+        .unwrap_or_else(|| panic!("{} has no ink", b.display()));
     let sizes = ((a.w, a.h), (b.w, b.h));
     let b = b.resample(a.w, a.h);
     let (da, db) = (a.dilate(DILATE), b.dilate(DILATE));
     let unmatched_a = a.ink.iter().zip(&db.ink).filter(|(&x, &y)| x && !y).count();
     let unmatched_b = b.ink.iter().zip(&da.ink).filter(|(&x, &y)| x && !y).count();
     let total = a.count() + b.count();
-    ((unmatched_a + unmatched_b) as f64 / total as f64, sizes.0, sizes.1)
+    (
+        (unmatched_a + unmatched_b) as f64 / total as f64,
+        sizes.0,
+        sizes.1,
+    )
 }
 
 /// Asserts two drawings match; prints the figures.
 fn assert_same_drawing(what: &str, a: &Path, b: &Path) {
     let (m, sa, sb) = mismatch(a, b);
-    println!("{what}: mismatch {:.4} (bounding boxes {}x{} and {}x{} px)", m, sa.0, sa.1, sb.0, sb.1);
+    println!(
+        "{what}: mismatch {:.4} (bounding boxes {}x{} and {}x{} px)",
+        m, sa.0, sa.1, sb.0, sb.1
+    );
     let (dw, dh) = (sa.0.abs_diff(sb.0), sa.1.abs_diff(sb.1));
-    assert!(dw <= 4 && dh <= 4, "{what}: the drawings differ in size: {sa:?} vs {sb:?}");
-    assert!(m <= TOLERANCE, "{what}: mismatch {m:.4} is more than {TOLERANCE} ({} vs {})", a.display(), b.display());
+    assert!(
+        dw <= 4 && dh <= 4,
+        "{what}: the drawings differ in size: {sa:?} vs {sb:?}"
+    );
+    assert!(
+        m <= TOLERANCE,
+        "{what}: mismatch {m:.4} is more than {TOLERANCE} ({} vs {})",
+        a.display(),
+        b.display()
+    );
 }
 
 /// Headless Chromium with the flags a closed, root-run CI needs.
@@ -250,8 +290,15 @@ fn file_url(p: &Path) -> String {
 
 fn print_version(exe: &Path, args: &[&str]) {
     let o = run_limited(Command::new(exe).args(args), Duration::from_secs(60));
-    let text = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
-    let line = text.lines().find(|l| !l.trim().is_empty() && !l.contains("unexpected operator")).unwrap_or("");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let line = text
+        .lines()
+        .find(|l| !l.trim().is_empty() && !l.contains("unexpected operator"))
+        .unwrap_or("");
     println!("client: {} {args:?}: {}", exe.display(), line.trim());
 }
 
@@ -267,7 +314,9 @@ fn svg_size_mm(svg: &str) -> (f64, f64) {
 
 #[test]
 fn chromium_draws_the_svg_as_the_emulator_draws_the_hpgl() {
-    let Some(exe) = client("chromium") else { return };
+    let Some(exe) = client("chromium") else {
+        return;
+    };
     print_version(&exe, &["--version"]);
     let dir = tempdir();
     let d = dir.path();
@@ -275,10 +324,23 @@ fn chromium_draws_the_svg_as_the_emulator_draws_the_hpgl() {
         let name = scene_name(&scene);
         umbra_scene(d, "plot", &scene, &["-o", &format!("{name}.svg")]);
         umbra_scene(d, "plot", &scene, &["-o", &format!("{name}.hpgl")]);
-        ok(d, &["emulate", &format!("{name}.hpgl"), "--dpi", "96", "-o", &format!("{name}-emu.png")]);
+        ok(
+            d,
+            &[
+                "emulate",
+                &format!("{name}.hpgl"),
+                "--dpi",
+                "96",
+                "-o",
+                &format!("{name}-emu.png"),
+            ],
+        );
         let svg = std::fs::read_to_string(d.join(format!("{name}.svg"))).unwrap();
         let (w, h) = svg_size_mm(&svg);
-        let (wp, hp) = ((w / 25.4 * 96.0).ceil() as u32 + 16, (h / 25.4 * 96.0).ceil() as u32 + 16);
+        let (wp, hp) = (
+            (w / 25.4 * 96.0).ceil() as u32 + 16,
+            (h / 25.4 * 96.0).ceil() as u32 + 16,
+        );
         let shot = d.join(format!("{name}-chromium.png"));
         let profile = tempdir();
         let o = run_limited(
@@ -288,14 +350,24 @@ fn chromium_draws_the_svg_as_the_emulator_draws_the_hpgl() {
                 .arg(file_url(&d.join(format!("{name}.svg")))),
             Duration::from_secs(120),
         );
-        assert!(o.status.success() && shot.exists(), "chromium failed on {name}.svg:\n{}", String::from_utf8_lossy(&o.stderr));
-        assert_same_drawing(&format!("{name}: chromium SVG vs emulated HPGL"), &shot, &d.join(format!("{name}-emu.png")));
+        assert!(
+            o.status.success() && shot.exists(),
+            "chromium failed on {name}.svg:\n{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert_same_drawing(
+            &format!("{name}: chromium SVG vs emulated HPGL"),
+            &shot,
+            &d.join(format!("{name}-emu.png")),
+        );
     }
 }
 
 #[test]
 fn chromium_renders_the_preview_page_without_console_messages() {
-    let Some(exe) = client("chromium") else { return };
+    let Some(exe) = client("chromium") else {
+        return;
+    };
     print_version(&exe, &["--version"]);
     let dir = tempdir();
     let d = dir.path();
@@ -306,7 +378,10 @@ fn chromium_renders_the_preview_page_without_console_messages() {
         // The same page without its two pictures: what text and controls
         // alone put on the screen.
         let html = std::fs::read_to_string(&page).unwrap();
-        let (s0, s1) = (html.find("<svg id=\"plot\"").unwrap(), html.find("</svg>").unwrap() + 6);
+        let (s0, s1) = (
+            html.find("<svg id=\"plot\"").unwrap(),
+            html.find("</svg>").unwrap() + 6,
+        );
         let bare = format!("{}{}", &html[..s0], &html[s1..]);
         let (i0, i1) = (bare.find("<img id=\"page\"").unwrap(), 0);
         let i1 = i1 + i0 + bare[i0..].find('>').unwrap() + 1;
@@ -319,23 +394,45 @@ fn chromium_renders_the_preview_page_without_console_messages() {
             let profile = tempdir();
             let o = run_limited(
                 chromium(&exe, profile.path())
-                    .args(["--enable-logging=stderr", "--v=0", "--window-size=2200,1400"])
+                    .args([
+                        "--enable-logging=stderr",
+                        "--v=0",
+                        "--window-size=2200,1400",
+                    ])
                     .arg(format!("--screenshot={}", shot.display()))
                     .arg(file_url(file)),
                 Duration::from_secs(120),
             );
             let stderr = String::from_utf8_lossy(&o.stderr);
-            assert!(o.status.success() && shot.exists(), "chromium failed on {}:\n{stderr}", file.display());
+            assert!(
+                o.status.success() && shot.exists(),
+                "chromium failed on {}:\n{stderr}",
+                file.display()
+            );
             let console: Vec<&str> = stderr.lines().filter(|l| l.contains("CONSOLE")).collect();
-            assert!(console.is_empty(), "{}: console messages:\n{}", file.display(), console.join("\n"));
+            assert!(
+                console.is_empty(),
+                "{}: console messages:\n{}",
+                file.display(),
+                console.join("\n")
+            );
             let ink = Mask::load(&shot);
             let half = ink.w / 2;
-            let left = (0..ink.h).flat_map(|y| (0..half).map(move |x| (x, y))).filter(|&(x, y)| ink.ink[y * ink.w + x]).count();
+            let left = (0..ink.h)
+                .flat_map(|y| (0..half).map(move |x| (x, y)))
+                .filter(|&(x, y)| ink.ink[y * ink.w + x])
+                .count();
             halves.push((left, ink.count() - left));
         }
-        let (plot, printer) = (halves[0].0.saturating_sub(halves[1].0), halves[0].1.saturating_sub(halves[1].1));
+        let (plot, printer) = (
+            halves[0].0.saturating_sub(halves[1].0),
+            halves[0].1.saturating_sub(halves[1].1),
+        );
         println!("{name}.html: no console messages; ink of the pictures: plot {plot} px (left half), printer page {printer} px (right half)");
-        assert!(plot > 3000, "{name}.html: the plot is not visible ({plot} ink pixels more than the bare page)");
+        assert!(
+            plot > 3000,
+            "{name}.html: the plot is not visible ({plot} ink pixels more than the bare page)"
+        );
         assert!(printer > 3000, "{name}.html: the printer page is not visible ({printer} ink pixels more than the bare page)");
     }
 }
@@ -349,7 +446,17 @@ fn hp2xx_reads_every_plot_and_draws_what_the_emulator_draws() {
     for scene in scenes() {
         let name = scene_name(&scene);
         umbra_scene(d, "plot", &scene, &["-o", &format!("{name}.hpgl")]);
-        ok(d, &["emulate", &format!("{name}.hpgl"), "--dpi", "96", "-o", &format!("{name}-emu.png")]);
+        ok(
+            d,
+            &[
+                "emulate",
+                &format!("{name}.hpgl"),
+                "--dpi",
+                "96",
+                "-o",
+                &format!("{name}-emu.png"),
+            ],
+        );
         let out = d.join(format!("{name}-hp2xx.png"));
         let o = run_limited(
             Command::new(&exe)
@@ -359,21 +466,47 @@ fn hp2xx_reads_every_plot_and_draws_what_the_emulator_draws() {
                 .arg(format!("{name}.hpgl")),
             Duration::from_secs(120),
         );
-        let log = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+        let log = format!(
+            "{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
         if !version_printed {
-            let v = log.lines().find(|l| l.trim_start().starts_with("V ")).unwrap_or("(no version line)");
+            let v = log
+                .lines()
+                .find(|l| l.trim_start().starts_with("V "))
+                .unwrap_or("(no version line)");
             println!("client: hp2xx {}", v.trim());
             version_printed = true;
         }
-        assert!(o.status.success() && out.exists(), "hp2xx failed on {name}.hpgl:\n{log}");
+        assert!(
+            o.status.success() && out.exists(),
+            "hp2xx failed on {name}.hpgl:\n{log}"
+        );
         for expected in ["HPGL command(s) ignored: 0", "Unexpected event(s):  0"] {
-            assert!(log.contains(expected), "hp2xx on {name}.hpgl does not say {expected:?}:\n{log}");
+            assert!(
+                log.contains(expected),
+                "hp2xx on {name}.hpgl does not say {expected:?}:\n{log}"
+            );
         }
         let lower = log.to_ascii_lowercase();
-        for bad in ["unknown", "warning", "error", "not supported", "unsupported"] {
-            assert!(!lower.contains(bad), "hp2xx on {name}.hpgl says {bad:?}:\n{log}");
+        for bad in [
+            "unknown",
+            "warning",
+            "error",
+            "not supported",
+            "unsupported",
+        ] {
+            assert!(
+                !lower.contains(bad),
+                "hp2xx on {name}.hpgl says {bad:?}:\n{log}"
+            );
         }
-        assert_same_drawing(&format!("{name}: hp2xx vs emulated HPGL"), &out, &d.join(format!("{name}-emu.png")));
+        assert_same_drawing(
+            &format!("{name}: hp2xx vs emulated HPGL"),
+            &out,
+            &d.join(format!("{name}-emu.png")),
+        );
     }
 }
 
@@ -382,15 +515,28 @@ fn asa(awk: &Path, input: &[u8]) -> Vec<u8> {
     let dir = tempdir();
     let f = dir.path().join("in.asa");
     std::fs::write(&f, input).unwrap();
-    let o = run_limited(Command::new(awk).arg("-f").arg(root().join("ci/asa.awk")).arg(&f), Duration::from_secs(60));
-    assert!(o.status.success(), "awk -f ci/asa.awk failed:\n{}", String::from_utf8_lossy(&o.stderr));
+    let o = run_limited(
+        Command::new(awk)
+            .arg("-f")
+            .arg(root().join("ci/asa.awk"))
+            .arg(&f),
+        Duration::from_secs(60),
+    );
+    assert!(
+        o.status.success(),
+        "awk -f ci/asa.awk failed:\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     o.stdout
 }
 
 /// `awk` on PATH (no UMBRA_CLIENTS needed: every POSIX system has it).
 fn awk() -> Option<PathBuf> {
-    let found = std::env::var_os("PATH")
-        .and_then(|paths| std::env::split_paths(&paths).map(|d| d.join("awk")).find(|p| p.is_file()));
+    let found = std::env::var_os("PATH").and_then(|paths| {
+        std::env::split_paths(&paths)
+            .map(|d| d.join("awk"))
+            .find(|p| p.is_file())
+    });
     if found.is_none() {
         assert!(!required(), "UMBRA_CLIENTS=1 but awk is not on PATH");
         eprintln!("skipping: no awk on PATH");
@@ -401,9 +547,15 @@ fn awk() -> Option<PathBuf> {
 #[test]
 fn asa_filter_follows_posix() {
     let Some(awk) = awk() else { return };
-    let o = run_limited(Command::new(&awk).args(["-W", "version"]), Duration::from_secs(10));
+    let o = run_limited(
+        Command::new(&awk).args(["-W", "version"]),
+        Duration::from_secs(10),
+    );
     let v = String::from_utf8_lossy(&o.stdout);
-    println!("client: awk: {}", v.lines().next().unwrap_or("(version unknown)"));
+    println!(
+        "client: awk: {}",
+        v.lines().next().unwrap_or("(version unknown)")
+    );
     // POSIX asa: ' ' next line, '0' a blank line first, '1' a new page,
     // '+' overprints (the previous <newline> becomes a return), '+' first
     // acts as ' ', other characters and empty lines as ' '.
@@ -420,7 +572,11 @@ fn asa_filter_follows_posix() {
         ("xa\n\n c\n", "a\n\nc\n"),
     ];
     for (input, expected) in cases {
-        assert_eq!(String::from_utf8(asa(&awk, input.as_bytes())).unwrap(), expected, "asa of {input:?}");
+        assert_eq!(
+            String::from_utf8(asa(&awk, input.as_bytes())).unwrap(),
+            expected,
+            "asa of {input:?}"
+        );
     }
     // A last line without a newline is still a line.
     assert_eq!(asa(&awk, b" a\n+b"), b"a\rb\n");
@@ -437,17 +593,149 @@ fn asa_printouts_give_the_overstrike_text() {
     let d = dir.path();
     for scene in scenes() {
         let name = scene_name(&scene);
-        umbra_scene(d, "print", &scene, &["--format", "asa", "-o", &format!("{name}.asa")]);
-        umbra_scene(d, "print", &scene, &["--format", "overstrike", "-o", &format!("{name}.txt")]);
+        umbra_scene(
+            d,
+            "print",
+            &scene,
+            &["--format", "asa", "-o", &format!("{name}.asa")],
+        );
+        umbra_scene(
+            d,
+            "print",
+            &scene,
+            &["--format", "overstrike", "-o", &format!("{name}.txt")],
+        );
         let printed = std::fs::read(d.join(format!("{name}.asa"))).unwrap();
         let expected = std::fs::read(d.join(format!("{name}.txt"))).unwrap();
         let actual = asa(&awk, &printed);
         let overstrikes = expected.iter().filter(|&&b| b == b'\r').count();
-        println!("{name}: asa filter output {} bytes, {overstrikes} overprints, identical: {}", actual.len(), actual == expected);
-        assert!(overstrikes > 0, "{name}: the printout has no overstrikes to check");
+        println!(
+            "{name}: asa filter output {} bytes, {overstrikes} overprints, identical: {}",
+            actual.len(),
+            actual == expected
+        );
+        assert!(
+            overstrikes > 0,
+            "{name}: the printout has no overstrikes to check"
+        );
         if actual != expected {
-            let first = actual.iter().zip(&expected).position(|(a, b)| a != b).unwrap_or(actual.len().min(expected.len()));
+            let first = actual
+                .iter()
+                .zip(&expected)
+                .position(|(a, b)| a != b)
+                .unwrap_or(actual.len().min(expected.len()));
             panic!("{name}: asa output differs from --format overstrike at byte {first} ({} vs {} bytes)", actual.len(), expected.len());
         }
     }
+}
+
+/// A white PNG with black line segments (axis-parallel, 2 px thick).
+fn synthetic(path: &Path, w: u32, h: u32, segments: &[(u32, u32, u32, u32)]) {
+    let mut img = image::GrayImage::from_pixel(w, h, image::Luma([255]));
+    for &(x0, y0, x1, y1) in segments {
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                    if x + dx < w && y + dy < h {
+                        img.put_pixel(x + dx, y + dy, image::Luma([0]));
+                    }
+                }
+            }
+        }
+    }
+    img.save(path).unwrap();
+}
+
+#[test]
+fn the_drawing_comparison_tells_drawings_apart() {
+    let dir = tempdir();
+    let d = dir.path();
+    let square = [
+        (20, 20, 120, 20),
+        (20, 20, 20, 80),
+        (120, 20, 120, 80),
+        (20, 80, 120, 80),
+    ];
+    synthetic(&d.join("a.png"), 200, 120, &square);
+    // Moved on the page: the same drawing once cropped.
+    let moved: Vec<_> = square
+        .iter()
+        .map(|&(a, b, c, e)| (a + 30, b + 7, c + 30, e + 7))
+        .collect();
+    synthetic(&d.join("b.png"), 220, 130, &moved);
+    // One pixel off in places (a rounding difference): within tolerance.
+    let nudged = [
+        (20, 21, 120, 21),
+        (20, 20, 20, 80),
+        (121, 20, 121, 80),
+        (20, 80, 120, 80),
+    ];
+    synthetic(&d.join("c.png"), 200, 120, &nudged);
+    // A stroke more: out of tolerance.
+    let more = [
+        square[0],
+        square[1],
+        square[2],
+        square[3],
+        (20, 50, 120, 50),
+    ];
+    synthetic(&d.join("e.png"), 200, 120, &more);
+    // A stroke less (same bounding box): out of tolerance.
+    let less = [square[0], square[1], square[2], (20, 80, 70, 80)];
+    synthetic(&d.join("f.png"), 200, 120, &less);
+    assert_eq!(mismatch(&d.join("a.png"), &d.join("b.png")).0, 0.0);
+    assert!(mismatch(&d.join("a.png"), &d.join("c.png")).0 <= TOLERANCE);
+    for other in ["e.png", "f.png"] {
+        let (m, _, _) = mismatch(&d.join("a.png"), &d.join(other));
+        assert!(
+            m > 2.0 * TOLERANCE,
+            "{other}: mismatch {m} should be well above {TOLERANCE}"
+        );
+    }
+}
+
+/// The `--serve` child, killed when dropped (also when a test fails).
+struct Served(std::process::Child);
+
+impl Drop for Served {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+#[test]
+fn chromium_loads_the_served_page_and_its_polling_without_console_messages() {
+    let Some(exe) = client("chromium") else { return };
+    let dir = tempdir();
+    let scene = dir.path().join("s.scene");
+    std::fs::copy(root().join("fixtures/paper/fig7a.scene"), &scene).unwrap();
+    let mut child = util::umbra(dir.path())
+        .args(["preview", "s.scene", "--serve", "--port", "0"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let stdout = child.stdout.take().unwrap();
+    let _guard = Served(child);
+    let mut url = String::new();
+    std::io::BufRead::read_line(&mut std::io::BufReader::new(stdout), &mut url).unwrap();
+    let url = url.trim().to_string();
+    assert!(url.starts_with("http://127.0.0.1:"), "{url}");
+    let profile = tempdir();
+    // Virtual time lets the page's 500 ms /version polls run several times.
+    let o = run_limited(
+        chromium(&exe, profile.path())
+            .args(["--enable-logging=stderr", "--v=0", "--virtual-time-budget=3000", "--dump-dom"])
+            .arg(&url),
+        Duration::from_secs(120),
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let dom = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "chromium failed on {url}:\n{stderr}");
+    let console: Vec<&str> = stderr.lines().filter(|l| l.contains("CONSOLE")).collect();
+    assert!(console.is_empty(), "{url}: console messages:\n{}", console.join("\n"));
+    assert!(dom.contains("<svg id=\"plot\""), "the served page shows the plot:\n{}", &dom[..dom.len().min(2000)]);
+    assert!(dom.contains("class=\"fit\""), "the page's script ran (fit is on by default)");
+    println!("served page {url}: {} bytes of DOM, no console messages", dom.len());
 }

@@ -12,12 +12,25 @@ use std::time::{Duration, Instant};
 fn external_references(html: &str) -> Vec<String> {
     let lower = html.to_ascii_lowercase();
     let mut found = Vec::new();
-    for pattern in ["src=\"http", "href=\"http", "src='http", "href='http", "url(http", "url(\"http", "url('http", "@import", "src=\"//", "href=\"//"] {
+    for pattern in [
+        "src=\"http",
+        "href=\"http",
+        "src='http",
+        "href='http",
+        "url(http",
+        "url(\"http",
+        "url('http",
+        "@import",
+        "src=\"//",
+        "href=\"//",
+    ] {
         if lower.contains(pattern) {
             found.push(pattern.to_string());
         }
     }
-    let urls = lower.match_indices("http://").chain(lower.match_indices("https://"));
+    let urls = lower
+        .match_indices("http://")
+        .chain(lower.match_indices("https://"));
     for (i, _) in urls {
         if !lower[..i].ends_with("xmlns=\"") && !lower[..i].ends_with("xmlns:inkscape=\"") {
             found.push(lower[i..lower.len().min(i + 40)].to_string());
@@ -34,7 +47,10 @@ fn preview_writes_a_self_contained_page() {
     assert!(html.starts_with("<!DOCTYPE html>"));
     assert_eq!(external_references(&html), Vec::<String>::new());
     assert!(html.contains("<svg id=\"plot\" "), "the plot SVG is inline");
-    assert!(html.contains("src=\"data:image/png;base64,iVBORw0KGgo"), "the printer page is a data URI");
+    assert!(
+        html.contains("src=\"data:image/png;base64,iVBORw0KGgo"),
+        "the printer page is a data URI"
+    );
     assert!(html.contains("inkscape:groupmode=\"layer\""));
     assert!(html.contains("id=\"penup\""));
     assert!(html.contains("id=\"fit\""));
@@ -56,13 +72,21 @@ fn preview_inlines_the_same_svg_as_plot() {
     assert!(!paths.is_empty());
     let mut at = 0;
     for p in &paths {
-        let i = html[at..].find(p).unwrap_or_else(|| panic!("stroke missing from the page: {p}"));
+        let i = html[at..]
+            .find(p)
+            .unwrap_or_else(|| panic!("stroke missing from the page: {p}"));
         at += i + p.len();
     }
     let stats = ok(dir.path(), &["check", scene]);
-    let numbers: Vec<&str> = stats.split(|c: char| !c.is_ascii_digit()).filter(|s| !s.is_empty()).collect();
+    let numbers: Vec<&str> = stats
+        .split(|c: char| !c.is_ascii_digit())
+        .filter(|s| !s.is_empty())
+        .collect();
     for n in numbers.iter().take(3) {
-        assert!(html.contains(&format!("<td>{n}</td>")), "Table 1 figure {n} missing; check said {stats}");
+        assert!(
+            html.contains(&format!("<td>{n}</td>")),
+            "Table 1 figure {n} missing; check said {stats}"
+        );
     }
 }
 
@@ -115,7 +139,10 @@ fn serve(dir: &Path, scene: &str) -> Server {
         .expect("cannot start umbra preview --serve");
     let mut line = String::new();
     let stdout = child.stdout.take().unwrap();
-    let mut server = Server { child, addr: String::new() };
+    let mut server = Server {
+        child,
+        addr: String::new(),
+    };
     BufReader::new(stdout).read_line(&mut line).unwrap();
     let url = line.trim();
     let addr = url
@@ -134,14 +161,24 @@ fn request(addr: &str, raw: &str) -> (u16, String, Vec<u8>) {
     s.write_all(raw.as_bytes()).unwrap();
     let mut bytes = Vec::new();
     s.read_to_end(&mut bytes).unwrap();
-    let end = bytes.windows(4).position(|w| w == b"\r\n\r\n").expect("a response head");
+    let end = bytes
+        .windows(4)
+        .position(|w| w == b"\r\n\r\n")
+        .expect("a response head");
     let head = String::from_utf8_lossy(&bytes[..end]).to_string();
-    let status = head.split(' ').nth(1).and_then(|c| c.parse().ok()).expect("a status");
+    let status = head
+        .split(' ')
+        .nth(1)
+        .and_then(|c| c.parse().ok())
+        .expect("a status");
     (status, head, bytes[end + 4..].to_vec())
 }
 
 fn get(addr: &str, path: &str) -> (u16, String, Vec<u8>) {
-    request(addr, &format!("GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n"))
+    request(
+        addr,
+        &format!("GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n"),
+    )
 }
 
 fn version(addr: &str) -> serde_json::Value {
@@ -158,7 +195,10 @@ fn next_version(addr: &str, old: &serde_json::Value) -> serde_json::Value {
         if v["version"] != old["version"] {
             return v;
         }
-        assert!(start.elapsed() < Duration::from_secs(30), "no re-render within 30 s (still {v})");
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "no re-render within 30 s (still {v})"
+        );
         std::thread::sleep(Duration::from_millis(100));
     }
 }
@@ -192,13 +232,26 @@ fn serve_routes_reloads_and_survives_errors() {
     assert_eq!(status, 200);
     assert!(body.is_empty() && head.contains("Content-Length:"));
 
-    for path in ["/../Cargo.toml", "/etc/passwd", "/%2e%2e/x", "/a.scene", "/part.inc", "/%2Fetc%2Fpasswd"] {
+    for path in [
+        "/../Cargo.toml",
+        "/etc/passwd",
+        "/%2e%2e/x",
+        "/a.scene",
+        "/part.inc",
+        "/%2Fetc%2Fpasswd",
+    ] {
         assert_eq!(get(&addr, path).0, 404, "{path}");
     }
-    let (status, head, _) = request(&addr, &format!("POST / HTTP/1.1\r\nHost: {addr}\r\nContent-Length: 0\r\n\r\n"));
+    let (status, head, _) = request(
+        &addr,
+        &format!("POST / HTTP/1.1\r\nHost: {addr}\r\nContent-Length: 0\r\n\r\n"),
+    );
     assert_eq!(status, 405);
     assert!(head.contains("Allow: GET, HEAD"));
-    assert_eq!(request(&addr, "GET http://example.com/ HTTP/1.1\r\n\r\n").0, 400);
+    assert_eq!(
+        request(&addr, "GET http://example.com/ HTTP/1.1\r\n\r\n").0,
+        400
+    );
     let huge = format!("GET / HTTP/1.1\r\nX: {}\r\n\r\n", "y".repeat(20_000));
     assert_eq!(request(&addr, &huge).0, 431);
 
@@ -212,16 +265,29 @@ fn serve_routes_reloads_and_survives_errors() {
     assert_ne!(svg1, svg2, "the edit shows in the served plot");
 
     // Break the scene: the error shows, the last good picture stays.
-    std::fs::write(dir.path().join("a.scene"), format!("{SCENE_A}box {{ size 1 at 0 0 }}\n")).unwrap();
+    std::fs::write(
+        dir.path().join("a.scene"),
+        format!("{SCENE_A}box {{ size 1 at 0 0 }}\n"),
+    )
+    .unwrap();
     let v3 = next_version(&addr, &v2);
     assert_eq!(v3["ok"], false, "{v3}");
     let error = v3["error"].as_str().unwrap();
-    assert!(error.contains("a.scene:5:"), "the error names file:line:col: {error}");
+    assert!(
+        error.contains("a.scene:5:"),
+        "the error names file:line:col: {error}"
+    );
     let (status, _, page) = get(&addr, "/");
     assert_eq!(status, 200);
     let page = String::from_utf8(page).unwrap();
-    assert!(page.contains("class=\"error\"") && page.contains("a.scene:5:"), "the page shows the error");
-    assert!(page.contains("<svg id=\"plot\" "), "the last good picture stays");
+    assert!(
+        page.contains("class=\"error\"") && page.contains("a.scene:5:"),
+        "the page shows the error"
+    );
+    assert!(
+        page.contains("<svg id=\"plot\" "),
+        "the last good picture stays"
+    );
     assert_eq!(get(&addr, "/plot.svg").2, svg2);
 
     // Fix it: it recovers.

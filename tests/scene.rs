@@ -45,7 +45,9 @@ fn check_without_scene_uses_the_default() {
 fn all_fixtures() -> Vec<std::path::PathBuf> {
     let mut v = Vec::new();
     for sub in ["paper", "lang", "scenes"] {
-        let Ok(rd) = std::fs::read_dir(fixture(sub)) else { continue };
+        let Ok(rd) = std::fs::read_dir(fixture(sub)) else {
+            continue;
+        };
         for e in rd {
             let p = e.unwrap().path();
             if p.extension().is_some_and(|e| e == "scene") {
@@ -61,14 +63,22 @@ fn all_fixtures() -> Vec<std::path::PathBuf> {
 fn vec3(v: &Value) -> [f64; 3] {
     let a = v.as_array().expect("a vector is an array");
     assert_eq!(a.len(), 3);
-    [a[0].as_f64().unwrap(), a[1].as_f64().unwrap(), a[2].as_f64().unwrap()]
+    [
+        a[0].as_f64().unwrap(),
+        a[1].as_f64().unwrap(),
+        a[2].as_f64().unwrap(),
+    ]
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
@@ -99,14 +109,34 @@ fn camera_puts(cam: &Value, frame: (f64, f64, f64, f64), p: [f64; 3]) -> (f64, f
 
 fn check_contract(path: &Path, device: &str) {
     let dir = tempdir();
-    let out = ok(dir.path(), &["scene", path.to_str().unwrap(), "--json", "--device", device]);
+    let out = ok(
+        dir.path(),
+        &[
+            "scene",
+            path.to_str().unwrap(),
+            "--json",
+            "--device",
+            device,
+        ],
+    );
     let doc: Value = serde_json::from_str(&out).expect("valid JSON");
     let name = path.display();
-    for key in ["polyhedra", "ground", "light", "camera", "frame", "tones", "stats"] {
+    for key in [
+        "polyhedra",
+        "ground",
+        "light",
+        "camera",
+        "frame",
+        "tones",
+        "stats",
+    ] {
         assert!(doc.get(key).is_some(), "{name}: no `{key}`");
     }
     let frame = &doc["frame"];
-    let (w, h) = (frame["width"].as_f64().unwrap(), frame["height"].as_f64().unwrap());
+    let (w, h) = (
+        frame["width"].as_f64().unwrap(),
+        frame["height"].as_f64().unwrap(),
+    );
     let unit_mm = match (device, frame["unit"].as_str().unwrap()) {
         ("printer", "cell") => {
             assert_eq!((w, h), (135.0, 180.0), "{name}: the paper's mesh");
@@ -118,12 +148,23 @@ fn check_contract(path: &Path, device: &str) {
     let tones = doc["tones"].as_u64().unwrap();
     assert_eq!(tones, if device == "printer" { 20 } else { 10 });
     let light = vec3(&doc["light"]);
-    assert!((dot(light, light) - 1.0).abs() < 1e-12, "{name}: light is a unit vector");
+    assert!(
+        (dot(light, light) - 1.0).abs() < 1e-12,
+        "{name}: light is a unit vector"
+    );
     let cam = &doc["camera"];
     let p = cam["projection"].as_array().unwrap();
     assert_eq!(p.len(), 3);
-    let m: Vec<Vec<f64>> =
-        p.iter().map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()).collect();
+    let m: Vec<Vec<f64>> = p
+        .iter()
+        .map(|r| {
+            r.as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        })
+        .collect();
     assert!(m.iter().all(|r| r.len() == 4));
     let mut vertices = 0;
     let mut planes = 0;
@@ -131,42 +172,72 @@ fn check_contract(path: &Path, device: &str) {
         assert!(poly["name"].as_str().is_some_and(|s| !s.is_empty()));
         let k = poly["k"].as_f64().unwrap();
         assert!((0.0..=1.0).contains(&k));
-        let vs: Vec<[f64; 3]> = poly["vertices"].as_array().unwrap().iter().map(vec3).collect();
+        let vs: Vec<[f64; 3]> = poly["vertices"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(vec3)
+            .collect();
         let faces: Vec<Vec<usize>> = poly["faces"]
             .as_array()
             .unwrap()
             .iter()
-            .map(|f| f.as_array().unwrap().iter().map(|i| i.as_u64().unwrap() as usize).collect())
+            .map(|f| {
+                f.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|i| i.as_u64().unwrap() as usize)
+                    .collect()
+            })
             .collect();
         vertices += vs.len();
         planes += faces.len();
-        let size = vs.iter().flat_map(|v| v.iter()).fold(0.0f64, |a, &x| a.max(x.abs())).max(1.0);
+        let size = vs
+            .iter()
+            .flat_map(|v| v.iter())
+            .fold(0.0f64, |a, &x| a.max(x.abs()))
+            .max(1.0);
         for f in &faces {
             assert!(f.len() >= 3);
             // The paper's N = (P1 - P2) x (P3 - P2) points outward: every
             // vertex of the polyhedron is on its inner side.
             let n = unit(cross(sub(vs[f[0]], vs[f[1]]), sub(vs[f[2]], vs[f[1]])));
             for v in &vs {
-                assert!(dot(n, sub(*v, vs[f[1]])) <= 1e-9 * size, "{name}: face {f:?} not clockwise from outside");
+                assert!(
+                    dot(n, sub(*v, vs[f[1]])) <= 1e-9 * size,
+                    "{name}: face {f:?} not clockwise from outside"
+                );
             }
         }
         // The projection maps each vertex in front of the eye to where the
         // camera puts it.
         for v in &vs {
-            let r: Vec<f64> = m.iter().map(|r| r[0] * v[0] + r[1] * v[1] + r[2] * v[2] + r[3]).collect();
+            let r: Vec<f64> = m
+                .iter()
+                .map(|r| r[0] * v[0] + r[1] * v[1] + r[2] * v[2] + r[3])
+                .collect();
             if r[2] <= 0.0 {
                 continue;
             }
             let (u, vv) = (r[0] / r[2], r[1] / r[2]);
             let (eu, ev) = camera_puts(cam, (w, h, unit_mm.0, unit_mm.1), *v);
             let tol = 1e-9 * (1.0 + eu.abs().max(ev.abs()));
-            assert!((u - eu).abs() < tol && (vv - ev).abs() < tol, "{name}: {v:?} -> ({u}, {vv}), camera puts it at ({eu}, {ev})");
+            assert!(
+                (u - eu).abs() < tol && (vv - ev).abs() < tol,
+                "{name}: {v:?} -> ({u}, {vv}), camera puts it at ({eu}, {ev})"
+            );
         }
     }
     let stats = &doc["stats"];
     let lines = doc["lines"].as_array().map_or(0, |l| l.len());
-    assert_eq!(stats["polyhedra"].as_u64().unwrap() as usize, doc["polyhedra"].as_array().unwrap().len() + lines);
-    assert_eq!(stats["vertices"].as_u64().unwrap() as usize, vertices + 2 * lines);
+    assert_eq!(
+        stats["polyhedra"].as_u64().unwrap() as usize,
+        doc["polyhedra"].as_array().unwrap().len() + lines
+    );
+    assert_eq!(
+        stats["vertices"].as_u64().unwrap() as usize,
+        vertices + 2 * lines
+    );
     assert_eq!(stats["planes"].as_u64().unwrap() as usize, planes);
 }
 
@@ -183,9 +254,17 @@ fn scene_json_counts_match_table_1() {
     let dir = tempdir();
     for (name, expected) in TABLE_1 {
         let path = fixture(&format!("paper/{name}.scene"));
-        let doc: Value = serde_json::from_str(&ok(dir.path(), &["scene", path.to_str().unwrap(), "--json"])).unwrap();
+        let doc: Value = serde_json::from_str(&ok(
+            dir.path(),
+            &["scene", path.to_str().unwrap(), "--json"],
+        ))
+        .unwrap();
         let s = &doc["stats"];
-        let got = [s["polyhedra"].as_u64().unwrap(), s["vertices"].as_u64().unwrap(), s["planes"].as_u64().unwrap()];
+        let got = [
+            s["polyhedra"].as_u64().unwrap(),
+            s["vertices"].as_u64().unwrap(),
+            s["planes"].as_u64().unwrap(),
+        ];
         assert_eq!(got.map(|x| x as usize), expected, "{name}");
     }
 }
@@ -197,14 +276,20 @@ fn refuses(text: &str, needles: &[&str]) -> String {
     std::fs::write(dir.path().join("bad.scene"), text).unwrap();
     let err = fails(dir.path(), &["check", "bad.scene"]);
     for n in needles {
-        assert!(err.contains(n), "error for\n{text}\nshould mention `{n}`, but is:\n{err}");
+        assert!(
+            err.contains(n),
+            "error for\n{text}\nshould mention `{n}`, but is:\n{err}"
+        );
     }
     err
 }
 
 #[test]
 fn syntax_errors_name_file_line_and_column() {
-    refuses("box { size 1 1 1 }\n  boks { size 1 }\n", &["bad.scene:2:3", "boks"]);
+    refuses(
+        "box { size 1 1 1 }\n  boks { size 1 }\n",
+        &["bad.scene:2:3", "boks"],
+    );
     refuses("box { size 1 2 x }\n", &["bad.scene:1:16", "number"]);
     refuses("box { size 1 1 nan }\n", &["bad.scene:1:", "nan"]);
     refuses("box { size 1 1 inf }\n", &["bad.scene:1:", "inf"]);
@@ -215,7 +300,10 @@ fn syntax_errors_name_file_line_and_column() {
 #[test]
 fn missing_fields_are_named() {
     refuses("box \"b\" { k 0.5 }\n", &["bad.scene:1:", "size"]);
-    refuses("camera { look_at 0 0 0 }\nbox { size 1 }\n", &["bad.scene:1:", "eye"]);
+    refuses(
+        "camera { look_at 0 0 0 }\nbox { size 1 }\n",
+        &["bad.scene:1:", "eye"],
+    );
     refuses("cylinder { radius 1 }\n", &["bad.scene:1:", "height"]);
 }
 
@@ -234,7 +322,10 @@ fn impossible_shapes_name_the_object() {
          faces { 0 3 2 1; 4 5 8; 5 6 8; 6 7 8; 7 4 8; 0 1 5 4; 1 2 6 5; 2 3 7 6; 3 0 4 7 } at 5 0 0 }\n",
         &["notch", "convex"],
     );
-    refuses("hull \"flat\" { points { 0 0 0, 1 0 0, 0 1 0, 1 1 0, 2 2 0 } }\n", &["flat", "4 non-coplanar"]);
+    refuses(
+        "hull \"flat\" { points { 0 0 0, 1 0 0, 0 1 0, 1 1 0, 2 2 0 } }\n",
+        &["flat", "4 non-coplanar"],
+    );
     refuses(
         "polyhedron \"twice\" { vertices { 0 0 0, 1 0 0, 0 1 0, 0 0 1, 1 0 0 }\n faces { 0 2 1; 0 1 3; 1 2 3; 2 0 3 } }\n",
         &["twice", "same point"],
@@ -244,14 +335,20 @@ fn impossible_shapes_name_the_object() {
 #[test]
 fn bad_sizes_are_refused() {
     refuses("box \"zero\" { size 0 1 1 }\n", &["bad.scene:1:", "size"]);
-    refuses("sphere \"neg\" { radius -1 }\n", &["bad.scene:1:", "radius"]);
+    refuses(
+        "sphere \"neg\" { radius -1 }\n",
+        &["bad.scene:1:", "radius"],
+    );
     refuses("box { size 1  scale 0 }\n", &["bad.scene:1:", "scale"]);
 }
 
 #[test]
 fn absurd_sizes_are_refused_before_allocation() {
     let t = std::time::Instant::now();
-    refuses("repeat \"many\" { count 1000000000 step 1 0 0 box { size 0.5 } }\n", &["bad.scene:1:", "count"]);
+    refuses(
+        "repeat \"many\" { count 1000000000 step 1 0 0 box { size 0.5 } }\n",
+        &["bad.scene:1:", "count"],
+    );
     refuses(
         "grid \"cube\" { count 1000 1000 1000 step 2 0 0 step 0 2 0 step 0 0 2 box { size 0.5 } }\n",
         &["cube"],
@@ -262,10 +359,22 @@ fn absurd_sizes_are_refused_before_allocation() {
 
 #[test]
 fn scene_level_errors() {
-    refuses("camera { eye 0.5 0.5 0.5  look_at 3 3 3 }\nbox \"room\" { size 2 }\n", &["room", "eye"]);
-    refuses("light { direction 0 0 0 }\nbox { size 1 }\n", &["bad.scene:1:", "light"]);
-    refuses("box \"alpha\" { size 2 }\nbox \"beta\" { size 2  at 1 1 0 }\n", &["alpha", "beta"]);
-    refuses("box \"sunk\" { size 1  at 0 0 -0.5 }\n", &["sunk", "ground"]);
+    refuses(
+        "camera { eye 0.5 0.5 0.5  look_at 3 3 3 }\nbox \"room\" { size 2 }\n",
+        &["room", "eye"],
+    );
+    refuses(
+        "light { direction 0 0 0 }\nbox { size 1 }\n",
+        &["bad.scene:1:", "light"],
+    );
+    refuses(
+        "box \"alpha\" { size 2 }\nbox \"beta\" { size 2  at 1 1 0 }\n",
+        &["alpha", "beta"],
+    );
+    refuses(
+        "box \"sunk\" { size 1  at 0 0 -0.5 }\n",
+        &["sunk", "ground"],
+    );
     refuses("use nothing { at 1 0 0 }\n", &["bad.scene:1:", "nothing"]);
 }
 
@@ -282,13 +391,23 @@ fn touching_polyhedra_are_fine() {
 #[test]
 fn include_errors() {
     let dir = tempdir();
-    std::fs::write(dir.path().join("a.scene"), "include \"b.scene\"\nbox { size 1 }\n").unwrap();
+    std::fs::write(
+        dir.path().join("a.scene"),
+        "include \"b.scene\"\nbox { size 1 }\n",
+    )
+    .unwrap();
     std::fs::write(dir.path().join("b.scene"), "include \"a.scene\"\n").unwrap();
     let err = fails(dir.path(), &["check", "a.scene"]);
-    assert!(err.contains("b.scene") && err.to_lowercase().contains("cycle"), "{err}");
+    assert!(
+        err.contains("b.scene") && err.to_lowercase().contains("cycle"),
+        "{err}"
+    );
     std::fs::write(dir.path().join("c.scene"), "include \"missing.scene\"\n").unwrap();
     let err = fails(dir.path(), &["check", "c.scene"]);
-    assert!(err.contains("c.scene:1:") && err.contains("missing.scene"), "{err}");
+    assert!(
+        err.contains("c.scene:1:") && err.contains("missing.scene"),
+        "{err}"
+    );
 }
 
 #[test]

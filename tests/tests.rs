@@ -1,3 +1,4 @@
+mod chart;
 mod plot;
 mod preview;
 mod print;

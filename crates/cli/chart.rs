@@ -2,7 +2,7 @@
 //!
 //! Every method renders the same scenes to the line printer's tone mesh
 //! (135 x 180 cells, 20 tones) and is scored against the exact reference
-//! (`halftone::exact`: the true curved solids, 8 x 8 samples per cell,
+//! (`halftone::exact`: the true curved solids, 16 x 16 samples per cell,
 //! area-averaged): the fraction of cells whose tone differs and the mean
 //! absolute darkness error. Time is per render, measured in-process with
 //! repetitions (the median), resolution of the scene excluded. The result is
@@ -13,7 +13,7 @@ use crate::common::write_output;
 use anyhow::{Context, Result};
 use clap::Args;
 use halftone::scene::Detail;
-use halftone::{exact, raycast, shadowmap, Frame, Model, ResolveOptions, Scene, ScanPlan, View};
+use halftone::{exact, raycast, shadowmap, Frame, Model, ResolveOptions, ScanPlan, Scene, View};
 use lineprinter::mesh::{darkness_mesh, tone_of, Sampling};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -39,7 +39,10 @@ pub struct ChartArgs {
 /// paper's town (shadows and hidden surfaces matter).
 fn scenes() -> Vec<(&'static str, PathBuf)> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures");
-    vec![("curved", root.join("scenes/curved.scene")), ("fig7e", root.join("paper/fig7e.scene"))]
+    vec![
+        ("curved", root.join("scenes/curved.scene")),
+        ("fig7e", root.join("paper/fig7e.scene")),
+    ]
 }
 
 /// One measured point of the chart.
@@ -51,6 +54,8 @@ struct Point {
     planes: usize,
     seconds: f64,
     tone_mismatch: f64,
+    /// Fraction of cells more than one tone step from the reference.
+    tone_far: f64,
     mean_abs_error: f64,
     pareto: bool,
 }
@@ -77,36 +82,65 @@ fn measure<T>(min_time: f64, mut f: impl FnMut() -> T) -> (f64, T) {
     (times[times.len() / 2], out)
 }
 
-fn score(darkness: &[f64], reference: &[f64]) -> (f64, f64) {
+/// Fraction of cells whose tone differs, fraction more than one tone step
+/// off, and mean absolute darkness error.
+fn score(darkness: &[f64], reference: &[f64]) -> (f64, f64, f64) {
     let n = reference.len().max(1) as f64;
-    let mismatch = darkness.iter().zip(reference).filter(|(a, b)| tone_of(**a, TONES) != tone_of(**b, TONES)).count();
-    let mae = darkness.iter().zip(reference).map(|(a, b)| (a - b).abs()).sum::<f64>();
-    (mismatch as f64 / n, mae / n)
+    let (mut differ, mut far, mut sum) = (0usize, 0usize, 0.0);
+    for (a, b) in darkness.iter().zip(reference) {
+        let d = (i32::from(tone_of(*a, TONES)) - i32::from(tone_of(*b, TONES))).abs();
+        differ += usize::from(d > 0);
+        far += usize::from(d > 1);
+        sum += (a - b).abs();
+    }
+    (differ as f64 / n, far as f64 / n, sum / n)
 }
 
 fn resolve_at(scene: &Scene, detail: Detail, frame: Frame) -> Result<Model> {
     let mut s = scene.clone();
     s.defaults.detail = Some(detail);
-    halftone::resolve(&s, &ResolveOptions { frame, tones: TONES }).map_err(|e| anyhow::anyhow!("{e}"))
+    halftone::resolve(
+        &s,
+        &ResolveOptions {
+            frame,
+            tones: TONES,
+        },
+    )
+    .map_err(|e| anyhow::anyhow!("{e}"))
 }
 
 /// The span method's darkness mesh: view pass, light pass, scan, mesh.
 fn spans_mesh(model: &Model, view: &View, samples: u32) -> Vec<f64> {
     let renderer = halftone::render::Renderer::new(model, view);
-    let plan = if samples <= 1 { ScanPlan::cell_centres(LINES) } else { ScanPlan::per_row(LINES, samples) };
+    let plan = if samples <= 1 {
+        ScanPlan::cell_centres(LINES)
+    } else {
+        ScanPlan::per_row(LINES, samples)
+    };
     let spans = renderer.scan(&plan);
-    let sampling = if samples <= 1 { Sampling::Centre } else { Sampling::Area };
+    let sampling = if samples <= 1 {
+        Sampling::Centre
+    } else {
+        Sampling::Area
+    };
     let m = darkness_mesh(&spans, sampling);
-    (0..LINES).flat_map(|r| (0..COLUMNS).map(move |c| (r, c))).map(|(r, c)| m.get(c, r)).collect()
+    (0..LINES)
+        .flat_map(|r| (0..COLUMNS).map(move |c| (r, c)))
+        .map(|(r, c)| m.get(c, r))
+        .collect()
 }
 
 pub fn run(args: ChartArgs) -> Result<()> {
     let frame = Frame::printer(COLUMNS, LINES, 10.0, 6.0);
     let quick = args.quick;
     let min_time = if quick { 0.0 } else { args.min_time.max(0.0) };
-    let ref_n = if quick { 3 } else { 8 };
+    let ref_n = if quick { 3 } else { 16 };
     let span_samples: &[u32] = if quick { &[1, 4] } else { &[1, 2, 4, 8, 16] };
-    let details: &[u32] = if quick { &[8, 24] } else { &[6, 8, 12, 16, 24, 32, 48, 64, 96] };
+    let details: &[u32] = if quick {
+        &[8, 24]
+    } else {
+        &[6, 8, 12, 16, 24, 32, 48, 64, 96]
+    };
     let ray_n: &[u32] = if quick { &[1] } else { &[1, 2, 4] };
     let maps: &[(u32, f64, u32)] = if quick {
         &[(512, 1e-3, 1)]
@@ -126,8 +160,10 @@ pub fn run(args: ChartArgs) -> Result<()> {
     let per_scene = span_samples.len() + details.len() + 1 + ray_n.len() + maps.len() + 1;
     let bar = indicatif::ProgressBar::new((list.len() * per_scene) as u64);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        indicatif::ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} {msg}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let mut points: Vec<Point> = Vec::new();
     for (name, path) in &list {
@@ -138,13 +174,28 @@ pub fn run(args: ChartArgs) -> Result<()> {
         let reference = exact::Reference::new(&auto).darkness_mesh(&view, COLUMNS, LINES, ref_n);
         bar.inc(1);
         let mut push = |method, setting: String, planes, (seconds, mesh): (f64, Vec<f64>)| {
-            let (tone_mismatch, mean_abs_error) = score(&mesh, &reference);
-            points.push(Point { scene: name, method, setting, planes, seconds, tone_mismatch, mean_abs_error, pareto: false });
+            let (tone_mismatch, tone_far, mean_abs_error) = score(&mesh, &reference);
+            points.push(Point {
+                scene: name,
+                method,
+                setting,
+                planes,
+                seconds,
+                tone_mismatch,
+                tone_far,
+                mean_abs_error,
+                pareto: false,
+            });
         };
         let planes = auto.stats().planes;
         for &s in span_samples {
             bar.set_message(format!("{name}: spans, {s} samples/cell"));
-            push("umbra spans", format!("{s} samples/cell"), planes, measure(min_time, || spans_mesh(&auto, &view, s)));
+            push(
+                "umbra spans",
+                format!("{s} samples/cell"),
+                planes,
+                measure(min_time, || spans_mesh(&auto, &view, s)),
+            );
             bar.inc(1);
         }
         let has_curved = auto.polyhedra.iter().any(|p| p.curved.is_some());
@@ -154,59 +205,111 @@ pub fn run(args: ChartArgs) -> Result<()> {
                 continue;
             }
             bar.set_message(format!("{name}: spans, {d} facets around"));
-            let m = resolve_at(&scene, Detail::Fixed { around: d, bands: None }, frame)?;
+            let m = resolve_at(
+                &scene,
+                Detail::Fixed {
+                    around: d,
+                    bands: None,
+                },
+                frame,
+            )?;
             let samples = lineprinter::mesh::DEFAULT_SAMPLES;
-            push("umbra spans, fixed detail", format!("detail {d}"), m.stats().planes, measure(min_time, || spans_mesh(&m, &view, samples)));
+            push(
+                "umbra spans, fixed detail",
+                format!("detail {d}"),
+                m.stats().planes,
+                measure(min_time, || spans_mesh(&m, &view, samples)),
+            );
         }
         bar.set_message(format!("{name}: spans, detail auto"));
         if has_curved {
             let s = lineprinter::mesh::DEFAULT_SAMPLES;
-            push("umbra spans, detail auto", format!("auto, {s} samples/cell"), planes, measure(min_time, || spans_mesh(&auto, &view, s)));
+            push(
+                "umbra spans, detail auto",
+                format!("auto, {s} samples/cell"),
+                planes,
+                measure(min_time, || spans_mesh(&auto, &view, s)),
+            );
         }
         bar.inc(1);
         for &n in ray_n {
             bar.set_message(format!("{name}: ray casting, {} samples/cell", n * n));
-            let r = measure(min_time, || raycast::darkness_mesh(&auto, &view, COLUMNS, LINES, n));
+            let r = measure(min_time, || {
+                raycast::darkness_mesh(&auto, &view, COLUMNS, LINES, n)
+            });
             push("ray casting", format!("{} samples/cell", n * n), planes, r);
             bar.inc(1);
         }
         for &(res, bias, s) in maps {
             bar.set_message(format!("{name}: shadow map {res}, bias {bias}"));
-            let opts = shadowmap::ShadowMapOptions::DEFAULT.with_map_resolution(res).with_bias(bias).with_samples(s);
-            let r = measure(min_time, || shadowmap::render(&auto, &view, &opts).cell_darkness(COLUMNS as usize, LINES as usize));
-            push("z-buffer + shadow map", format!("map {res}, bias {bias:e}, {} samples/cell", s * s), planes, r);
+            let opts = shadowmap::ShadowMapOptions::DEFAULT
+                .with_map_resolution(res)
+                .with_bias(bias)
+                .with_samples(s);
+            let r = measure(min_time, || {
+                shadowmap::render(&auto, &view, &opts)
+                    .cell_darkness(COLUMNS as usize, LINES as usize)
+            });
+            push(
+                "z-buffer + shadow map",
+                format!("map {res}, bias {bias:e}, {} samples/cell", s * s),
+                planes,
+                r,
+            );
             bar.inc(1);
         }
     }
     bar.finish_and_clear();
     mark_pareto(&mut points);
-    let csv_path = args.csv.clone().unwrap_or_else(|| args.out.with_extension("csv"));
+    let csv_path = args
+        .csv
+        .clone()
+        .unwrap_or_else(|| args.out.with_extension("csv"));
     write_output(&csv_path, to_csv(&points).as_bytes())?;
     let svg = draw(&points).context("cannot draw the chart")?;
     write_output(&args.out, svg.as_bytes())?;
     println!("{}", summary(&points));
-    eprintln!("umbra: wrote {} and {}", args.out.display(), csv_path.display());
+    eprintln!(
+        "umbra: wrote {} and {}",
+        args.out.display(),
+        csv_path.display()
+    );
     Ok(())
 }
 
 /// Marks, per scene, the points no other point beats in both time and
 /// tone mismatch.
 fn mark_pareto(points: &mut [Point]) {
-    let snapshot: Vec<(&'static str, f64, f64)> = points.iter().map(|p| (p.scene, p.seconds, p.tone_mismatch)).collect();
+    let snapshot: Vec<(&'static str, f64, f64)> = points
+        .iter()
+        .map(|p| (p.scene, p.seconds, p.tone_mismatch))
+        .collect();
     for p in points.iter_mut() {
         p.pareto = !snapshot.iter().any(|&(s, t, e)| {
-            s == p.scene && t <= p.seconds && e <= p.tone_mismatch && (t < p.seconds || e < p.tone_mismatch)
+            s == p.scene
+                && t <= p.seconds
+                && e <= p.tone_mismatch
+                && (t < p.seconds || e < p.tone_mismatch)
         });
     }
 }
 
 fn to_csv(points: &[Point]) -> String {
-    let mut s = String::from("scene,method,setting,planes,seconds,tone_mismatch,mean_abs_error,pareto\n");
+    let mut s =
+        String::from("scene,method,setting,planes,seconds,tone_mismatch,tone_off_by_more_than_one,mean_abs_error,pareto\n");
     for p in points {
         let _ = writeln!(
             s,
-            "{},{},\"{}\",{},{:.6e},{:.6},{:.6},{}",
-            p.scene, p.method, p.setting, p.planes, p.seconds, p.tone_mismatch, p.mean_abs_error, p.pareto
+            "{},\"{}\",\"{}\",{},{:.6e},{:.6},{:.6},{:.6},{}",
+            p.scene,
+            p.method,
+            p.setting,
+            p.planes,
+            p.seconds,
+            p.tone_mismatch,
+            p.tone_far,
+            p.mean_abs_error,
+            p.pareto
         );
     }
     s
@@ -222,11 +325,13 @@ fn summary(points: &[Point]) -> String {
         }
         let _ = writeln!(
             s,
-            "  {:<28} {:<40} {:>10.3} ms  tones off {:>6.2}%  mean |error| {:.4}{}",
+            "  {:<28} {:<40} {:>5} planes {:>10.3} ms  tones off {:>6.2}% (by >1: {:>5.2}%)  mean |error| {:.4}{}",
             p.method,
             p.setting,
+            p.planes,
             p.seconds * 1e3,
             p.tone_mismatch * 100.0,
+            p.tone_far * 100.0,
             p.mean_abs_error,
             if p.pareto { "  (Pareto)" } else { "" }
         );
@@ -236,9 +341,15 @@ fn summary(points: &[Point]) -> String {
 
 const SERIES: [(&str, plotters::style::RGBColor); 4] = [
     ("umbra spans", plotters::style::RGBColor(200, 30, 30)),
-    ("umbra spans, fixed detail", plotters::style::RGBColor(230, 140, 20)),
+    (
+        "umbra spans, fixed detail",
+        plotters::style::RGBColor(230, 140, 20),
+    ),
     ("ray casting", plotters::style::RGBColor(30, 90, 200)),
-    ("z-buffer + shadow map", plotters::style::RGBColor(40, 150, 60)),
+    (
+        "z-buffer + shadow map",
+        plotters::style::RGBColor(40, 150, 60),
+    ),
 ];
 
 /// The floor of the log error axis: a point with no cell wrong is drawn
@@ -254,20 +365,42 @@ fn draw(points: &[Point]) -> Result<String> {
             v.dedup();
             v
         };
-        let root = SVGBackend::with_string(&mut svg, (560 * scenes.len().max(1) as u32, 520)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (560 * scenes.len().max(1) as u32, 520))
+            .into_drawing_area();
         root.fill(&WHITE)?;
         let panels = root.split_evenly((1, scenes.len().max(1)));
         for (panel, scene) in panels.iter().zip(&scenes) {
             let pts: Vec<&Point> = points.iter().filter(|p| p.scene == *scene).collect();
-            let tmin = pts.iter().map(|p| p.seconds).fold(f64::INFINITY, f64::min).max(1e-7) / 2.0;
-            let tmax = pts.iter().map(|p| p.seconds).fold(0.0, f64::max).max(tmin * 4.0) * 2.0;
-            let emax = pts.iter().map(|p| p.tone_mismatch).fold(0.0, f64::max).max(ERROR_FLOOR * 10.0) * 2.0;
+            let tmin = pts
+                .iter()
+                .map(|p| p.seconds)
+                .fold(f64::INFINITY, f64::min)
+                .max(1e-7)
+                / 2.0;
+            let tmax = pts
+                .iter()
+                .map(|p| p.seconds)
+                .fold(0.0, f64::max)
+                .max(tmin * 4.0)
+                * 2.0;
+            let emax = pts
+                .iter()
+                .map(|p| p.tone_mismatch)
+                .fold(0.0, f64::max)
+                .max(ERROR_FLOOR * 10.0)
+                * 2.0;
             let mut chart = ChartBuilder::on(panel)
-                .caption(format!("{scene}: time against accuracy (135 x 180, 20 tones)"), ("sans-serif", 16))
+                .caption(
+                    format!("{scene}: time against accuracy (135 x 180, 20 tones)"),
+                    ("sans-serif", 16),
+                )
                 .margin(12)
                 .x_label_area_size(42)
                 .y_label_area_size(60)
-                .build_cartesian_2d((tmin..tmax).log_scale(), (ERROR_FLOOR / 2.0..emax).log_scale())?;
+                .build_cartesian_2d(
+                    (tmin..tmax).log_scale(),
+                    (ERROR_FLOOR / 2.0..emax).log_scale(),
+                )?;
             chart
                 .configure_mesh()
                 .x_desc("time per render, s (log)")
@@ -279,7 +412,13 @@ fn draw(points: &[Point]) -> Result<String> {
                 let mut series: Vec<(f64, f64, String)> = pts
                     .iter()
                     .filter(|p| p.method == method)
-                    .map(|p| (p.seconds, p.tone_mismatch.max(ERROR_FLOOR), p.setting.clone()))
+                    .map(|p| {
+                        (
+                            p.seconds,
+                            p.tone_mismatch.max(ERROR_FLOOR),
+                            p.setting.clone(),
+                        )
+                    })
                     .collect();
                 if series.is_empty() {
                     continue;
@@ -298,13 +437,21 @@ fn draw(points: &[Point]) -> Result<String> {
                 chart.draw_series(series.iter().map(|(x, y, label)| {
                     EmptyElement::at((*x, *y))
                         + Circle::new((0, 0), 4, color.filled())
-                        + Text::new(short(label), (6, -12), ("sans-serif", 9).into_font().color(&color))
+                        + Text::new(
+                            short(label),
+                            (6, -12),
+                            ("sans-serif", 9).into_font().color(&color),
+                        )
                 }))?;
             }
             if let Some(a) = auto {
                 let style = ShapeStyle::from(&BLACK).stroke_width(2);
                 chart
-                    .draw_series(std::iter::once(Cross::new((a.seconds, a.tone_mismatch.max(ERROR_FLOOR)), 7, style)))?
+                    .draw_series(std::iter::once(Cross::new(
+                        (a.seconds, a.tone_mismatch.max(ERROR_FLOOR)),
+                        7,
+                        style,
+                    )))?
                     .label("detail auto (default)")
                     .legend(move |(x, y)| Cross::new((x + 9, y), 5, style));
             }
@@ -323,7 +470,11 @@ fn draw(points: &[Point]) -> Result<String> {
 
 /// A short label for a point: the setting without its unit words.
 fn short(setting: &str) -> String {
-    setting.replace(" samples/cell", "s").replace("detail ", "d").replace("bias ", "b").replace("map ", "m")
+    setting
+        .replace(" samples/cell", "s")
+        .replace("detail ", "d")
+        .replace("bias ", "b")
+        .replace("map ", "m")
 }
 
 #[cfg(test)]
@@ -338,6 +489,7 @@ mod tests {
             planes: 0,
             seconds: t,
             tone_mismatch: e,
+            tone_far: 0.0,
             mean_abs_error: 0.0,
             pareto: false,
         }
@@ -345,7 +497,13 @@ mod tests {
 
     #[test]
     fn pareto_front_per_scene() {
-        let mut pts = vec![p("a", 1.0, 0.5), p("a", 2.0, 0.1), p("a", 3.0, 0.2), p("b", 3.0, 0.2), p("a", 1.0, 0.5)];
+        let mut pts = vec![
+            p("a", 1.0, 0.5),
+            p("a", 2.0, 0.1),
+            p("a", 3.0, 0.2),
+            p("b", 3.0, 0.2),
+            p("a", 1.0, 0.5),
+        ];
         mark_pareto(&mut pts);
         let flags: Vec<bool> = pts.iter().map(|p| p.pareto).collect();
         assert_eq!(flags, vec![true, true, false, true, true]);
@@ -354,8 +512,14 @@ mod tests {
     #[test]
     fn score_counts_tone_changes() {
         let r = [0.0, 0.5, 0.97];
-        let (m, e) = score(&[0.0, 0.52, 0.5], &r);
+        let (m, far, e) = score(&[0.0, 0.52, 0.5], &r);
         assert!((m - 1.0 / 3.0).abs() < 1e-12);
+        assert!((far - 1.0 / 3.0).abs() < 1e-12);
+        let (m, far, _) = score(&[0.0, 0.5, 0.9], &r);
+        assert!(
+            (m - 1.0 / 3.0).abs() < 1e-12 && far == 0.0,
+            "0.9 is one tone below 0.97"
+        );
         assert!((e - (0.02 + 0.47) / 3.0).abs() < 1e-12);
     }
 }

@@ -61,7 +61,10 @@ pub fn run(args: EmulateArgs) -> Result<()> {
 }
 
 fn detect(path: &std::path::Path) -> Result<Input> {
-    let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase());
     if let Some(e) = ext.as_deref() {
         if matches!(e, "hpgl" | "hpg" | "plt" | "hgl") {
             return Ok(Input::Hpgl);
@@ -73,9 +76,15 @@ fn detect(path: &std::path::Path) -> Result<Input> {
     let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
     let head = String::from_utf8_lossy(&bytes[..bytes.len().min(64)]).to_ascii_uppercase();
     let head = head.trim_start();
-    Ok(if head.starts_with("IN") || head.starts_with("PU") || head.starts_with("SP") || head.starts_with("DF") {
-        Input::Hpgl
-    } else {
-        Input::Asa
-    })
+    Ok(
+        if head.starts_with("IN")
+            || head.starts_with("PU")
+            || head.starts_with("SP")
+            || head.starts_with("DF")
+        {
+            Input::Hpgl
+        } else {
+            Input::Asa
+        },
+    )
 }

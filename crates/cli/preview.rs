@@ -106,7 +106,10 @@ pub fn parse(path: Option<&Path>) -> (Result<Scene>, Vec<PathBuf>) {
 /// Renders a parsed scene for both devices. `name` is used in resolution
 /// errors that have no location of their own.
 pub fn render(scene: &Scene, name: &str, parse_time: Duration) -> Result<Rendered> {
-    let mut times = Times { parse: parse_time, ..Times::default() };
+    let mut times = Times {
+        parse: parse_time,
+        ..Times::default()
+    };
     let resolve = |frame: Frame, tones: u32| {
         halftone::resolve(scene, &ResolveOptions { frame, tones }).map_err(|e| {
             if e.location.is_some() {
@@ -130,17 +133,31 @@ pub fn render(scene: &Scene, name: &str, parse_time: Duration) -> Result<Rendere
     times.render = t.elapsed();
 
     let t = Instant::now();
-    let mesh = lineprinter::tone_mesh(&spans, &MeshOptions::for_samples(PRINT_TONES, DEFAULT_SAMPLES));
+    let mesh = lineprinter::tone_mesh(
+        &spans,
+        &MeshOptions::for_samples(PRINT_TONES, DEFAULT_SAMPLES),
+    );
     let mut asa = Vec::new();
-    lineprinter::write_asa(&mut asa, &mesh, &Ramp::overstrike(PRINT_TONES), &AsaOptions::default())?;
+    lineprinter::write_asa(
+        &mut asa,
+        &mesh,
+        &Ramp::overstrike(PRINT_TONES),
+        &AsaOptions::default(),
+    )?;
     let (doc, _) = AsaDocument::parse(&asa, PRINT_COLUMNS as usize);
-    let emulator = EmulatorOptions::DEFAULT.with_cpi(PRINT_CPI).with_lpi(PRINT_LPI);
+    let emulator = EmulatorOptions::DEFAULT
+        .with_cpi(PRINT_CPI)
+        .with_lpi(PRINT_LPI);
     let png = lineprinter::render_page(&doc, &emulator)?.encode_png()?;
     times.print = t.elapsed();
 
     let t = Instant::now();
     let view = View::new(&plot_model.camera, plot_frame);
-    let drawing = plotter::plot(&plot_model, &view, &PlotOptions::DEFAULT.with_tones(PLOT_TONES));
+    let drawing = plotter::plot(
+        &plot_model,
+        &view,
+        &PlotOptions::DEFAULT.with_tones(PLOT_TONES),
+    );
     let svg = svg::to_bytes(&drawing);
     times.plot = t.elapsed();
 
@@ -203,7 +220,11 @@ pub fn base64(bytes: &[u8]) -> String {
     const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
     for chunk in bytes.chunks(3) {
-        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
         let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
         for i in 0..4 {
             if i <= chunk.len() {
@@ -253,7 +274,10 @@ fn inline_svg(r: &Rendered) -> String {
     penup.push_str("</g>\n");
     let body = text.trim_end();
     let body = body.strip_suffix("</svg>").unwrap_or(body);
-    format!("{}{penup}</svg>", body.replacen("<svg ", "<svg id=\"plot\" ", 1))
+    format!(
+        "{}{penup}</svg>",
+        body.replacen("<svg ", "<svg id=\"plot\" ", 1)
+    )
 }
 
 /// What the page is for.
@@ -262,7 +286,10 @@ pub enum Mode<'a> {
     File,
     /// Served by `--serve`: the render `version`, the scene error if the
     /// last render failed; the page polls `/version` and reloads itself.
-    Serve { version: u64, error: Option<&'a str> },
+    Serve {
+        version: u64,
+        error: Option<&'a str>,
+    },
 }
 
 const STYLE: &str = r#"
@@ -411,9 +438,9 @@ pub fn page(title: &str, rendered: Option<&Rendered>, mode: &Mode<'_>) -> String
             ms(t.plot)
         );
     }
-    let _ = write!(h, "<script>{SCRIPT}</script>\n");
+    let _ = writeln!(h, "<script>{SCRIPT}</script>");
     if let Mode::Serve { .. } = mode {
-        let _ = write!(h, "<script>{LIVE_SCRIPT}</script>\n");
+        let _ = writeln!(h, "<script>{LIVE_SCRIPT}</script>");
     }
     h.push_str("</body>\n</html>\n");
     h
@@ -429,12 +456,26 @@ pub fn title(path: Option<&Path>) -> String {
 /// `xdg-open`. Failure is a warning.
 pub fn open_in_browser(target: &str) {
     let mut candidates: Vec<String> = std::env::var("BROWSER")
-        .map(|b| b.split(':').filter(|s| !s.trim().is_empty()).map(str::to_string).collect())
+        .map(|b| {
+            b.split(':')
+                .filter(|s| !s.trim().is_empty())
+                .map(str::to_string)
+                .collect()
+        })
         .unwrap_or_default();
-    candidates.push(if cfg!(target_os = "macos") { "open" } else { "xdg-open" }.to_string());
+    candidates.push(
+        if cfg!(target_os = "macos") {
+            "open"
+        } else {
+            "xdg-open"
+        }
+        .to_string(),
+    );
     for c in &candidates {
         let mut words = c.split_whitespace();
-        let Some(program) = words.next() else { continue };
+        let Some(program) = words.next() else {
+            continue;
+        };
         let spawned = std::process::Command::new(program)
             .args(words)
             .arg(target)
@@ -446,7 +487,10 @@ pub fn open_in_browser(target: &str) {
             return;
         }
     }
-    eprintln!("umbra: warning: cannot open {target} in a browser (tried {}); open it yourself", candidates.join(", "));
+    eprintln!(
+        "umbra: warning: cannot open {target} in a browser (tried {}); open it yourself",
+        candidates.join(", ")
+    );
 }
 
 pub fn run(args: PreviewArgs) -> Result<()> {
@@ -499,9 +543,17 @@ mod tests {
     #[test]
     fn pen_up_moves_add_up_to_the_plotters_pen_up_distance() {
         let r = default_render();
-        let total: f64 = r.pen_up.iter().map(|(a, b)| ((a.u - b.u).powi(2) + (a.v - b.v).powi(2)).sqrt()).sum();
+        let total: f64 = r
+            .pen_up
+            .iter()
+            .map(|(a, b)| ((a.u - b.u).powi(2) + (a.v - b.v).powi(2)).sqrt())
+            .sum();
         assert!(!r.pen_up.is_empty());
-        assert!((total - r.pen_up_mm).abs() <= 1e-6 * r.pen_up_mm.max(1.0), "{total} vs {}", r.pen_up_mm);
+        assert!(
+            (total - r.pen_up_mm).abs() <= 1e-6 * r.pen_up_mm.max(1.0),
+            "{total} vs {}",
+            r.pen_up_mm
+        );
     }
 
     #[test]
@@ -511,13 +563,19 @@ mod tests {
         assert!(html.contains("umbra preview: t&lt;x&gt;"));
         assert!(html.contains("<svg id=\"plot\" "));
         assert!(html.contains("id=\"penup\""));
-        assert!(html.contains("data:image/png;base64,iVBORw0KGgo"), "PNG signature in base64");
+        assert!(
+            html.contains("data:image/png;base64,iVBORw0KGgo"),
+            "PNG signature in base64"
+        );
         assert!(!html.contains("<?xml"));
         for (t, _) in &r.layers {
             assert!(html.contains(&format!("data-layer=\"tone{t}\"")));
             assert!(html.contains(&format!("id=\"tone{t}\"")));
         }
-        assert!(!html.contains("fetch("), "a file page does not poll a server");
+        assert!(
+            !html.contains("fetch("),
+            "a file page does not poll a server"
+        );
         let svg = String::from_utf8(r.svg.clone()).unwrap();
         let paths = svg.matches("<path").count();
         let strokes: usize = r.layers.iter().map(|(_, n)| n).sum();
@@ -528,7 +586,14 @@ mod tests {
 
     #[test]
     fn a_served_page_shows_the_error_and_polls() {
-        let html = page("s", None, &Mode::Serve { version: 7, error: Some("a.scene:3:4: bad <token>") });
+        let html = page(
+            "s",
+            None,
+            &Mode::Serve {
+                version: 7,
+                error: Some("a.scene:3:4: bad <token>"),
+            },
+        );
         assert!(html.contains("data-version=\"7\""));
         assert!(html.contains("a.scene:3:4: bad &lt;token&gt;"));
         assert!(html.contains("fetch(\"/version\""));

@@ -40,9 +40,15 @@ pub struct SceneArgs {
 pub fn check(args: CheckArgs) -> Result<()> {
     let model = load_model(args.scene.as_deref(), &ResolveOptions::default())?;
     let s = model.stats();
-    println!("polyhedra {}\nvertices {}\nplanes {}", s.polyhedra, s.vertices, s.planes);
+    println!(
+        "polyhedra {}\nvertices {}\nplanes {}",
+        s.polyhedra, s.vertices, s.planes
+    );
     if s.lines > 0 {
-        println!("lines-in-space {} (counted among the polyhedra, 2 vertices each, as Table 1 counts)", s.lines);
+        println!(
+            "lines-in-space {} (counted among the polyhedra, 2 vertices each, as Table 1 counts)",
+            s.lines
+        );
     }
     Ok(())
 }
@@ -53,7 +59,10 @@ pub fn scene(args: SceneArgs) -> Result<()> {
         Device::Plotter => (Frame::PLOTTER, 10),
     };
     let tones = args.tones.unwrap_or(default_tones);
-    anyhow::ensure!((2..=256).contains(&tones), "--tones must be between 2 and 256, not {tones}");
+    anyhow::ensure!(
+        (2..=256).contains(&tones),
+        "--tones must be between 2 and 256, not {tones}"
+    );
     let model = load_model(args.scene.as_deref(), &ResolveOptions { frame, tones })?;
     let view = View::new(&model.camera, frame);
     let v3 = |v: halftone::Vec3| json!([v.x, v.y, v.z]);
@@ -89,5 +98,8 @@ pub fn scene(args: SceneArgs) -> Result<()> {
     let _ = args.json; // JSON is the only machine format; the flag is the contract's spelling.
     let mut text = serde_json::to_string_pretty(&doc)?;
     text.push('\n');
-    write_output(args.output.as_deref().unwrap_or(std::path::Path::new("-")), text.as_bytes())
+    write_output(
+        args.output.as_deref().unwrap_or(std::path::Path::new("-")),
+        text.as_bytes(),
+    )
 }

@@ -50,13 +50,21 @@ struct State {
 
 impl State {
     fn new(title: &str) -> State {
-        let mut s = State { version: 0, good: None, error: None, page: Arc::new(Vec::new()) };
+        let mut s = State {
+            version: 0,
+            good: None,
+            error: None,
+            page: Arc::new(Vec::new()),
+        };
         s.rebuild(title);
         s
     }
 
     fn rebuild(&mut self, title: &str) {
-        let mode = Mode::Serve { version: self.version, error: self.error.as_deref() };
+        let mode = Mode::Serve {
+            version: self.version,
+            error: self.error.as_deref(),
+        };
         self.page = Arc::new(preview::page(title, self.good.as_ref(), &mode).into_bytes());
     }
 
@@ -106,7 +114,10 @@ fn render(scene: Option<&Path>) -> (Result<Rendered>, Vec<PathBuf>) {
     let t = Instant::now();
     let (result, sources) = preview::load_and_render(scene);
     match &result {
-        Ok(_) => eprintln!("umbra: rendered in {:.0} ms", t.elapsed().as_secs_f64() * 1000.0),
+        Ok(_) => eprintln!(
+            "umbra: rendered in {:.0} ms",
+            t.elapsed().as_secs_f64() * 1000.0
+        ),
         Err(e) => eprintln!("umbra: scene error (the last good picture stays): {e:#}"),
     }
     (result, sources)
@@ -117,7 +128,9 @@ pub fn run(scene: Option<PathBuf>, port: u16, open: bool) -> Result<()> {
     let title = preview::title(scene.as_deref());
     let listener = TcpListener::bind(("127.0.0.1", port))
         .with_context(|| format!("cannot listen on 127.0.0.1:{port}"))?;
-    let addr = listener.local_addr().context("cannot read the listening address")?;
+    let addr = listener
+        .local_addr()
+        .context("cannot read the listening address")?;
     let state = Arc::new(Mutex::new(State::new(&title)));
     let (result, mut sources) = render(scene.as_deref());
     lock(&state).update(&title, result);
@@ -158,7 +171,9 @@ pub fn run(scene: Option<PathBuf>, port: u16, open: bool) -> Result<()> {
     let url = format!("http://{addr}/");
     {
         let mut out = std::io::stdout().lock();
-        writeln!(out, "{url}").and_then(|_| out.flush()).context("cannot write to standard output")?;
+        writeln!(out, "{url}")
+            .and_then(|_| out.flush())
+            .context("cannot write to standard output")?;
     }
     eprintln!("umbra: serving the preview of {title} at {url} (Ctrl-C stops)");
     if open {
@@ -187,7 +202,9 @@ pub fn run(scene: Option<PathBuf>, port: u16, open: bool) -> Result<()> {
 }
 
 fn lock(state: &Mutex<State>) -> std::sync::MutexGuard<'_, State> {
-    state.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+    state
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
 /// Reads the request head: up to and including the blank line.
@@ -219,27 +236,46 @@ pub struct Answer {
 }
 
 fn answer(status: u16, content_type: &'static str, body: Vec<u8>) -> Answer {
-    Answer { status, content_type, body: Arc::new(body), extra: &[] }
+    Answer {
+        status,
+        content_type,
+        body: Arc::new(body),
+        extra: &[],
+    }
 }
 
 /// The routing table. `target` is the request target as sent.
 fn route(method: &str, target: &str, state: &Mutex<State>) -> Answer {
     if method != "GET" && method != "HEAD" {
-        return Answer { extra: &[("Allow", "GET, HEAD")], ..answer(405, "text/plain", b"method not allowed\n".to_vec()) };
+        return Answer {
+            extra: &[("Allow", "GET, HEAD")],
+            ..answer(405, "text/plain", b"method not allowed\n".to_vec())
+        };
     }
     let path = target.split_once('?').map_or(target, |(p, _)| p);
     let s = lock(state);
     match path {
-        "/" | "/index.html" => {
-            Answer { status: 200, content_type: "text/html; charset=utf-8", body: Arc::clone(&s.page), extra: &[] }
-        }
+        "/" | "/index.html" => Answer {
+            status: 200,
+            content_type: "text/html; charset=utf-8",
+            body: Arc::clone(&s.page),
+            extra: &[],
+        },
         "/plot.svg" => match &s.good {
             Some(r) => answer(200, "image/svg+xml", r.svg.clone()),
-            None => answer(503, "text/plain", b"no picture yet: the scene has an error\n".to_vec()),
+            None => answer(
+                503,
+                "text/plain",
+                b"no picture yet: the scene has an error\n".to_vec(),
+            ),
         },
         "/page.png" => match &s.good {
             Some(r) => answer(200, "image/png", r.png.clone()),
-            None => answer(503, "text/plain", b"no picture yet: the scene has an error\n".to_vec()),
+            None => answer(
+                503,
+                "text/plain",
+                b"no picture yet: the scene has an error\n".to_vec(),
+            ),
         },
         "/version" => answer(200, "application/json", s.version_json()),
         "/favicon.ico" => answer(204, "text/plain", Vec::new()),
@@ -249,20 +285,35 @@ fn route(method: &str, target: &str, state: &Mutex<State>) -> Answer {
 
 fn handle(stream: &mut TcpStream, state: &Mutex<State>) -> std::io::Result<()> {
     let Some(head) = read_head(stream)? else {
-        return respond(stream, false, 431, "text/plain", b"request head too large\n", &[]);
+        return respond(
+            stream,
+            false,
+            431,
+            "text/plain",
+            b"request head too large\n",
+            &[],
+        );
     };
     let text = String::from_utf8_lossy(&head);
     let line = text.lines().next().unwrap_or("");
     let mut parts = line.split(' ');
     let (method, target, version) = (parts.next(), parts.next(), parts.next());
-    let (Some(method), Some(target), Some(version), None) = (method, target, version, parts.next()) else {
+    let (Some(method), Some(target), Some(version), None) = (method, target, version, parts.next())
+    else {
         return respond(stream, false, 400, "text/plain", b"bad request\n", &[]);
     };
     if !version.starts_with("HTTP/1.") || !target.starts_with('/') {
         return respond(stream, false, 400, "text/plain", b"bad request\n", &[]);
     }
     let a = route(method, target, state);
-    respond(stream, method == "HEAD", a.status, a.content_type, &a.body, a.extra)
+    respond(
+        stream,
+        method == "HEAD",
+        a.status,
+        a.content_type,
+        &a.body,
+        a.extra,
+    )
 }
 
 fn reason(status: u16) -> &'static str {
@@ -331,7 +382,15 @@ mod tests {
         assert_eq!(route("HEAD", "/index.html", &s).status, 200);
         assert_eq!(route("GET", "/version?x=1", &s).status, 200);
         assert_eq!(route("GET", "/favicon.ico", &s).status, 204);
-        for bad in ["/../Cargo.toml", "/etc/passwd", "/%2e%2e/x", "//", "/plot.svg/", "/Cargo.toml", "/index.html/.."] {
+        for bad in [
+            "/../Cargo.toml",
+            "/etc/passwd",
+            "/%2e%2e/x",
+            "//",
+            "/plot.svg/",
+            "/Cargo.toml",
+            "/index.html/..",
+        ] {
             assert_eq!(route("GET", bad, &s).status, 404, "{bad}");
         }
         for m in ["POST", "PUT", "DELETE", "OPTIONS", "get"] {
@@ -371,6 +430,10 @@ mod tests {
         let one = fingerprint(&files);
         assert_ne!(one, missing);
         std::fs::write(&f, "two").unwrap();
-        assert_ne!(fingerprint(&files), one, "same size, same mtime granularity: the hash differs");
+        assert_ne!(
+            fingerprint(&files),
+            one,
+            "same size, same mtime granularity: the hash differs"
+        );
     }
 }

@@ -60,12 +60,25 @@ pub fn hpgl_reader(data: &[u8]) {
         return;
     };
     let points: usize = plot.strokes.iter().map(|s| s.points.len()).sum();
-    assert!(points <= data.len() + 1, "{points} points from {} bytes", data.len());
+    assert!(
+        points <= data.len() + 1,
+        "{points} points from {} bytes",
+        data.len()
+    );
     assert!(points <= hpgl::MAX_POINTS, "{points} points: over the cap");
-    assert!(warnings.len() <= hpgl::MAX_WARNINGS, "{} warnings", warnings.len());
+    assert!(
+        warnings.len() <= hpgl::MAX_WARNINGS,
+        "{} warnings",
+        warnings.len()
+    );
     for s in &plot.strokes {
         assert!(!s.points.is_empty(), "an empty stroke");
-        assert!(s.points.iter().all(|&(x, y)| x.is_finite() && y.is_finite()), "a coordinate is not finite: {s:?}");
+        assert!(
+            s.points
+                .iter()
+                .all(|&(x, y)| x.is_finite() && y.is_finite()),
+            "a coordinate is not finite: {s:?}"
+        );
     }
 }
 
@@ -100,7 +113,11 @@ pub fn random_scene_text(data: &[u8]) -> String {
     let ground = b.byte() % 4 != 0;
     let n = 1 + b.byte() % 6;
     let mut s = String::new();
-    let (az, el, dist) = (b.range(0.0, 360.0), b.range(if ground { 5.0 } else { -80.0 }, 80.0), b.range(9.0, 25.0));
+    let (az, el, dist) = (
+        b.range(0.0, 360.0),
+        b.range(if ground { 5.0 } else { -80.0 }, 80.0),
+        b.range(9.0, 25.0),
+    );
     let (az, el) = (az.to_radians(), el.to_radians());
     let centre = (3.0, 1.5, 0.6);
     let eye = (
@@ -108,14 +125,22 @@ pub fn random_scene_text(data: &[u8]) -> String {
         centre.1 + dist * el.cos() * az.sin(),
         centre.2 + dist * el.sin(),
     );
-    let look = (centre.0 + b.range(-2.0, 2.0), centre.1 + b.range(-1.0, 1.0), centre.2 + b.range(-0.5, 0.5));
+    let look = (
+        centre.0 + b.range(-2.0, 2.0),
+        centre.1 + b.range(-1.0, 1.0),
+        centre.2 + b.range(-0.5, 0.5),
+    );
     let fov = b.range(25.0, 90.0);
     let _ = writeln!(
         s,
         "camera {{ eye {:.9} {:.9} {:.9}  look_at {:.9} {:.9} {:.9}  fov {fov:.6} }}",
         eye.0, eye.1, eye.2, look.0, look.1, look.2
     );
-    let (laz, lel) = (b.range(0.0, 360.0).to_radians(), b.range(if ground { 0.05 } else { -89.0 }, 89.9).to_radians());
+    let (laz, lel) = (
+        b.range(0.0, 360.0).to_radians(),
+        b.range(if ground { 0.05 } else { -89.0 }, 89.9)
+            .to_radians(),
+    );
     let _ = writeln!(
         s,
         "light {{ direction {:.9} {:.9} {:.9} }}",
@@ -133,7 +158,11 @@ pub fn random_scene_text(data: &[u8]) -> String {
         let (x, y) = (cx + b.range(-0.5, 0.5), cy + b.range(-0.5, 0.5));
         // On the ground (a zero byte is common), floating, or anywhere
         // without ground.
-        let z = if ground { (b.range(-0.6, 1.4)).max(0.0) } else { b.range(-1.5, 1.5) };
+        let z = if ground {
+            (b.range(-0.6, 1.4)).max(0.0)
+        } else {
+            b.range(-1.5, 1.5)
+        };
         let k = b.range(0.0, 1.0);
         let turn = b.range(0.0, 180.0);
         match b.byte() % 4 {
@@ -158,7 +187,11 @@ pub fn random_scene_text(data: &[u8]) -> String {
             _ => {
                 // A box on a box: they share the plane of the lower top.
                 let (sx, sy, sz) = (b.range(0.5, 1.4), b.range(0.5, 1.4), b.range(0.2, 1.0));
-                let (tx, ty, tz) = (sx * b.range(0.2, 1.0), sy * b.range(0.2, 1.0), b.range(0.2, 1.0));
+                let (tx, ty, tz) = (
+                    sx * b.range(0.2, 1.0),
+                    sy * b.range(0.2, 1.0),
+                    b.range(0.2, 1.0),
+                );
                 let _ = writeln!(
                     s,
                     "group {{ box {{ size {sx:.6} {sy:.6} {sz:.6} }}  box {{ size {tx:.6} {ty:.6} {tz:.6}  at 0 0 {sz:.6} }}  rotate {turn:.6} about z  at {x:.6} {y:.6} {z:.6}  k {k:.4} }}"
@@ -187,7 +220,12 @@ pub fn random_scene(data: &[u8]) {
     let view = View::new(&model.camera, frame);
     // A few cell-centre scanlines and a few at byte-chosen positions.
     let mut lines: Vec<f64> = (0..12).map(|i| i as f64 * 15.0 + 7.5).collect();
-    lines.extend(data.iter().rev().take(6).map(|&x| x as f64 * frame.height / 256.0 + 0.25));
+    lines.extend(
+        data.iter()
+            .rev()
+            .take(6)
+            .map(|&x| x as f64 * frame.height / 256.0 + 0.25),
+    );
     lines.sort_by(f64::total_cmp);
     lines.dedup();
     let plan = ScanPlan { lines };

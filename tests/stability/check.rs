@@ -14,6 +14,13 @@
 //! edges) and the oracle (a ray per point) may round to different sides.
 //! The perpendicular distance matters for edges nearly parallel to the
 //! scanline, whose crossing moves far along the line for a tiny change.
+//!
+//! The spans of one scanline cannot show boundaries that run along it or
+//! end just above or below it (an edge along the scanline, a vertex on it).
+//! So a point where span and oracle disagree is also excused, and counted
+//! as `near_oracle_boundary`, when the oracle's own answer changes within
+//! [`BOUNDARY`] of it ([`near_oracle_boundary`]). Any other disagreement is
+//! an error.
 
 use halftone::raycast;
 use halftone::{Light, Model, Span, Spans, Surface, View};
@@ -54,14 +61,21 @@ impl Rng {
 /// light state (background 0, shade and shadow 1, lit with cos > 0).
 pub fn check_spans(spans: &Spans, plan: &[f64]) -> Result<(), String> {
     if spans.lines != plan {
-        return Err(format!("{} scanlines rendered for a plan of {}", spans.lines.len(), plan.len()));
+        return Err(format!(
+            "{} scanlines rendered for a plan of {}",
+            spans.lines.len(),
+            plan.len()
+        ));
     }
     if spans.starts.len() != plan.len() + 1
         || spans.starts.first() != Some(&0)
         || spans.starts.last() != Some(&spans.spans.len())
         || spans.starts.windows(2).any(|w| w[0] > w[1])
     {
-        return Err(format!("bad scanline index: starts {:?}", &spans.starts[..spans.starts.len().min(8)]));
+        return Err(format!(
+            "bad scanline index: starts {:?}",
+            &spans.starts[..spans.starts.len().min(8)]
+        ));
     }
     if !(spans.width.is_finite() && spans.width > 0.0) {
         return Err(format!("bad frame width {}", spans.width));
@@ -136,6 +150,26 @@ pub fn boundary_distance(s: &[Span], k: usize, u: f64, v: f64, width: f64) -> f6
     d
 }
 
+/// Whether the oracle's answer changes within [`BOUNDARY`] of `(u, v)`: at
+/// one of the four points [`BOUNDARY`] away along u and v, it sees another
+/// surface, light state or darkness. This catches the boundaries that the
+/// spans of one scanline cannot show: an edge along the scanline, a vertex
+/// just above or below it.
+pub fn near_oracle_boundary(model: &Model, view: &View, u: f64, v: f64) -> bool {
+    let o = raycast::sample(model, view, u, v);
+    [
+        (BOUNDARY, 0.0),
+        (-BOUNDARY, 0.0),
+        (0.0, BOUNDARY),
+        (0.0, -BOUNDARY),
+    ]
+    .into_iter()
+    .any(|(du, dv)| {
+        let p = raycast::sample(model, view, u + du, v + dv);
+        p.surface != o.surface || p.light != o.light || (p.darkness - o.darkness).abs() > 1e-9
+    })
+}
+
 /// The span covering `u` on scanline `i`, with its index.
 pub fn span_at(spans: &Spans, i: usize, u: f64) -> (usize, &Span) {
     let (_, s) = spans.line(i);
@@ -150,6 +184,9 @@ pub struct Agreement {
     pub checked: usize,
     /// Points within [`BOUNDARY`] of a span boundary, not compared.
     pub near_boundary: usize,
+    /// Points where span and oracle disagree within [`BOUNDARY`] of a
+    /// boundary the oracle sees ([`near_oracle_boundary`]), excused.
+    pub near_oracle_boundary: usize,
 }
 
 impl Agreement {
@@ -157,6 +194,12 @@ impl Agreement {
     pub fn add(&mut self, other: Agreement) {
         self.checked += other.checked;
         self.near_boundary += other.near_boundary;
+        self.near_oracle_boundary += other.near_oracle_boundary;
+    }
+
+    /// All points not compared.
+    pub fn skipped(&self) -> usize {
+        self.near_boundary + self.near_oracle_boundary
     }
 }
 
@@ -183,6 +226,10 @@ pub fn agree_line(
             (a, b) => a == b,
         };
         if o.surface != sp.surface || !same_light || (o.darkness - sp.darkness).abs() > 1e-9 {
+            if near_oracle_boundary(model, view, u, v) {
+                tally.near_oracle_boundary += 1;
+                continue;
+            }
             return Err(format!(
                 "disagreement at line {i} (v = {v}), u = {u}:\n  oracle {o:?}\n  span   {sp:?}\n  line:\n{}",
                 compact(s)
@@ -196,7 +243,14 @@ pub fn agree_line(
 /// Compares the spans with the oracle at `columns` evenly spaced points of
 /// every scanline (the cell centres when `columns` is the frame width in
 /// cells) plus `extra` seeded random points per scanline.
-pub fn agree(model: &Model, view: &View, spans: &Spans, columns: usize, extra: usize, rng: &mut Rng) -> Result<Agreement, String> {
+pub fn agree(
+    model: &Model,
+    view: &View,
+    spans: &Spans,
+    columns: usize,
+    extra: usize,
+    rng: &mut Rng,
+) -> Result<Agreement, String> {
     let mut tally = Agreement::default();
     let w = spans.width;
     for i in 0..spans.len() {
@@ -212,7 +266,12 @@ pub fn agree(model: &Model, view: &View, spans: &Spans, columns: usize, extra: u
 /// One line per span, for failure messages.
 pub fn compact(s: &[Span]) -> String {
     s.iter()
-        .map(|sp| format!("    {:>14.8} .. {:>14.8}  {:?}  {:?}", sp.x0, sp.x1, sp.surface, sp.light))
+        .map(|sp| {
+            format!(
+                "    {:>14.8} .. {:>14.8}  {:?}  {:?}",
+                sp.x0, sp.x1, sp.surface, sp.light
+            )
+        })
         .collect::<Vec<_>>()
         .join("\n")
 }

@@ -14,9 +14,46 @@ const RUNS: usize = 2_000;
 /// Words a mutation may insert: the scene language's and HP-GL's tokens
 /// and hard numbers.
 const WORDS: [&str; 40] = [
-    "{", "}", "\"", ";", ",", " ", "\n", "#", "box", "sphere", "cylinder", "cone", "hull", "polyhedron", "group",
-    "repeat", "grid", "use", "define", "camera", "light", "ground", "eye", "look_at", "size", "radius", "detail",
-    "count", "step", "rotate", "about", "scale", "0", "-1", "1e308", "1e-320", "1e12", "999999999", "PD", "SC",
+    "{",
+    "}",
+    "\"",
+    ";",
+    ",",
+    " ",
+    "\n",
+    "#",
+    "box",
+    "sphere",
+    "cylinder",
+    "cone",
+    "hull",
+    "polyhedron",
+    "group",
+    "repeat",
+    "grid",
+    "use",
+    "define",
+    "camera",
+    "light",
+    "ground",
+    "eye",
+    "look_at",
+    "size",
+    "radius",
+    "detail",
+    "count",
+    "step",
+    "rotate",
+    "about",
+    "scale",
+    "0",
+    "-1",
+    "1e308",
+    "1e-320",
+    "1e12",
+    "999999999",
+    "PD",
+    "SC",
 ];
 
 /// Mutates `seed` with one to four random edits.
@@ -100,7 +137,10 @@ fn run_regressions(target: &str, body: fn(&[u8])) -> usize {
 /// Seed texts of the scene language: the stability scenes and the
 /// language fixtures that exist.
 fn scene_seeds() -> Vec<Vec<u8>> {
-    let mut seeds: Vec<Vec<u8>> = super::SCENES.iter().map(|(_, t)| t.as_bytes().to_vec()).collect();
+    let mut seeds: Vec<Vec<u8>> = super::SCENES
+        .iter()
+        .map(|(_, t)| t.as_bytes().to_vec())
+        .collect();
     for f in ["primitives", "generators", "transforms", "polyhedron_hull"] {
         if let Ok(t) = std::fs::read(root().join("fixtures/lang").join(format!("{f}.scene"))) {
             seeds.push(t);
@@ -159,7 +199,12 @@ fn random_scene_on_seeded_bytes_and_regressions() {
     for _ in 0..RUNS {
         let input = random_bytes(&mut rng, 64, None);
         let text = targets::random_scene_text(&input);
-        if halftone::resolve(&halftone::parse_str(&text, Path::new("r.scene")).unwrap(), &Default::default()).is_ok() {
+        if halftone::resolve(
+            &halftone::parse_str(&text, Path::new("r.scene")).unwrap(),
+            &Default::default(),
+        )
+        .is_ok()
+        {
             resolved += 1;
         }
         targets::random_scene(&input);

@@ -28,21 +28,34 @@ pub const SCENES: [(&str, &str); 14] = [
     ("touch_edge.scene", include_str!("touch_edge.scene")),
     ("touch_vertex.scene", include_str!("touch_vertex.scene")),
     ("coplanar_faces.scene", include_str!("coplanar_faces.scene")),
-    ("scanline_vertex.scene", include_str!("scanline_vertex.scene")),
+    (
+        "scanline_vertex.scene",
+        include_str!("scanline_vertex.scene"),
+    ),
     ("edge_on.scene", include_str!("edge_on.scene")),
     ("light_parallel.scene", include_str!("light_parallel.scene")),
     ("light_grazing.scene", include_str!("light_grazing.scene")),
     ("eye_close.scene", include_str!("eye_close.scene")),
-    ("frame_and_behind.scene", include_str!("frame_and_behind.scene")),
+    (
+        "frame_and_behind.scene",
+        include_str!("frame_and_behind.scene"),
+    ),
     ("cyclic_overlap.scene", include_str!("cyclic_overlap.scene")),
-    ("stacked_shadows.scene", include_str!("stacked_shadows.scene")),
+    (
+        "stacked_shadows.scene",
+        include_str!("stacked_shadows.scene"),
+    ),
     ("scale_small.scene", include_str!("scale_small.scene")),
     ("scale_large.scene", include_str!("scale_large.scene")),
 ];
 
 /// The text of the stability scene `name`.
 pub fn text(name: &str) -> &'static str {
-    SCENES.iter().find(|(n, _)| *n == name).map(|(_, t)| *t).unwrap_or_else(|| panic!("no stability scene {name}"))
+    SCENES
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, t)| *t)
+        .unwrap_or_else(|| panic!("no stability scene {name}"))
 }
 
 /// Parses the stability scene `name`.
@@ -53,11 +66,15 @@ pub fn parse(name: &str) -> Scene {
 
 /// Parses and resolves the stability scene `name` for a device frame.
 pub fn load(name: &str, frame: Frame, tones: u32) -> Model {
-    halftone::resolve(&parse(name), &ResolveOptions { frame, tones }).unwrap_or_else(|e| panic!("{name} does not resolve: {e}"))
+    halftone::resolve(&parse(name), &ResolveOptions { frame, tones })
+        .unwrap_or_else(|e| panic!("{name} does not resolve: {e}"))
 }
 
 /// The index of the polyhedron called `name`.
 pub fn index(model: &Model, name: &str) -> u32 {
     let names: Vec<&str> = model.polyhedra.iter().map(|p| p.name.as_str()).collect();
-    names.iter().position(|n| *n == name).unwrap_or_else(|| panic!("no polyhedron {name} in {names:?}")) as u32
+    names
+        .iter()
+        .position(|n| *n == name)
+        .unwrap_or_else(|| panic!("no polyhedron {name} in {names:?}")) as u32
 }

@@ -41,8 +41,13 @@ struct Canonical {
 impl Canonical {
     fn new(c: &Curved) -> Option<Canonical> {
         let m = &c.to_world;
-        let a = [[m[0][0], m[0][1], m[0][2]], [m[1][0], m[1][1], m[1][2]], [m[2][0], m[2][1], m[2][2]]];
-        let det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+        let a = [
+            [m[0][0], m[0][1], m[0][2]],
+            [m[1][0], m[1][1], m[1][2]],
+            [m[2][0], m[2][1], m[2][2]],
+        ];
+        let det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+            - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
             + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
         if det == 0.0 || !det.is_finite() {
             return None;
@@ -56,7 +61,11 @@ impl Canonical {
                 *x = (a[r0][c0] * a[r1][c1] - a[r0][c1] * a[r1][c0]) / det;
             }
         }
-        Some(Canonical { kind: c.kind, inv, offset: Vec3::new(m[0][3], m[1][3], m[2][3]) })
+        Some(Canonical {
+            kind: c.kind,
+            inv,
+            offset: Vec3::new(m[0][3], m[1][3], m[2][3]),
+        })
     }
 
     /// The world normal for a canonical normal: inverse transpose.
@@ -81,7 +90,11 @@ impl Canonical {
             CurvedKind::Cylinder => cone_clip(o, d, 0.0)?,
             CurvedKind::Cone { top } => cone_clip(o, d, 1.0 - top)?,
         };
-        (t_in < t_out).then(|| Hit { t_in, t_out, normal: self.world_normal(n) })
+        (t_in < t_out).then(|| Hit {
+            t_in,
+            t_out,
+            normal: self.world_normal(n),
+        })
     }
 }
 
@@ -137,7 +150,11 @@ fn cone_clip(o: Vec3, d: Vec3, s: f64) -> Option<(f64, f64, Vec3)> {
             pieces[0] = (f64::NEG_INFINITY, f64::INFINITY, false);
         } else {
             let t = -c / b;
-            pieces[0] = if b > 0.0 { (f64::NEG_INFINITY, t, false) } else { (t, f64::INFINITY, true) };
+            pieces[0] = if b > 0.0 {
+                (f64::NEG_INFINITY, t, false)
+            } else {
+                (t, f64::INFINITY, true)
+            };
         }
     } else if disc <= 0.0 {
         if a > 0.0 {
@@ -162,7 +179,11 @@ fn cone_clip(o: Vec3, d: Vec3, s: f64) -> Option<(f64, f64, Vec3)> {
         let t_in = p0.max(lo);
         let t_out = p1.min(hi);
         if t_in < t_out {
-            let n = if starts_on_side && p0 >= lo { side(t_in) } else { n_lo };
+            let n = if starts_on_side && p0 >= lo {
+                side(t_in)
+            } else {
+                n_lo
+            };
             return Some((t_in, t_out, n));
         }
     }
@@ -193,7 +214,11 @@ fn clip_faces(p: &Polyhedron, o: Vec3, d: Vec3) -> Option<Hit> {
             t_out = t_out.min(-dist / denom);
         }
     }
-    (t_in < t_out).then_some(Hit { t_in, t_out, normal })
+    (t_in < t_out).then_some(Hit {
+        t_in,
+        t_out,
+        normal,
+    })
 }
 
 /// The scene prepared for exact sampling.
@@ -230,7 +255,12 @@ impl<'m> Reference<'m> {
     }
 
     fn shadowed(&self, x: Vec3, skip: Option<usize>) -> bool {
-        (0..self.solids.len()).any(|i| Some(i) != skip && self.clip(i, x, self.model.light).is_some_and(|h| h.t_out > 0.0))
+        (0..self.solids.len()).any(|i| {
+            Some(i) != skip
+                && self
+                    .clip(i, x, self.model.light)
+                    .is_some_and(|h| h.t_out > 0.0)
+        })
     }
 
     /// The exact darkness at frame point `(u, v)`.
@@ -291,7 +321,11 @@ impl<'m> Reference<'m> {
 
 fn slab(min: Vec3, max: Vec3, o: Vec3, d: Vec3) -> bool {
     let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
-    for (lo, hi, oo, dd) in [(min.x, max.x, o.x, d.x), (min.y, max.y, o.y, d.y), (min.z, max.z, o.z, d.z)] {
+    for (lo, hi, oo, dd) in [
+        (min.x, max.x, o.x, d.x),
+        (min.y, max.y, o.y, d.y),
+        (min.z, max.z, o.z, d.z),
+    ] {
         if dd == 0.0 {
             if oo < lo || oo > hi {
                 return false;
@@ -312,7 +346,11 @@ mod tests {
     fn canon(kind: CurvedKind, scale: f64, at: Vec3) -> Canonical {
         Canonical::new(&Curved {
             kind,
-            to_world: [[scale, 0.0, 0.0, at.x], [0.0, scale, 0.0, at.y], [0.0, 0.0, scale, at.z]],
+            to_world: [
+                [scale, 0.0, 0.0, at.x],
+                [0.0, scale, 0.0, at.y],
+                [0.0, 0.0, scale, at.z],
+            ],
         })
         .unwrap()
     }
@@ -347,13 +385,19 @@ mod tests {
         let c = canon(CurvedKind::Cone { top: 0.0 }, 1.0, Vec3::ZERO);
         // At height 0.5 the radius is 0.5.
         let h = c.clip(Vec3::new(-5.0, 0.0, 0.5), Vec3::X).unwrap();
-        assert!((h.t_in - 4.5).abs() < 1e-12 && (h.t_out - 5.5).abs() < 1e-12, "{h:?}");
+        assert!(
+            (h.t_in - 4.5).abs() < 1e-12 && (h.t_out - 5.5).abs() < 1e-12,
+            "{h:?}"
+        );
         let n = h.normal.normalized().unwrap();
         assert!(n.x < 0.0 && n.z > 0.0 && (n.x + n.z).abs() < 1e-12, "{n:?}");
         // A steep ray down the axis enters at the apex region and leaves
         // through the base.
         let h = c.clip(Vec3::new(0.0, 0.0, 3.0), -Vec3::Z).unwrap();
-        assert!((h.t_in - 2.0).abs() < 1e-9 && (h.t_out - 3.0).abs() < 1e-12, "{h:?}");
+        assert!(
+            (h.t_in - 2.0).abs() < 1e-9 && (h.t_out - 3.0).abs() < 1e-12,
+            "{h:?}"
+        );
         // A truncated cone's top cap.
         let c = canon(CurvedKind::Cone { top: 0.5 }, 1.0, Vec3::ZERO);
         let h = c.clip(Vec3::new(0.1, 0.0, 3.0), -Vec3::Z).unwrap();
@@ -377,7 +421,14 @@ mod resolved_tests {
                     cylinder { radius 0.7 height 2 detail 12 rotate 30 about z scale 1 2 1 at -4 0 0 }\n\
                     cone { radius 1 height 3 top 0.25 detail 10 at 4 -3 0 }\n";
         let scene = parse_str(text, Path::new("<test>")).unwrap();
-        let model = resolve(&scene, &ResolveOptions { frame: Frame::PRINTER, tones: 20 }).unwrap();
+        let model = resolve(
+            &scene,
+            &ResolveOptions {
+                frame: Frame::PRINTER,
+                tones: 20,
+            },
+        )
+        .unwrap();
         assert_eq!(model.polyhedra.len(), 3);
         for p in &model.polyhedra {
             let c = Canonical::new(p.curved.as_ref().expect("curved recorded")).unwrap();
@@ -385,13 +436,20 @@ mod resolved_tests {
                 let q = mat_vec(&c.inv, v - c.offset);
                 let on = match c.kind {
                     CurvedKind::Sphere => (q.dot(q) - 1.0).abs() < 1e-9,
-                    CurvedKind::Cylinder => ((q.x * q.x + q.y * q.y) - 1.0).abs() < 1e-9 && (q.z.abs() < 1e-9 || (q.z - 1.0).abs() < 1e-9),
+                    CurvedKind::Cylinder => {
+                        ((q.x * q.x + q.y * q.y) - 1.0).abs() < 1e-9
+                            && (q.z.abs() < 1e-9 || (q.z - 1.0).abs() < 1e-9)
+                    }
                     CurvedKind::Cone { top } => {
                         let r = (q.x * q.x + q.y * q.y).sqrt();
                         (r - (1.0 - (1.0 - top) * q.z)).abs() < 1e-9
                     }
                 };
-                assert!(on, "{}: vertex {v:?} -> {q:?} not on the {:?}", p.name, c.kind);
+                assert!(
+                    on,
+                    "{}: vertex {v:?} -> {q:?} not on the {:?}",
+                    p.name, c.kind
+                );
             }
         }
     }

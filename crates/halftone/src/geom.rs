@@ -235,16 +235,30 @@ mod tests {
         let c = Vec3::new(0.0, -1.0, 0.0);
         let n = (a - b).cross(c - b);
         assert!(n.z > 0.0);
-        assert_eq!(side_of_plane(a, b, c, Vec3::new(0.0, 0.0, 1.0)), Sign::Positive);
-        assert_eq!(side_of_plane(a, b, c, Vec3::new(0.0, 0.0, -1.0)), Sign::Negative);
+        assert_eq!(
+            side_of_plane(a, b, c, Vec3::new(0.0, 0.0, 1.0)),
+            Sign::Positive
+        );
+        assert_eq!(
+            side_of_plane(a, b, c, Vec3::new(0.0, 0.0, -1.0)),
+            Sign::Negative
+        );
         assert_eq!(side_of_plane(a, b, c, Vec3::new(5.0, 3.0, 0.0)), Sign::Zero);
     }
 
     #[test]
     fn orient2d_on_page() {
         // On the page (v down) a -> b -> c going right then down is clockwise.
-        let s = orient2d(Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(1.0, 1.0));
-        let t = orient2d(Point2::new(0.0, 0.0), Point2::new(1.0, 1.0), Point2::new(1.0, 0.0));
+        let s = orient2d(
+            Point2::new(0.0, 0.0),
+            Point2::new(1.0, 0.0),
+            Point2::new(1.0, 1.0),
+        );
+        let t = orient2d(
+            Point2::new(0.0, 0.0),
+            Point2::new(1.0, 1.0),
+            Point2::new(1.0, 0.0),
+        );
         assert_ne!(s, t);
         assert_ne!(s, Sign::Zero);
     }

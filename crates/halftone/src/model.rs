@@ -87,16 +87,30 @@ impl Polyhedron {
     /// Builds and validates a convex polyhedron from vertices and faces given
     /// in any winding. Errors name the polyhedron and the offending face,
     /// edge or vertex.
-    pub fn new(name: &str, k: f64, vertices: Vec<Vec3>, faces: Vec<Vec<u32>>) -> Result<Polyhedron> {
+    pub fn new(
+        name: &str,
+        k: f64,
+        vertices: Vec<Vec3>,
+        faces: Vec<Vec<u32>>,
+    ) -> Result<Polyhedron> {
         let bad = |msg: String| Error::new(ErrorKind::BadPolyhedron, msg).object(name);
         if !(0.0..=1.0).contains(&k) {
-            return Err(Error::new(ErrorKind::BadNumber, format!("reflection coefficient k = {k} is not in [0, 1]")).object(name));
+            return Err(Error::new(
+                ErrorKind::BadNumber,
+                format!("reflection coefficient k = {k} is not in [0, 1]"),
+            )
+            .object(name));
         }
         if vertices.len() < 4 {
-            return Err(bad(format!("a polyhedron needs at least 4 vertices, this one has {}", vertices.len())));
+            return Err(bad(format!(
+                "a polyhedron needs at least 4 vertices, this one has {}",
+                vertices.len()
+            )));
         }
         if let Some(i) = vertices.iter().position(|v| !v.is_finite()) {
-            return Err(Error::new(ErrorKind::BadNumber, format!("vertex {i} is not finite")).object(name));
+            return Err(
+                Error::new(ErrorKind::BadNumber, format!("vertex {i} is not finite")).object(name),
+            );
         }
         let mut min = vertices[0];
         let mut max = vertices[0];
@@ -123,17 +137,26 @@ impl Polyhedron {
             }
         }
         if faces.len() < 4 {
-            return Err(bad(format!("a polyhedron needs at least 4 faces, this one has {}", faces.len())));
+            return Err(bad(format!(
+                "a polyhedron needs at least 4 faces, this one has {}",
+                faces.len()
+            )));
         }
         let centroid = vertices.iter().fold(Vec3::ZERO, |a, &v| a + v) / vertices.len() as f64;
         let mut out_faces = Vec::with_capacity(faces.len());
         for (fi, f) in faces.into_iter().enumerate() {
             if f.len() < 3 {
-                return Err(bad(format!("face {fi} has {} vertices; a face needs at least 3", f.len())));
+                return Err(bad(format!(
+                    "face {fi} has {} vertices; a face needs at least 3",
+                    f.len()
+                )));
             }
             for &i in &f {
                 if i as usize >= vertices.len() {
-                    return Err(bad(format!("face {fi} refers to vertex {i}, but there are only {} vertices", vertices.len())));
+                    return Err(bad(format!(
+                        "face {fi} refers to vertex {i}, but there are only {} vertices",
+                        vertices.len()
+                    )));
                 }
             }
             for (a, &i) in f.iter().enumerate() {
@@ -147,12 +170,18 @@ impl Polyhedron {
             for (a, &i) in f.iter().enumerate() {
                 let p = vertices[i as usize];
                 let q = vertices[f[(a + 1) % f.len()] as usize];
-                n = n + Vec3::new((p.y - q.y) * (p.z + q.z), (p.z - q.z) * (p.x + q.x), (p.x - q.x) * (p.y + q.y));
+                n = n + Vec3::new(
+                    (p.y - q.y) * (p.z + q.z),
+                    (p.z - q.z) * (p.x + q.x),
+                    (p.x - q.x) * (p.y + q.y),
+                );
                 c = c + p;
             }
             c = c / f.len() as f64;
             let Some(mut unit) = n.normalized() else {
-                return Err(bad(format!("face {fi} has no area (its vertices are collinear)")));
+                return Err(bad(format!(
+                    "face {fi} has no area (its vertices are collinear)"
+                )));
             };
             let mut f = f;
             // Clockwise from outside means the right-hand normal points in.
@@ -162,14 +191,21 @@ impl Polyhedron {
                 unit = -unit;
             }
             let offset = unit.dot(c);
-            let plane = Plane { normal: unit, offset };
+            let plane = Plane {
+                normal: unit,
+                offset,
+            };
             for &i in &f {
                 let d = plane.distance(vertices[i as usize]);
                 if d.abs() > tol {
                     return Err(bad(format!("face {fi} is not planar: vertex {i} is {d:e} off its plane (tolerance {tol:e})")));
                 }
             }
-            out_faces.push(Face { vertices: f, plane, edges: Vec::new() });
+            out_faces.push(Face {
+                vertices: f,
+                plane,
+                edges: Vec::new(),
+            });
         }
         // Convexity: every vertex inside every face plane. Large polyhedra
         // (faceted spheres) test each plane against a box tree of the
@@ -177,7 +213,10 @@ impl Polyhedron {
         // the message are those of the plain double loop.
         let tree = (vertices.len() * out_faces.len() > 1 << 14).then(|| BoxTree::new(&vertices));
         for (fi, f) in out_faces.iter().enumerate() {
-            if tree.as_ref().is_some_and(|t| !t.any_outside(&vertices, &f.plane, tol)) {
+            if tree
+                .as_ref()
+                .is_some_and(|t| !t.any_outside(&vertices, &f.plane, tol))
+            {
                 continue;
             }
             for (vi, v) in vertices.iter().enumerate() {
@@ -196,13 +235,22 @@ impl Polyhedron {
         let mut directed: Vec<(u32, u32, u32)> = Vec::new();
         for (fi, f) in out_faces.iter().enumerate() {
             for a in 0..f.vertices.len() {
-                directed.push((f.vertices[a], f.vertices[(a + 1) % f.vertices.len()], fi as u32));
+                directed.push((
+                    f.vertices[a],
+                    f.vertices[(a + 1) % f.vertices.len()],
+                    fi as u32,
+                ));
             }
         }
         directed.sort_unstable();
-        if let Some(w) = directed.windows(2).find(|w| (w[0].0, w[0].1) == (w[1].0, w[1].1)) {
+        if let Some(w) = directed
+            .windows(2)
+            .find(|w| (w[0].0, w[0].1) == (w[1].0, w[1].1))
+        {
             let (p, q) = (w[0].0, w[0].1);
-            return Err(bad(format!("edge {p}-{q} is used by more than two faces, or twice the same way")));
+            return Err(bad(format!(
+                "edge {p}-{q} is used by more than two faces, or twice the same way"
+            )));
         }
         let find = |p: u32, q: u32| directed.binary_search_by(|e| (e.0, e.1).cmp(&(p, q))).ok();
         let mut edges: Vec<Edge> = Vec::new();
@@ -214,13 +262,18 @@ impl Polyhedron {
                 let p = f.vertices[a];
                 let q = f.vertices[(a + 1) % n];
                 let Some(back) = find(q, p) else {
-                    return Err(bad(format!("edge {p}-{q} belongs to only one face: the surface is not closed")));
+                    return Err(bad(format!(
+                        "edge {p}-{q} belongs to only one face: the surface is not closed"
+                    )));
                 };
                 let here = find(p, q).unwrap_or(back);
                 if edge_id[here] == u32::MAX {
                     let (this, other) = (directed[here].2, directed[back].2);
                     let faces = if p < q { [this, other] } else { [other, this] };
-                    edges.push(Edge { vertices: [p.min(q), p.max(q)], faces });
+                    edges.push(Edge {
+                        vertices: [p.min(q), p.max(q)],
+                        faces,
+                    });
                     edge_id[here] = (edges.len() - 1) as u32;
                     edge_id[back] = edge_id[here];
                 }
@@ -240,9 +293,20 @@ impl Polyhedron {
         }
         let euler = vertices.len() as i64 - edges.len() as i64 + out_faces.len() as i64;
         if euler != 2 {
-            return Err(bad(format!("the faces do not form one closed convex surface (V - E + F = {euler}, not 2)")));
+            return Err(bad(format!(
+                "the faces do not form one closed convex surface (V - E + F = {euler}, not 2)"
+            )));
         }
-        Ok(Polyhedron { name: name.to_string(), k, vertices, faces: out_faces, edges, min, max, curved: None })
+        Ok(Polyhedron {
+            name: name.to_string(),
+            k,
+            vertices,
+            faces: out_faces,
+            edges,
+            min,
+            max,
+            curved: None,
+        })
     }
 
     /// The same polyhedron, recorded as the facets of a curved solid.
@@ -279,7 +343,10 @@ impl BoxTree {
     const LEAF: usize = 16;
 
     fn new(vertices: &[Vec3]) -> BoxTree {
-        let mut t = BoxTree { order: (0..vertices.len() as u32).collect(), nodes: Vec::new() };
+        let mut t = BoxTree {
+            order: (0..vertices.len() as u32).collect(),
+            nodes: Vec::new(),
+        };
         t.build(vertices, 0, vertices.len());
         t
     }
@@ -292,7 +359,13 @@ impl BoxTree {
             hi = hi.max(v[i as usize]);
         }
         let id = self.nodes.len();
-        self.nodes.push(BoxNode { lo, hi, start, end, children: [0, 0] });
+        self.nodes.push(BoxNode {
+            lo,
+            hi,
+            start,
+            end,
+            children: [0, 0],
+        });
         if end - start > Self::LEAF {
             let e = hi - lo;
             let key: fn(Vec3) -> f64 = if e.x >= e.y && e.x >= e.z {
@@ -303,8 +376,9 @@ impl BoxTree {
                 |p| p.z
             };
             let mid = start + (end - start) / 2;
-            self.order[start..end]
-                .select_nth_unstable_by(mid - start, |&a, &b| key(v[a as usize]).total_cmp(&key(v[b as usize])));
+            self.order[start..end].select_nth_unstable_by(mid - start, |&a, &b| {
+                key(v[a as usize]).total_cmp(&key(v[b as usize]))
+            });
             let l = self.build(v, start, mid);
             let r = self.build(v, mid, end);
             self.nodes[id].children = [l, r];
@@ -329,7 +403,10 @@ impl BoxTree {
                 continue;
             }
             if node.children[0] == 0 {
-                if self.order[node.start..node.end].iter().any(|&i| plane.distance(v[i as usize]) > tol) {
+                if self.order[node.start..node.end]
+                    .iter()
+                    .any(|&i| plane.distance(v[i as usize]) > tol)
+                {
                     return true;
                 }
             } else {
@@ -394,7 +471,12 @@ impl Model {
     pub fn stats(&self) -> Stats {
         Stats {
             polyhedra: self.polyhedra.len() + self.lines.len(),
-            vertices: self.polyhedra.iter().map(|p| p.vertices.len()).sum::<usize>() + 2 * self.lines.len(),
+            vertices: self
+                .polyhedra
+                .iter()
+                .map(|p| p.vertices.len())
+                .sum::<usize>()
+                + 2 * self.lines.len(),
             planes: self.polyhedra.iter().map(|p| p.faces.len()).sum(),
             lines: self.lines.len(),
         }

@@ -137,37 +137,85 @@ pub struct Object {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
     /// Size along x, y, z.
-    Box { size: Vec3 },
+    Box {
+        size: Vec3,
+    },
     /// A ramp: a box whose top slopes from full height at x = -size.x/2 to
     /// zero at x = +size.x/2.
-    Wedge { size: Vec3 },
+    Wedge {
+        size: Vec3,
+    },
     /// Regular tetrahedron with circumradius `radius` of its base triangle
     /// and the given height (regular when `height` is `None`).
-    Tetrahedron { radius: f64, height: Option<f64> },
+    Tetrahedron {
+        radius: f64,
+        height: Option<f64>,
+    },
     /// Regular octahedron with the given circumradius.
-    Octahedron { radius: f64 },
+    Octahedron {
+        radius: f64,
+    },
     /// Right prism on a regular n-gon of circumradius `radius`.
-    Prism { sides: u32, radius: f64, height: f64 },
+    Prism {
+        sides: u32,
+        radius: f64,
+        height: f64,
+    },
     /// Right pyramid on a regular n-gon.
-    Pyramid { sides: u32, radius: f64, height: f64 },
+    Pyramid {
+        sides: u32,
+        radius: f64,
+        height: f64,
+    },
     /// Truncated pyramid on a regular n-gon.
-    Frustum { sides: u32, bottom: f64, top: f64, height: f64 },
+    Frustum {
+        sides: u32,
+        bottom: f64,
+        top: f64,
+        height: f64,
+    },
     /// Curved primitives, faceted at resolution.
-    Cylinder { radius: f64, height: f64 },
-    Cone { radius: f64, height: f64, top: f64 },
-    Sphere { radius: f64 },
+    Cylinder {
+        radius: f64,
+        height: f64,
+    },
+    Cone {
+        radius: f64,
+        height: f64,
+        top: f64,
+    },
+    Sphere {
+        radius: f64,
+    },
     /// Explicit polyhedron; face winding in the input is not trusted.
-    Polyhedron { vertices: Vec<Vec3>, faces: Vec<Vec<u32>> },
+    Polyhedron {
+        vertices: Vec<Vec3>,
+        faces: Vec<Vec<u32>>,
+    },
     /// Convex hull of a list of points.
-    Hull { points: Vec<Vec3> },
+    Hull {
+        points: Vec<Vec3>,
+    },
     /// Several objects moved together.
-    Group { children: Vec<Object> },
+    Group {
+        children: Vec<Object>,
+    },
     /// A reference to a named definition.
-    Use { name: String },
+    Use {
+        name: String,
+    },
     /// `count` copies, the i-th moved by i * step.
-    Repeat { count: u64, step: Vec3, body: Box<Object> },
+    Repeat {
+        count: u64,
+        step: Vec3,
+        body: Box<Object>,
+    },
     /// A grid of copies: counts[j] copies along steps[j] (one to three axes).
-    Grid { counts: Vec<u64>, steps: Vec<Vec3>, body: Box<Object> },
+    Grid {
+        counts: Vec<u64>,
+        steps: Vec<Vec3>,
+        body: Box<Object>,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -175,7 +223,11 @@ pub enum Transform {
     Translate(Vec3),
     /// Counter-clockwise rotation by `degrees` about `axis` (right-hand
     /// rule) through the point `through`.
-    Rotate { degrees: f64, axis: Vec3, through: Vec3 },
+    Rotate {
+        degrees: f64,
+        axis: Vec3,
+        through: Vec3,
+    },
     /// Scale about the origin of the object's frame; all factors > 0.
     Scale(Vec3),
 }

@@ -33,7 +33,11 @@ pub struct ShadowMapOptions {
 }
 
 impl ShadowMapOptions {
-    pub const DEFAULT: ShadowMapOptions = ShadowMapOptions { samples: 1, map_resolution: 1024, bias: 1e-3 };
+    pub const DEFAULT: ShadowMapOptions = ShadowMapOptions {
+        samples: 1,
+        map_resolution: 1024,
+        bias: 1e-3,
+    };
 
     pub fn with_samples(mut self, samples: u32) -> Self {
         self.samples = samples.max(1);
@@ -109,7 +113,12 @@ fn clip_polygon(poly: &[Vec3], n: Vec3, c: f64) -> Vec<Vec3> {
 /// Rasterises the triangle fan of a convex polygon given in raster
 /// coordinates (x, y) with a value z to interpolate (linearly in raster
 /// space), calling `visit(index, z)` for every covered sample centre.
-fn raster_polygon(pts: &[(f64, f64, f64)], width: usize, height: usize, mut visit: impl FnMut(usize, f64)) {
+fn raster_polygon(
+    pts: &[(f64, f64, f64)],
+    width: usize,
+    height: usize,
+    mut visit: impl FnMut(usize, f64),
+) {
     if pts.len() < 3 {
         return;
     }
@@ -177,7 +186,10 @@ pub fn render(model: &Model, view: &View, options: &ShadowMapOptions) -> SampleG
                     (uw / w * sf, vw / w * sf, 1.0 / w)
                 })
                 .collect();
-            let id = Surface::Face { polyhedron: pi as u32, face: fi as u32 };
+            let id = Surface::Face {
+                polyhedron: pi as u32,
+                face: fi as u32,
+            };
             raster_polygon(&pts, width, height, |k, z| {
                 if z > inv_depth[k] {
                     inv_depth[k] = z;
@@ -193,7 +205,10 @@ pub fn render(model: &Model, view: &View, options: &ShadowMapOptions) -> SampleG
     let a = if l.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
     let a = (a - l * a.dot(l)).normalized().unwrap_or(Vec3::X);
     let b = l.cross(a);
-    let (mut lo, mut hi) = ((f64::INFINITY, f64::INFINITY, f64::INFINITY), (f64::NEG_INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY));
+    let (mut lo, mut hi) = (
+        (f64::INFINITY, f64::INFINITY, f64::INFINITY),
+        (f64::NEG_INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY),
+    );
     for p in &model.polyhedra {
         for &v in &p.vertices {
             let q = (a.dot(v), b.dot(v), l.dot(v));
@@ -203,7 +218,14 @@ pub fn render(model: &Model, view: &View, options: &ShadowMapOptions) -> SampleG
     }
     let res = options.map_resolution.max(1) as usize;
     let texel = ((hi.0 - lo.0).max(hi.1 - lo.1) / res as f64).max(1e-300);
-    let mut map_depth = vec![f64::NEG_INFINITY; if model.polyhedra.is_empty() { 0 } else { res * res }];
+    let mut map_depth = vec![
+        f64::NEG_INFINITY;
+        if model.polyhedra.is_empty() {
+            0
+        } else {
+            res * res
+        }
+    ];
     let mut map_id = vec![u32::MAX; map_depth.len()];
     if !map_depth.is_empty() {
         for (pi, p) in model.polyhedra.iter().enumerate() {
@@ -213,7 +235,11 @@ pub fn render(model: &Model, view: &View, options: &ShadowMapOptions) -> SampleG
                     .iter()
                     .map(|&i| {
                         let v = p.vertices[i as usize];
-                        ((a.dot(v) - lo.0) / texel, (b.dot(v) - lo.1) / texel, l.dot(v))
+                        (
+                            (a.dot(v) - lo.0) / texel,
+                            (b.dot(v) - lo.1) / texel,
+                            l.dot(v),
+                        )
                     })
                     .collect();
                 raster_polygon(&pts, res, res, |k, z| {
@@ -252,21 +278,35 @@ pub fn render(model: &Model, view: &View, options: &ShadowMapOptions) -> SampleG
                     let f = &p.faces[face as usize];
                     let cos = f.plane.normal.dot(l);
                     let point = eye + ray * (1.0 / inv_depth[k]);
-                    darkness[k] = if cos <= 0.0 || shadowed(point) { 1.0 } else { 1.0 - p.k * cos };
+                    darkness[k] = if cos <= 0.0 || shadowed(point) {
+                        1.0
+                    } else {
+                        1.0 - p.k * cos
+                    };
                 }
                 _ => {
                     if let Some(g) = model.ground {
                         if eye.z > 0.0 && ray.z < 0.0 {
                             surface[k] = Surface::Ground;
                             let point = eye + ray * (-eye.z / ray.z);
-                            darkness[k] = if l.z <= 0.0 || shadowed(point) { 1.0 } else { 1.0 - g.k * l.z };
+                            darkness[k] = if l.z <= 0.0 || shadowed(point) {
+                                1.0
+                            } else {
+                                1.0 - g.k * l.z
+                            };
                         }
                     }
                 }
             }
         }
     }
-    SampleGrid { width, height, samples: s, darkness, surface }
+    SampleGrid {
+        width,
+        height,
+        samples: s,
+        darkness,
+        surface,
+    }
 }
 
 #[cfg(test)]
@@ -277,9 +317,18 @@ mod tests {
 
     fn cube(min: Vec3, size: f64) -> Polyhedron {
         let v: Vec<Vec3> = (0..8)
-            .map(|i| min + Vec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64) * size)
+            .map(|i| {
+                min + Vec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64) * size
+            })
             .collect();
-        let f = vec![vec![0, 1, 3, 2], vec![4, 5, 7, 6], vec![0, 1, 5, 4], vec![2, 3, 7, 6], vec![0, 2, 6, 4], vec![1, 3, 7, 5]];
+        let f = vec![
+            vec![0, 1, 3, 2],
+            vec![4, 5, 7, 6],
+            vec![0, 1, 5, 4],
+            vec![2, 3, 7, 6],
+            vec![0, 2, 6, 4],
+            vec![1, 3, 7, 5],
+        ];
         Polyhedron::new("cube", 0.8, v, f).unwrap()
     }
 
@@ -288,7 +337,12 @@ mod tests {
             polyhedra: vec![cube(Vec3::new(-1.0, -1.0, 0.0), 2.0)],
             ground: Some(Ground { k: 0.5 }),
             light: Vec3::new(-1.0, -1.0, 2.0).normalized().unwrap(),
-            camera: Camera { eye: Vec3::new(6.0, -8.0, 5.0), target: Vec3::new(0.0, 0.0, 1.0), up: Vec3::Z, fov_deg: 45.0 },
+            camera: Camera {
+                eye: Vec3::new(6.0, -8.0, 5.0),
+                target: Vec3::new(0.0, 0.0, 1.0),
+                up: Vec3::Z,
+                fov_deg: 45.0,
+            },
             lines: vec![],
         };
         let view = View::new(&model.camera, Frame::PRINTER);
@@ -300,11 +354,19 @@ mod tests {
         let (model, view) = scene();
         let g = render(&model, &view, &ShadowMapOptions::DEFAULT);
         assert_eq!((g.width, g.height), (135, 180));
-        let faces = g.surface.iter().filter(|s| matches!(s, Surface::Face { .. })).count();
-        let ground: Vec<usize> = (0..g.surface.len()).filter(|&k| g.surface[k] == Surface::Ground).collect();
+        let faces = g
+            .surface
+            .iter()
+            .filter(|s| matches!(s, Surface::Face { .. }))
+            .count();
+        let ground: Vec<usize> = (0..g.surface.len())
+            .filter(|&k| g.surface[k] == Surface::Ground)
+            .collect();
         assert!(faces > 100, "{faces}");
         let lit_ground = 1.0 - 0.5 * model.light.z;
-        assert!(ground.iter().any(|&k| (g.darkness[k] - lit_ground).abs() < 1e-12));
+        assert!(ground
+            .iter()
+            .any(|&k| (g.darkness[k] - lit_ground).abs() < 1e-12));
         // The cube casts a shadow on the ground, away from the light.
         assert!(ground.iter().any(|&k| g.darkness[k] == 1.0));
         // The centre of the picture is the cube's middle: a face.
@@ -322,6 +384,9 @@ mod tests {
         };
         let biased = lit(ShadowMapOptions::DEFAULT.with_samples(2));
         let unbiased = lit(ShadowMapOptions::DEFAULT.with_samples(2).with_bias(0.0));
-        assert!(unbiased <= biased, "acne can only darken: {unbiased} vs {biased}");
+        assert!(
+            unbiased <= biased,
+            "acne can only darken: {unbiased} vs {biased}"
+        );
     }
 }

@@ -35,7 +35,11 @@ impl ScanPlan {
     /// v = (i + 0.5) height / count.
     pub fn uniform(height: f64, count: u32) -> ScanPlan {
         let c = count.max(1) as f64;
-        ScanPlan { lines: (0..count.max(1)).map(|i| (i as f64 + 0.5) * height / c).collect() }
+        ScanPlan {
+            lines: (0..count.max(1))
+                .map(|i| (i as f64 + 0.5) * height / c)
+                .collect(),
+        }
     }
 }
 
@@ -109,7 +113,10 @@ impl Spans {
     }
     /// Scanline `i`: its `v` and its spans.
     pub fn line(&self, i: usize) -> (f64, &[Span]) {
-        (self.lines[i], &self.spans[self.starts[i]..self.starts[i + 1]])
+        (
+            self.lines[i],
+            &self.spans[self.starts[i]..self.starts[i + 1]],
+        )
     }
     /// Iterates over `(v, spans)` of every scanline, top to bottom.
     pub fn iter(&self) -> impl Iterator<Item = (f64, &[Span])> + '_ {

@@ -54,7 +54,13 @@ impl Frame {
 
     /// A plotter frame of `width` x `height` mm.
     pub const fn plotter(width: f64, height: f64) -> Frame {
-        Frame { width, height, unit: FrameUnit::Mm, unit_width_mm: 1.0, unit_height_mm: 1.0 }
+        Frame {
+            width,
+            height,
+            unit: FrameUnit::Mm,
+            unit_width_mm: 1.0,
+            unit_height_mm: 1.0,
+        }
     }
 
     /// The default plotter frame: 250 x 180 mm, landscape, which fits the
@@ -140,7 +146,12 @@ mod tests {
 
     #[test]
     fn target_projects_to_centre_and_rays_invert() {
-        let cam = Camera { eye: Vec3::new(10.0, -8.0, 5.0), target: Vec3::new(0.0, 0.0, 1.0), up: Vec3::Z, fov_deg: 40.0 };
+        let cam = Camera {
+            eye: Vec3::new(10.0, -8.0, 5.0),
+            target: Vec3::new(0.0, 0.0, 1.0),
+            up: Vec3::Z,
+            fov_deg: 40.0,
+        };
         let v = View::new(&cam, Frame::PRINTER);
         let c = v.project(cam.target).unwrap();
         assert!((c.u - 67.5).abs() < 1e-9 && (c.v - 90.0).abs() < 1e-9);

@@ -25,13 +25,16 @@ pub const AUTO_BANDS_MAX: u32 = 128;
 /// 1. **Silhouette.** A facet's chord lies inside the circle by the
 ///    sagitta `R (1 - cos(pi / n))` (R projected). It must be under half a
 ///    frame unit: `n > pi / acos(1 - 0.5 / R)`.
-/// 2. **Tone bands.** Neighbouring facets' normals differ by `2 pi / n`, so
-///    their Lambert darkness `k cos` differs by up to about `k 2 pi / n`.
-///    That must be at most one tone step, `1 / tones`: `n >= 2 pi k tones`;
-///    but only while a facet is wider than one frame unit on screen (chord
-///    `2 R sin(pi / n) > 1`): a band narrower than a cell cannot show, so the
-///    criterion stops at `n >= pi / asin(1 / (2 R))`.
-///
+/// 2. **Tone bands.** Across one facet the true surface's normal turns by
+///    `2 pi / n`, so the true Lambert darkness `k cos` departs from the
+///    facet's flat tone by up to about `k pi / n` (half the turn, at the
+///    facet's edges). That must stay under one tone step, `1 / tones`, so
+///    that every cell is within one tone of the true surface:
+///    `n >= pi k tones`; but only while a facet is wider than one frame unit
+///    on screen (chord `2 R sin(pi / n) > 1`): a band narrower than a cell
+///    cannot show, so the criterion stops at `n >= pi / asin(1 / (2 R))`.
+///    The speed/accuracy chart (`docs/speed-accuracy.md`) checks that this
+///    lands at its knee.
 /// `around` is the larger of the two, clamped to
 /// [[`AUTO_AROUND_MIN`], [`AUTO_AROUND_MAX`]]. A sphere's bands span half
 /// a turn (pole to pole) with the same angular step, so the same criteria
@@ -54,7 +57,7 @@ pub fn auto_detail(projected_radius: f64, k: f64, tones: u32) -> Facets {
         PI / (1.0 - 0.5 / r).acos()
     };
     // 2. Tone step, only while facets are wider than a unit.
-    let tone = (2.0 * PI * k.clamp(0.0, 1.0) * tones as f64).ceil();
+    let tone = (PI * k.clamp(0.0, 1.0) * tones as f64).ceil();
     let narrow = if 2.0 * r <= 1.0 {
         0.0
     } else {
@@ -122,7 +125,7 @@ mod tests {
                 let n = f.around;
                 if n < AUTO_AROUND_MAX {
                     assert!(sagitta(r, n) < 0.5, "r {r} n {n}");
-                    let tone_ok = k * 2.0 * PI / n as f64 <= 1.0 / tones as f64 + 1e-12;
+                    let tone_ok = k * PI / n as f64 <= 1.0 / tones as f64 + 1e-12;
                     let narrow = 2.0 * r * (PI / n as f64).sin() <= 1.0 + 1e-12;
                     assert!(tone_ok || narrow, "r {r} k {k} n {n}");
                 }
@@ -130,7 +133,7 @@ mod tests {
                     // One facet fewer fails a criterion.
                     let m = n - 1;
                     let sag_fail = sagitta(r, m) >= 0.5;
-                    let tone_fail = k * 2.0 * PI / m as f64 > 1.0 / tones as f64
+                    let tone_fail = k * PI / m as f64 > 1.0 / tones as f64
                         && 2.0 * r * (PI / m as f64).sin() > 1.0;
                     assert!(
                         sag_fail || tone_fail,

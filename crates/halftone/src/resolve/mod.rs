@@ -267,7 +267,10 @@ fn build(leaf: &Leaf, facets: Facets) -> Result<Polyhedron> {
         }
     })?;
     Ok(match curved(&obj.shape) {
-        Some((kind, local)) => polyhedron.with_curved(Curved { kind, to_world: local.then(&leaf.transform).m }),
+        Some((kind, local)) => polyhedron.with_curved(Curved {
+            kind,
+            to_world: local.then(&leaf.transform).m,
+        }),
         None => polyhedron,
     })
 }
@@ -279,12 +282,21 @@ fn curved(shape: &Shape) -> Option<(CurvedKind, Affine)> {
     match *shape {
         Shape::Sphere { radius } => Some((
             CurvedKind::Sphere,
-            Affine::scale(Vec3::new(radius, radius, radius)).then(&Affine::translate(Vec3::new(0.0, 0.0, radius))),
+            Affine::scale(Vec3::new(radius, radius, radius))
+                .then(&Affine::translate(Vec3::new(0.0, 0.0, radius))),
         )),
-        Shape::Cylinder { radius, height } => Some((CurvedKind::Cylinder, Affine::scale(Vec3::new(radius, radius, height)))),
-        Shape::Cone { radius, height, top } if top < radius => {
-            Some((CurvedKind::Cone { top: top / radius }, Affine::scale(Vec3::new(radius, radius, height))))
-        }
+        Shape::Cylinder { radius, height } => Some((
+            CurvedKind::Cylinder,
+            Affine::scale(Vec3::new(radius, radius, height)),
+        )),
+        Shape::Cone {
+            radius,
+            height,
+            top,
+        } if top < radius => Some((
+            CurvedKind::Cone { top: top / radius },
+            Affine::scale(Vec3::new(radius, radius, height)),
+        )),
         _ => None,
     }
 }
