@@ -706,7 +706,9 @@ impl Drop for Served {
 
 #[test]
 fn chromium_loads_the_served_page_and_its_polling_without_console_messages() {
-    let Some(exe) = client("chromium") else { return };
+    let Some(exe) = client("chromium") else {
+        return;
+    };
     let dir = tempdir();
     let scene = dir.path().join("s.scene");
     std::fs::copy(root().join("fixtures/paper/fig7a.scene"), &scene).unwrap();
@@ -726,7 +728,12 @@ fn chromium_loads_the_served_page_and_its_polling_without_console_messages() {
     // Virtual time lets the page's 500 ms /version polls run several times.
     let o = run_limited(
         chromium(&exe, profile.path())
-            .args(["--enable-logging=stderr", "--v=0", "--virtual-time-budget=3000", "--dump-dom"])
+            .args([
+                "--enable-logging=stderr",
+                "--v=0",
+                "--virtual-time-budget=3000",
+                "--dump-dom",
+            ])
             .arg(&url),
         Duration::from_secs(120),
     );
@@ -734,8 +741,22 @@ fn chromium_loads_the_served_page_and_its_polling_without_console_messages() {
     let dom = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "chromium failed on {url}:\n{stderr}");
     let console: Vec<&str> = stderr.lines().filter(|l| l.contains("CONSOLE")).collect();
-    assert!(console.is_empty(), "{url}: console messages:\n{}", console.join("\n"));
-    assert!(dom.contains("<svg id=\"plot\""), "the served page shows the plot:\n{}", &dom[..dom.len().min(2000)]);
-    assert!(dom.contains("class=\"fit\""), "the page's script ran (fit is on by default)");
-    println!("served page {url}: {} bytes of DOM, no console messages", dom.len());
+    assert!(
+        console.is_empty(),
+        "{url}: console messages:\n{}",
+        console.join("\n")
+    );
+    assert!(
+        dom.contains("<svg id=\"plot\""),
+        "the served page shows the plot:\n{}",
+        &dom[..dom.len().min(2000)]
+    );
+    assert!(
+        dom.contains("class=\"fit\""),
+        "the page's script ran (fit is on by default)"
+    );
+    println!(
+        "served page {url}: {} bytes of DOM, no console messages",
+        dom.len()
+    );
 }

@@ -252,6 +252,10 @@ fn serve_routes_reloads_and_survives_errors() {
         request(&addr, "GET http://example.com/ HTTP/1.1\r\n\r\n").0,
         400
     );
+    assert_eq!(
+        request(&addr, "GET / HTTP/1.1\r\nHost: rebound.example\r\n\r\n").0,
+        400
+    );
     let huge = format!("GET / HTTP/1.1\r\nX: {}\r\n\r\n", "y".repeat(20_000));
     assert_eq!(request(&addr, &huge).0, 431);
 

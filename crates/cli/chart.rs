@@ -457,7 +457,7 @@ fn draw(points: &[Point]) -> Result<String> {
             }
             chart
                 .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
+                .position(SeriesLabelPosition::LowerLeft)
                 .label_font(("sans-serif", 11))
                 .background_style(WHITE.mix(0.9))
                 .border_style(BLACK)

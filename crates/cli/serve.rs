@@ -305,6 +305,9 @@ fn handle(stream: &mut TcpStream, state: &Mutex<State>) -> std::io::Result<()> {
     if !version.starts_with("HTTP/1.") || !target.starts_with('/') {
         return respond(stream, false, 400, "text/plain", b"bad request\n", &[]);
     }
+    if !host_allowed(&text, stream.local_addr().map(|a| a.port()).unwrap_or(0)) {
+        return respond(stream, false, 400, "text/plain", b"unknown Host\n", &[]);
+    }
     let a = route(method, target, state);
     respond(
         stream,
@@ -314,6 +317,23 @@ fn handle(stream: &mut TcpStream, state: &Mutex<State>) -> std::io::Result<()> {
         &a.body,
         a.extra,
     )
+}
+
+/// Whether the request's `Host` header (if any) names this server:
+/// `127.0.0.1:PORT` or `localhost:PORT`. Refusing other names keeps a web
+/// page that rebinds its own DNS name to 127.0.0.1 from reading the server.
+fn host_allowed(head: &str, port: u16) -> bool {
+    let mut hosts = head
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split_once(':'))
+        .filter(|(k, _)| k.trim().eq_ignore_ascii_case("host"))
+        .map(|(_, v)| v.trim().to_ascii_lowercase());
+    match (hosts.next(), hosts.next()) {
+        (None, _) => true,
+        (Some(h), None) => h == format!("127.0.0.1:{port}") || h == format!("localhost:{port}"),
+        (Some(_), Some(_)) => false,
+    }
 }
 
 fn reason(status: u16) -> &'static str {
@@ -417,6 +437,23 @@ mod tests {
         assert_eq!(route("GET", "/plot.svg", &s).status, 200);
         let page = String::from_utf8(route("GET", "/", &s).body.to_vec()).unwrap();
         assert!(page.contains("x.scene:1:2: oops") && page.contains("<svg"));
+    }
+
+    #[test]
+    fn only_this_servers_host_names_are_served() {
+        let head = |host: &str| format!("GET / HTTP/1.1\r\n{host}\r\nAccept: */*");
+        assert!(host_allowed(&head("Host: 127.0.0.1:8474"), 8474));
+        assert!(host_allowed(&head("host: LOCALHOST:8474"), 8474));
+        assert!(
+            host_allowed("GET / HTTP/1.0", 8474),
+            "no Host header (HTTP/1.0)"
+        );
+        assert!(!host_allowed(&head("Host: 127.0.0.1:9999"), 8474));
+        assert!(!host_allowed(&head("Host: evil.example:8474"), 8474));
+        assert!(!host_allowed(
+            &head("Host: 127.0.0.1:8474\r\nHost: evil.example"),
+            8474
+        ));
     }
 
     #[test]
