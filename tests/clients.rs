@@ -383,8 +383,8 @@ fn chromium_renders_the_preview_page_without_console_messages() {
             html.find("</svg>").unwrap() + 6,
         );
         let bare = format!("{}{}", &html[..s0], &html[s1..]);
-        let (i0, i1) = (bare.find("<img id=\"page\"").unwrap(), 0);
-        let i1 = i1 + i0 + bare[i0..].find('>').unwrap() + 1;
+        let i0 = bare.find("<img id=\"page\"").unwrap();
+        let i1 = i0 + bare[i0..].find('>').unwrap() + 1;
         let bare = format!("{}{}", &bare[..i0], &bare[i1..]);
         let bare_page = d.join(format!("{name}-bare.html"));
         std::fs::write(&bare_page, bare).unwrap();
@@ -759,4 +759,241 @@ fn chromium_loads_the_served_page_and_its_polling_without_console_messages() {
         "served page {url}: {} bytes of DOM, no console messages",
         dom.len()
     );
+}
+
+/// A minimal Chrome DevTools Protocol client over `--remote-debugging-pipe`
+/// (messages are JSON terminated by NUL; Chromium reads fd 3 and writes
+/// fd 4, which a shell connects to two FIFOs).
+struct Cdp {
+    child: std::process::Child,
+    to: std::fs::File,
+    from: std::sync::mpsc::Receiver<serde_json::Value>,
+    next_id: u64,
+    /// Events seen so far, in order.
+    events: Vec<serde_json::Value>,
+    _dir: tempfile::TempDir,
+}
+
+impl Drop for Cdp {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+impl Cdp {
+    fn start(exe: &Path) -> Cdp {
+        let dir = tempdir();
+        let (fin, fout) = (dir.path().join("in"), dir.path().join("out"));
+        for f in [&fin, &fout] {
+            let o = run_limited(Command::new("mkfifo").arg(f), Duration::from_secs(10));
+            assert!(o.status.success(), "mkfifo failed");
+        }
+        let profile = dir.path().join("profile");
+        let mut cmd = chromium(exe, &profile);
+        let args: Vec<String> = cmd
+            .get_args()
+            .map(|a| a.to_string_lossy().into_owned())
+            .collect();
+        let mut sh = Command::new("sh");
+        sh.arg("-c")
+            .arg("exec \"$0\" \"$@\" 3<\"$CDP_IN\" 4>\"$CDP_OUT\"")
+            .arg(cmd.get_program())
+            .args(&args)
+            .arg("--remote-debugging-pipe")
+            .arg("about:blank")
+            .env("CDP_IN", &fin)
+            .env("CDP_OUT", &fout)
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null());
+        cmd = sh;
+        let child = cmd.spawn().expect("cannot start chromium");
+        let to = std::fs::OpenOptions::new().write(true).open(&fin).unwrap();
+        let mut from = std::fs::File::open(&fout).unwrap();
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let mut buf = Vec::new();
+            let mut chunk = [0u8; 65536];
+            loop {
+                let n = match std::io::Read::read(&mut from, &mut chunk) {
+                    Ok(0) | Err(_) => return,
+                    Ok(n) => n,
+                };
+                buf.extend_from_slice(&chunk[..n]);
+                while let Some(end) = buf.iter().position(|&b| b == 0) {
+                    let msg: Vec<u8> = buf.drain(..=end).collect();
+                    if let Ok(v) = serde_json::from_slice(&msg[..msg.len() - 1]) {
+                        if tx.send(v).is_err() {
+                            return;
+                        }
+                    }
+                }
+            }
+        });
+        Cdp {
+            child,
+            to,
+            from: rx,
+            next_id: 1,
+            events: Vec::new(),
+            _dir: dir,
+        }
+    }
+
+    /// Sends a command (to the page session if given) and waits for its result.
+    fn call(
+        &mut self,
+        session: Option<&str>,
+        method: &str,
+        params: serde_json::Value,
+    ) -> serde_json::Value {
+        let id = self.next_id;
+        self.next_id += 1;
+        let mut msg = serde_json::json!({ "id": id, "method": method, "params": params });
+        if let Some(s) = session {
+            msg["sessionId"] = serde_json::json!(s);
+        }
+        let mut bytes = msg.to_string().into_bytes();
+        bytes.push(0);
+        std::io::Write::write_all(&mut self.to, &bytes).unwrap();
+        let deadline = Instant::now() + Duration::from_secs(60);
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            let v = self
+                .from
+                .recv_timeout(left)
+                .unwrap_or_else(|_| panic!("no answer to {method}"));
+            if v["id"] == id {
+                assert!(v.get("error").is_none(), "{method} failed: {v}");
+                return v["result"].clone();
+            }
+            self.events.push(v);
+        }
+    }
+
+    /// Waits for the `n`-th event called `method` (counting all seen so far).
+    fn wait_event(&mut self, method: &str, n: usize, limit: Duration) {
+        let deadline = Instant::now() + limit;
+        while self.events.iter().filter(|e| e["method"] == method).count() < n {
+            let left = deadline.saturating_duration_since(Instant::now());
+            let v = self
+                .from
+                .recv_timeout(left)
+                .unwrap_or_else(|_| panic!("no {method} #{n} within {limit:?}"));
+            self.events.push(v);
+        }
+    }
+
+    fn eval(&mut self, session: &str, expression: &str) -> serde_json::Value {
+        let r = self.call(
+            Some(session),
+            "Runtime.evaluate",
+            serde_json::json!({ "expression": expression, "returnByValue": true }),
+        );
+        r["result"]["value"].clone()
+    }
+}
+
+#[test]
+fn chromium_reloads_the_served_page_after_a_scene_edit() {
+    let Some(exe) = client("chromium") else {
+        return;
+    };
+    let dir = tempdir();
+    let scene = dir.path().join("s.scene");
+    std::fs::copy(root().join("fixtures/paper/fig7a.scene"), &scene).unwrap();
+    let mut child = util::umbra(dir.path())
+        .args(["preview", "s.scene", "--serve", "--port", "0"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let stdout = child.stdout.take().unwrap();
+    let _guard = Served(child);
+    let mut url = String::new();
+    std::io::BufRead::read_line(&mut std::io::BufReader::new(stdout), &mut url).unwrap();
+    let url = url.trim().to_string();
+    let mut cdp = Cdp::start(&exe);
+    let target = cdp.call(
+        None,
+        "Target.createTarget",
+        serde_json::json!({ "url": "about:blank" }),
+    );
+    let attached = cdp.call(
+        None,
+        "Target.attachToTarget",
+        serde_json::json!({ "targetId": target["targetId"], "flatten": true }),
+    );
+    let session = attached["sessionId"].as_str().unwrap().to_string();
+    for m in ["Runtime.enable", "Page.enable", "Log.enable"] {
+        cdp.call(Some(&session), m, serde_json::json!({}));
+    }
+    let loads = |c: &Cdp| {
+        c.events
+            .iter()
+            .filter(|e| e["method"] == "Page.loadEventFired")
+            .count()
+    };
+    let mut version = serde_json::Value::Null;
+    for _ in 0..100 {
+        let before = loads(&cdp);
+        cdp.call(
+            Some(&session),
+            "Page.navigate",
+            serde_json::json!({ "url": url }),
+        );
+        cdp.wait_event("Page.loadEventFired", before + 1, Duration::from_secs(30));
+        version = cdp.eval(&session, "document.body.dataset.version");
+        if version != "0" {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    assert_eq!(version, "1", "the first render");
+    assert_eq!(
+        cdp.eval(&session, "document.getElementById('plot') !== null"),
+        true
+    );
+    let before = loads(&cdp);
+    let mut text = std::fs::read_to_string(&scene).unwrap();
+    text.push_str("box \"new\" { size 1  at 3 -3 0 }\n");
+    std::fs::write(&scene, text).unwrap();
+    cdp.wait_event("Page.loadEventFired", before + 1, Duration::from_secs(30));
+    assert_eq!(
+        cdp.eval(&session, "document.body.dataset.version"),
+        "2",
+        "the page reloaded itself after the edit"
+    );
+    assert_eq!(
+        cdp.eval(&session, "document.getElementById('plot') !== null"),
+        true
+    );
+    // A broken edit: the page reloads, shows the error, keeps the picture.
+    let before = loads(&cdp);
+    std::fs::write(&scene, "box { size 1 at 0 0 }\n").unwrap();
+    cdp.wait_event("Page.loadEventFired", before + 1, Duration::from_secs(30));
+    assert_eq!(cdp.eval(&session, "document.body.dataset.version"), "3");
+    let error = cdp.eval(&session, "document.getElementById('error').textContent");
+    assert!(
+        error.as_str().is_some_and(|e| e.contains("s.scene:1:")),
+        "the error shows: {error}"
+    );
+    assert_eq!(
+        cdp.eval(&session, "document.getElementById('plot') !== null"),
+        true
+    );
+    let noise: Vec<String> = cdp
+        .events
+        .iter()
+        .filter(|e| {
+            let m = e["method"].as_str().unwrap_or("");
+            m == "Runtime.consoleAPICalled"
+                || m == "Runtime.exceptionThrown"
+                || m == "Log.entryAdded"
+        })
+        .map(|e| e.to_string())
+        .collect();
+    assert!(noise.is_empty(), "console messages:\n{}", noise.join("\n"));
+    println!("served page {url}: chromium reloaded it by itself after a scene edit and a broken edit (versions 1, 2, 3), no console messages");
 }

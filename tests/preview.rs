@@ -187,6 +187,11 @@ fn version(addr: &str) -> serde_json::Value {
     serde_json::from_slice(&body).unwrap()
 }
 
+/// Waits for the first render (version 1), returning `/version`.
+fn first_version(addr: &str) -> serde_json::Value {
+    next_version(addr, &serde_json::json!({ "version": 0 }))
+}
+
 /// Waits until `/version` differs from `old`, returning it.
 fn next_version(addr: &str, old: &serde_json::Value) -> serde_json::Value {
     let start = Instant::now();
@@ -216,6 +221,8 @@ fn serve_routes_reloads_and_survives_errors() {
     ok(dir.path(), &["check", "a.scene"]);
     let server = serve(dir.path(), "a.scene");
     let addr = server.addr.clone();
+    let v1 = first_version(&addr);
+    assert_eq!(v1["version"], 1, "{v1}");
 
     let (status, head, page) = get(&addr, "/");
     assert_eq!(status, 200, "{head}");
@@ -260,7 +267,7 @@ fn serve_routes_reloads_and_survives_errors() {
     assert_eq!(request(&addr, &huge).0, 431);
 
     // Edit the include: a new picture.
-    let v1 = version(&addr);
+    assert_eq!(version(&addr), v1, "nothing changed, nothing rendered");
     assert_eq!(v1["ok"], true, "{v1}");
     std::fs::write(dir.path().join("part.inc"), PART_2).unwrap();
     let v2 = next_version(&addr, &v1);
@@ -308,7 +315,7 @@ fn serve_starts_with_a_broken_scene_and_shows_the_error() {
     let dir = tempdir();
     std::fs::write(dir.path().join("b.scene"), "box { size }\n").unwrap();
     let server = serve(dir.path(), "b.scene");
-    let v = version(&server.addr);
+    let v = first_version(&server.addr);
     assert_eq!(v["ok"], false, "{v}");
     assert!(v["error"].as_str().unwrap().contains("b.scene:1:"), "{v}");
     assert_eq!(get(&server.addr, "/plot.svg").0, 503);

@@ -394,6 +394,9 @@ pub fn page(title: &str, rendered: Option<&Rendered>, mode: &Mode<'_>) -> String
             }
         );
     }
+    if let (Mode::Serve { error: None, .. }, None) = (mode, rendered) {
+        h.push_str("<p id=\"rendering\">Rendering&hellip; the page reloads when the picture is ready.</p>\n");
+    }
     if let Some(r) = rendered {
         h.push_str("<div class=\"controls\">\n<label><input type=\"checkbox\" id=\"fit\" checked> fit to the window (off: true size)</label>\n");
         h.push_str("<label><input type=\"checkbox\" data-layer=\"penup\"> pen-up travel</label>\n");
@@ -598,5 +601,15 @@ mod tests {
         assert!(html.contains("a.scene:3:4: bad &lt;token&gt;"));
         assert!(html.contains("fetch(\"/version\""));
         assert!(!html.contains("<svg"));
+        assert!(!html.contains("id=\"rendering\""));
+        let first = page(
+            "s",
+            None,
+            &Mode::Serve {
+                version: 0,
+                error: None,
+            },
+        );
+        assert!(first.contains("id=\"rendering\"") && !first.contains("class=\"error\""));
     }
 }

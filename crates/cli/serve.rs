@@ -109,18 +109,48 @@ fn fingerprint(files: &[PathBuf]) -> Fingerprint {
         .collect()
 }
 
-/// Renders, logging the outcome on standard error.
-fn render(scene: Option<&Path>) -> (Result<Rendered>, Vec<PathBuf>) {
-    let t = Instant::now();
-    let (result, sources) = preview::load_and_render(scene);
-    match &result {
-        Ok(_) => eprintln!(
-            "umbra: rendered in {:.0} ms",
-            t.elapsed().as_secs_f64() * 1000.0
-        ),
-        Err(e) => eprintln!("umbra: scene error (the last good picture stays): {e:#}"),
+/// Renders the scene now, then again whenever one of its files changes
+/// (forever; the default scene, which is no file, only once). The files
+/// are fingerprinted right after the parse that read them, so an edit made
+/// while the picture renders is seen at the next poll.
+fn watch(scene: Option<&Path>, title: &str, state: &Mutex<State>) {
+    let mut watched: Vec<PathBuf> = scene.map(Path::to_path_buf).into_iter().collect();
+    loop {
+        let t = Instant::now();
+        let (parsed, read) = preview::parse(scene);
+        let parse_time = t.elapsed();
+        // Watch what this parse read; while the scene is broken, keep
+        // watching the files of the last good parse too.
+        if parsed.is_ok() {
+            watched = read;
+        } else {
+            for f in read {
+                if !watched.contains(&f) {
+                    watched.push(f);
+                }
+            }
+        }
+        if let (Some(p), true) = (scene, watched.is_empty()) {
+            watched.push(p.to_path_buf());
+        }
+        let seen = fingerprint(&watched);
+        let name = scene.map_or_else(|| "<default>".to_string(), |p| p.display().to_string());
+        let result = parsed.and_then(|s| preview::render(&s, &name, parse_time));
+        match &result {
+            Ok(_) => eprintln!(
+                "umbra: rendered in {:.0} ms",
+                t.elapsed().as_secs_f64() * 1000.0
+            ),
+            Err(e) => eprintln!("umbra: scene error (the last good picture stays): {e:#}"),
+        }
+        lock(state).update(title, result);
+        if scene.is_none() {
+            return;
+        }
+        while fingerprint(&watched) == seen {
+            std::thread::sleep(POLL);
+        }
     }
-    (result, sources)
 }
 
 /// Serves the preview of `scene` on 127.0.0.1:`port` until killed.
@@ -132,41 +162,10 @@ pub fn run(scene: Option<PathBuf>, port: u16, open: bool) -> Result<()> {
         .local_addr()
         .context("cannot read the listening address")?;
     let state = Arc::new(Mutex::new(State::new(&title)));
-    let (result, mut sources) = render(scene.as_deref());
-    lock(&state).update(&title, result);
-    if let Some(path) = scene.clone() {
-        if sources.is_empty() {
-            sources.push(path.clone());
-        }
+    {
         let state = Arc::clone(&state);
         let title = title.clone();
-        std::thread::spawn(move || {
-            let mut seen = fingerprint(&sources);
-            loop {
-                std::thread::sleep(POLL);
-                let now = fingerprint(&sources);
-                if now == seen {
-                    continue;
-                }
-                let (result, read) = render(Some(&path));
-                // Watch what this parse read, and keep watching the files
-                // of the last good parse while the scene is broken.
-                if result.is_ok() {
-                    sources = read;
-                } else {
-                    for f in read {
-                        if !sources.contains(&f) {
-                            sources.push(f);
-                        }
-                    }
-                }
-                if sources.is_empty() {
-                    sources.push(path.clone());
-                }
-                seen = fingerprint(&sources);
-                lock(&state).update(&title, result);
-            }
-        });
+        std::thread::spawn(move || watch(scene.as_deref(), &title, &state));
     }
     let url = format!("http://{addr}/");
     {
@@ -266,7 +265,7 @@ fn route(method: &str, target: &str, state: &Mutex<State>) -> Answer {
             None => answer(
                 503,
                 "text/plain",
-                b"no picture yet: the scene has an error\n".to_vec(),
+                b"no picture yet (rendering, or the scene has an error)\n".to_vec(),
             ),
         },
         "/page.png" => match &s.good {
@@ -274,7 +273,7 @@ fn route(method: &str, target: &str, state: &Mutex<State>) -> Answer {
             None => answer(
                 503,
                 "text/plain",
-                b"no picture yet: the scene has an error\n".to_vec(),
+                b"no picture yet (rendering, or the scene has an error)\n".to_vec(),
             ),
         },
         "/version" => answer(200, "application/json", s.version_json()),

@@ -3,14 +3,16 @@
 //! scanlines) and at a plotter plan (300 scanlines); every render keeps the
 //! Spans guarantees and agrees with the ray-casting oracle at every cell
 //! centre and at seeded random points, except points within
-//! [`check::BOUNDARY`] of a span boundary, which are counted and must be
-//! rare. Each test then asserts what makes its scene a hard case.
+//! [`check::BOUNDARY`] of a boundary (the rule of [`check`]), which are
+//! counted and must be rare. Each test then asserts what makes its scene a
+//! hard case.
 
 use super::check::{self, Agreement, Rng};
 use super::{index, load};
 use halftone::{Frame, Light, Model, ScanPlan, Spans, Surface, Vec3, View};
 
-/// Near-boundary points may be at most this fraction of the checked ones.
+/// Points not compared (near a boundary) may be at most this fraction of
+/// the compared ones.
 const RARE: f64 = 0.01;
 
 /// A scene rendered for the printer, checked.

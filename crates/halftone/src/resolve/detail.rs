@@ -35,6 +35,7 @@ pub const AUTO_BANDS_MAX: u32 = 128;
 ///    cannot show, so the criterion stops at `n >= pi / asin(1 / (2 R))`.
 ///    The speed/accuracy chart (`docs/speed-accuracy.md`) checks that this
 ///    lands at its knee.
+///
 /// `around` is the larger of the two, clamped to
 /// [[`AUTO_AROUND_MIN`], [`AUTO_AROUND_MAX`]]. A sphere's bands span half
 /// a turn (pole to pole) with the same angular step, so the same criteria
