@@ -55,6 +55,6 @@ for t in scene_parser hpgl_reader random_scene; do
         echo "fuzz: $t found a crash (above): reduce it with cargo fuzz tmin, keep it in fuzz/regressions/$t/"
         exit 1
     fi
-    done_runs=$(grep -o '^#[0-9]*' "$work/$t.log" | tail -n 1)
+    done_runs=$(grep -oE '^Done [0-9]+ runs' "$work/$t.log" | grep -oE '[0-9]+' || true)
     echo "fuzz: $t: ${done_runs:-?} runs in $(( $(date +%s) - start )) s, $(grep -o 'cov: [0-9]*' "$work/$t.log" | tail -n 1)"
 done

@@ -11,6 +11,33 @@
 //! scene text --parse--> Scene --resolve--> Model --render(view, plan)--> Spans
 //! ```
 //!
+//! # Example
+//!
+//! A box on the ground, seen by the paper's line-printer frame (135 x 180
+//! cells), one scanline through each row of cells:
+//!
+//! ```
+//! use halftone::{parse_str, render, resolve, Frame, Light, ResolveOptions, ScanPlan, View};
+//! use std::path::Path;
+//!
+//! let text = "camera { eye 6 -8 5  look_at 0 0 0.5 }\n\
+//!             light { direction -1 -2 3 }\n\
+//!             box \"crate\" { size 2 2 1 }\n";
+//! let scene = parse_str(text, Path::new("<example>"))?;
+//! let model = resolve(&scene, &ResolveOptions::default())?;
+//! assert_eq!(model.stats().planes, 6);
+//!
+//! let view = View::new(&model.camera, Frame::PRINTER);
+//! let spans = render(&model, &view, &ScanPlan::cell_centres(180));
+//! assert_eq!(spans.len(), 180);
+//! // The middle scanline crosses the box: some span shows one of its faces,
+//! // and the box casts a shadow on the ground somewhere in the picture.
+//! let (_, middle) = spans.line(90);
+//! assert!(middle.iter().any(|s| matches!(s.surface, halftone::Surface::Face { .. })));
+//! assert!(spans.spans.iter().any(|s| matches!(s.light, Light::Shadow { caster: 0 })));
+//! # Ok::<(), halftone::Error>(())
+//! ```
+//!
 //! # Tolerances
 //!
 //! All tolerances of the crate are stated here once.
