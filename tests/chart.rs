@@ -12,9 +12,20 @@ fn chart_quick_writes_csv_and_svg() {
     let csv = std::fs::read_to_string(dir.path().join("c.csv")).unwrap();
     let svg = std::fs::read_to_string(dir.path().join("c.svg")).unwrap();
     let header = csv.lines().next().unwrap();
-    assert!(header.starts_with("scene,method,setting,planes,seconds,tone_mismatch"), "{header}");
-    for method in ["umbra spans", "ray casting", "z-buffer + shadow map", "umbra spans, detail auto"] {
-        assert!(csv.lines().any(|l| l.contains(&format!(",\"{method}\","))), "no {method} row:\n{csv}");
+    assert!(
+        header.starts_with("scene,method,setting,planes,seconds,tone_mismatch"),
+        "{header}"
+    );
+    for method in [
+        "umbra spans",
+        "ray casting",
+        "z-buffer + shadow map",
+        "umbra spans, detail auto",
+    ] {
+        assert!(
+            csv.lines().any(|l| l.contains(&format!(",\"{method}\","))),
+            "no {method} row:\n{csv}"
+        );
         let legend = method.replace(", detail auto", "");
         assert!(svg.contains(&legend), "the chart's legend names {legend}");
     }
@@ -50,5 +61,9 @@ fn detail_auto_is_within_one_tone_of_the_true_curves() {
         }
     }
     let fraction = far as f64 / (135.0 * 180.0);
-    assert!(fraction <= 0.01, "{far} cells ({:.2}%) are more than one tone off", fraction * 100.0);
+    assert!(
+        fraction <= 0.01,
+        "{far} cells ({:.2}%) are more than one tone off",
+        fraction * 100.0
+    );
 }

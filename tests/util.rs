@@ -45,10 +45,21 @@ pub fn ok(dir: &Path, args: &[&str]) -> String {
 pub fn fails(dir: &Path, args: &[&str]) -> String {
     let o = run(dir, args);
     let err = String::from_utf8_lossy(&o.stderr).to_string();
-    assert!(!o.status.success(), "umbra {args:?} should fail\nstdout:\n{}", String::from_utf8_lossy(&o.stdout));
-    assert_ne!(o.status.code(), Some(101), "umbra {args:?} panicked:\n{err}");
+    assert!(
+        !o.status.success(),
+        "umbra {args:?} should fail\nstdout:\n{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert_ne!(
+        o.status.code(),
+        Some(101),
+        "umbra {args:?} panicked:\n{err}"
+    );
     assert!(!err.contains("panicked"), "umbra {args:?} panicked:\n{err}");
-    assert!(!err.trim().is_empty(), "umbra {args:?} failed without a message");
+    assert!(
+        !err.trim().is_empty(),
+        "umbra {args:?} failed without a message"
+    );
     err
 }
 
@@ -66,8 +77,12 @@ pub fn golden(name: &str, actual: &[u8]) {
         std::fs::write(&path, actual).unwrap();
         return;
     }
-    let expected = std::fs::read(&path)
-        .unwrap_or_else(|_| panic!("golden file {} is missing; run with UMBRA_BLESS=1 to create it", path.display()));
+    let expected = std::fs::read(&path).unwrap_or_else(|_| {
+        panic!(
+            "golden file {} is missing; run with UMBRA_BLESS=1 to create it",
+            path.display()
+        )
+    });
     if expected != actual {
         let e = String::from_utf8_lossy(&expected);
         let a = String::from_utf8_lossy(actual);

@@ -14,7 +14,11 @@ mod scene_cmd;
 mod serve;
 
 #[derive(Parser, Debug)]
-#[command(name = "umbra", version, about = "Half-tone pictures of convex polyhedra for line printers and pen plotters (Nishita & Nakamae 1974)")]
+#[command(
+    name = "umbra",
+    version,
+    about = "Half-tone pictures of convex polyhedra for line printers and pen plotters (Nishita & Nakamae 1974)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -43,7 +47,11 @@ fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) => {
             let _ = e.print();
-            return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
         }
     };
     let result = match cli.command {

@@ -99,10 +99,10 @@ pub mod view;
 
 pub use error::{Error, ErrorKind, Result};
 pub use geom::{Line2, Plane, Point2, Vec3};
+pub use lang::{parse_file, parse_str};
 pub use model::{Camera, Curved, CurvedKind, Edge, Face, Ground, Model, Polyhedron, Stats};
+pub use render::render;
+pub use resolve::{resolve, ResolveOptions};
 pub use scene::{Location, Scene};
 pub use spans::{Light, ScanPlan, Span, Spans, Surface};
 pub use view::{Frame, FrameUnit, View};
-pub use lang::{parse_file, parse_str};
-pub use render::render;
-pub use resolve::{resolve, ResolveOptions};
