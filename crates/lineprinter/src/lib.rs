@@ -12,6 +12,26 @@
 //! Spans --tone_mesh--> ToneMesh --write_asa--> ASA text --parse--> AsaDocument --render_page--> PNG
 //! ```
 //!
+//! # Example
+//!
+//! ```
+//! use halftone::{parse_str, render, resolve, Frame, ResolveOptions, ScanPlan, View};
+//! use lineprinter::{tone_mesh, write_asa, AsaOptions, MeshOptions, Ramp};
+//!
+//! let scene = parse_str("box { size 2 2 1 }", std::path::Path::new("<example>"))?;
+//! let model = resolve(&scene, &ResolveOptions::default())?;
+//! let view = View::new(&model.camera, Frame::PRINTER);
+//! let spans = render(&model, &view, &ScanPlan::per_row(180, 4));
+//! let mesh = tone_mesh(&spans, &MeshOptions::for_samples(20, 4));
+//! let mut asa = Vec::new();
+//! write_asa(&mut asa, &mesh, &Ramp::overstrike(20), &AsaOptions::default()).unwrap();
+//! let text = String::from_utf8(asa).unwrap();
+//! // 180 picture lines; overstrikes are extra lines with '+' in column 1.
+//! assert_eq!(text.lines().filter(|l| !l.starts_with('+')).count(), 180);
+//! assert!(text.lines().all(|l| l.len() <= 136));
+//! # Ok::<(), halftone::Error>(())
+//! ```
+//!
 //! # Dependencies
 //!
 //! - `tiny-skia` (with `png-format`): rasterises the glyph ink model and the

@@ -12,6 +12,24 @@
 //! HPGL bytes --hpgl::parse--> hpgl::Plot --emulate::render--> Pixmap
 //! ```
 //!
+//! # Example
+//!
+//! ```
+//! use halftone::{parse_str, resolve, Frame, ResolveOptions, View};
+//! use plotter::{hpgl, plot, Device, PlotOptions};
+//!
+//! let scene = parse_str("box { size 2 2 1 }", std::path::Path::new("<example>"))?;
+//! let model = resolve(&scene, &ResolveOptions { frame: Frame::PLOTTER, tones: 10 })?;
+//! let view = View::new(&model.camera, Frame::PLOTTER);
+//! let drawing = plot(&model, &view, &PlotOptions::DEFAULT);
+//! let placement = Device::DEFAULT.place(Frame::PLOTTER.width, Frame::PLOTTER.height);
+//! let mut out = Vec::new();
+//! hpgl::write(&mut out, &drawing, &placement).unwrap();
+//! let text = String::from_utf8(out).unwrap();
+//! assert!(text.starts_with("IN;") && text.trim_end().ends_with("SP0;"));
+//! # Ok::<(), halftone::Error>(())
+//! ```
+//!
 //! # Accuracy
 //!
 //! Boundary points on edges that scanlines cross are exact (span ends are
