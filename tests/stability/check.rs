@@ -19,11 +19,14 @@
 //! end just above or below it (an edge along the scanline, a vertex on it).
 //! So a point where span and oracle disagree is also excused, and counted
 //! as `near_oracle_boundary`, when the oracle's own answer changes within
-//! [`BOUNDARY`] of it ([`near_oracle_boundary`]). Any other disagreement is
-//! an error.
+//! [`BOUNDARY`] of it ([`near_oracle_boundary`]). Likewise a point where
+//! both see the same surface but another light state, when the oracle's
+//! light state changes as the light turns by [`LIGHT_TURN`]
+//! ([`near_light_boundary`]): a boundary in light space, such as a face in
+//! the plane of a shadow volume's face. Any other disagreement is an error.
 
 use halftone::raycast;
-use halftone::{Light, Model, Span, Spans, Surface, View};
+use halftone::{Light, Model, Span, Spans, Surface, Vec3, View};
 
 /// The boundary distance, in frame units (cells on the printer, mm on the
 /// plotter), within which a sample point is not compared with the oracle.
@@ -170,6 +173,38 @@ pub fn near_oracle_boundary(model: &Model, view: &View, u: f64, v: f64) -> bool 
     })
 }
 
+/// The angle (radians) by which [`near_light_boundary`] turns the light.
+pub const LIGHT_TURN: f64 = 1e-9;
+
+/// Whether two light states are of the same kind: both lit (whatever the
+/// cos), both shade, or both the shadow of the same caster.
+fn same_kind(a: Light, b: Light) -> bool {
+    match (a, b) {
+        (Light::Lit { .. }, Light::Lit { .. }) => true,
+        (a, b) => a == b,
+    }
+}
+
+/// Whether the oracle's light state at `(u, v)` changes when the light
+/// turns by [`LIGHT_TURN`] in one of four directions: the point is on a
+/// boundary in light space, such as a face lying in the plane of a face of
+/// a shadow volume (a light grazing the top of an equally tall box), or a
+/// face exactly parallel to the light. No frame-space distance sees those.
+pub fn near_light_boundary(model: &Model, view: &View, u: f64, v: f64) -> bool {
+    let o = raycast::sample(model, view, u, v);
+    let l = model.light;
+    let other = if l.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
+    let Some(e1) = l.cross(other).normalized() else {
+        return false;
+    };
+    let e2 = l.cross(e1);
+    let mut turned = model.clone();
+    [e1, -e1, e2, -e2].into_iter().any(|d| {
+        turned.light = (l + d * LIGHT_TURN).normalized().unwrap_or(l);
+        !same_kind(raycast::sample(&turned, view, u, v).light, o.light)
+    })
+}
+
 /// The span covering `u` on scanline `i`, with its index.
 pub fn span_at(spans: &Spans, i: usize, u: f64) -> (usize, &Span) {
     let (_, s) = spans.line(i);
@@ -187,6 +222,10 @@ pub struct Agreement {
     /// Points where span and oracle disagree within [`BOUNDARY`] of a
     /// boundary the oracle sees ([`near_oracle_boundary`]), excused.
     pub near_oracle_boundary: usize,
+    /// Points where span and oracle see the same surface but another light
+    /// state, and the oracle's light state changes when the light turns by
+    /// [`LIGHT_TURN`] ([`near_light_boundary`]): excused.
+    pub near_light_boundary: usize,
 }
 
 impl Agreement {
@@ -195,11 +234,12 @@ impl Agreement {
         self.checked += other.checked;
         self.near_boundary += other.near_boundary;
         self.near_oracle_boundary += other.near_oracle_boundary;
+        self.near_light_boundary += other.near_light_boundary;
     }
 
     /// All points not compared.
     pub fn skipped(&self) -> usize {
-        self.near_boundary + self.near_oracle_boundary
+        self.near_boundary + self.near_oracle_boundary + self.near_light_boundary
     }
 }
 
@@ -228,6 +268,10 @@ pub fn agree_line(
         if o.surface != sp.surface || !same_light || (o.darkness - sp.darkness).abs() > 1e-9 {
             if near_oracle_boundary(model, view, u, v) {
                 tally.near_oracle_boundary += 1;
+                continue;
+            }
+            if o.surface == sp.surface && near_light_boundary(model, view, u, v) {
+                tally.near_light_boundary += 1;
                 continue;
             }
             return Err(format!(

@@ -49,10 +49,18 @@ pub const SCENES: [(&str, &str); 14] = [
     ("scale_large.scene", include_str!("scale_large.scene")),
 ];
 
+/// Scenes of open bugs (in `open/`, out of the fuzzers' seed corpus),
+/// tested by ignored tests until they are fixed.
+pub const OPEN: [(&str, &str); 1] = [(
+    "light_along_normal.scene",
+    include_str!("open/light_along_normal.scene"),
+)];
+
 /// The text of the stability scene `name`.
 pub fn text(name: &str) -> &'static str {
     SCENES
         .iter()
+        .chain(OPEN.iter())
         .find(|(n, _)| *n == name)
         .map(|(_, t)| *t)
         .unwrap_or_else(|| panic!("no stability scene {name}"))

@@ -436,6 +436,17 @@ fn three_polyhedra_in_cyclic_overlap() {
 }
 
 #[test]
+#[ignore = "renderer bug found by fuzzing, reported: cos rounds above 1 and darkness falls below 0"]
+fn light_along_a_face_normal() {
+    let r = run("light_along_normal.scene");
+    assert!(r
+        .spans
+        .spans
+        .iter()
+        .any(|s| matches!(s.light, Light::Lit { cos } if cos >= 1.0 - 1e-15)));
+}
+
+#[test]
 fn many_shadows_stacked_on_one_face() {
     let r = run("stacked_shadows.scene");
     let slab = index(&r.model, "slab");
