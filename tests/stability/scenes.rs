@@ -436,7 +436,6 @@ fn three_polyhedra_in_cyclic_overlap() {
 }
 
 #[test]
-#[ignore = "renderer bug found by fuzzing, reported: cos rounds above 1 and darkness falls below 0"]
 fn light_along_a_face_normal() {
     let r = run("light_along_normal.scene");
     assert!(r

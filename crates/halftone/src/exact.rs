@@ -278,7 +278,7 @@ impl<'m> Reference<'m> {
         let l = self.model.light;
         if let Some((t, i, n)) = best {
             let Some(n) = n.normalized() else { return 1.0 };
-            let cos = n.dot(l);
+            let cos = n.dot(l).min(1.0);
             if cos <= 0.0 || self.shadowed(eye + d * t, Some(i)) {
                 return 1.0;
             }

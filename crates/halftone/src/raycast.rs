@@ -116,7 +116,7 @@ pub fn sample(model: &Model, view: &View, u: f64, v: f64) -> Sample {
     let l = model.light;
     if let Some((t, i, face)) = hit {
         let p = &model.polyhedra[i];
-        let cos = p.faces[face].plane.normal.dot(l);
+        let cos = p.faces[face].plane.normal.dot(l).min(1.0);
         let surface = Surface::Face {
             polyhedron: i as u32,
             face: face as u32,

@@ -276,7 +276,7 @@ pub fn render(model: &Model, view: &View, options: &ShadowMapOptions) -> SampleG
                 Surface::Face { polyhedron, face } => {
                     let p = &model.polyhedra[polyhedron as usize];
                     let f = &p.faces[face as usize];
-                    let cos = f.plane.normal.dot(l);
+                    let cos = f.plane.normal.dot(l).min(1.0);
                     let point = eye + ray * (1.0 / inv_depth[k]);
                     darkness[k] = if cos <= 0.0 || shadowed(point) {
                         1.0

@@ -191,7 +191,9 @@ impl<'m> Renderer<'m> {
                     r.edges.truncate(e0 as usize);
                     continue;
                 }
-                let cos = f.plane.normal.dot(l);
+                // Two unit vectors: |cos| <= 1 but for rounding, which must not push
+                // the darkness below 0.
+                let cos = f.plane.normal.dot(l).min(1.0);
                 let (light, darkness) = if cos > 0.0 {
                     (Light::Lit { cos }, 1.0 - p.k * cos)
                 } else {
