@@ -39,8 +39,7 @@ fuzz() {
 }
 for t in scene_parser hpgl_reader random_scene; do
     mkdir -p "$work/$t"
-    # Seeds: copied files, not folders (libFuzzer reads folders recursively,
-    # and tests/stability/open/ holds the scenes of open bugs).
+    # Seeds: copied files, not folders (libFuzzer reads folders recursively).
     case "$t" in
         scene_parser) cp tests/stability/*.scene fixtures/lang/*.scene "$work/$t/" ;;
         hpgl_reader) cp fixtures/golden/plot/*.hpgl "$work/$t/" 2>/dev/null || true ;;

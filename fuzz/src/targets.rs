@@ -109,7 +109,7 @@ impl Bytes<'_> {
 /// the ground on or off; a camera outside everything looking at the grid;
 /// a light often axis-aligned (parallel to faces, along face normals,
 /// grazing equal heights), otherwise anywhere above the horizon (anywhere
-/// at all without ground); reflection coefficients below 0.98.
+/// at all without ground); reflection coefficients in [0, 1].
 pub fn random_scene_text(data: &[u8]) -> String {
     let mut b = Bytes { data, pos: 0 };
     let ground = b.byte() % 4 != 0;
@@ -180,9 +180,7 @@ pub fn random_scene_text(data: &[u8]) -> String {
         } else {
             b.range(-1.5, 1.5)
         };
-        // Below 1 while the open bug of light_along_normal.scene (cos
-        // rounding above 1 makes the darkness of k = 1 negative) stands.
-        let k = b.range(0.0, 0.98);
+        let k = b.range(0.0, 1.0);
         let turn = b.range(0.0, 180.0);
         match b.byte() % 4 {
             0 => {

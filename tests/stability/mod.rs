@@ -23,7 +23,7 @@ use halftone::{Frame, Model, ResolveOptions, Scene};
 use std::path::Path;
 
 /// Every stability scene: its file name and text.
-pub const SCENES: [(&str, &str); 14] = [
+pub const SCENES: [(&str, &str); 15] = [
     ("touch_face.scene", include_str!("touch_face.scene")),
     ("touch_edge.scene", include_str!("touch_edge.scene")),
     ("touch_vertex.scene", include_str!("touch_vertex.scene")),
@@ -47,20 +47,16 @@ pub const SCENES: [(&str, &str); 14] = [
     ),
     ("scale_small.scene", include_str!("scale_small.scene")),
     ("scale_large.scene", include_str!("scale_large.scene")),
+    (
+        "light_along_normal.scene",
+        include_str!("light_along_normal.scene"),
+    ),
 ];
-
-/// Scenes of open bugs (in `open/`, out of the fuzzers' seed corpus),
-/// tested by ignored tests until they are fixed.
-pub const OPEN: [(&str, &str); 1] = [(
-    "light_along_normal.scene",
-    include_str!("open/light_along_normal.scene"),
-)];
 
 /// The text of the stability scene `name`.
 pub fn text(name: &str) -> &'static str {
     SCENES
         .iter()
-        .chain(OPEN.iter())
         .find(|(n, _)| *n == name)
         .map(|(_, t)| *t)
         .unwrap_or_else(|| panic!("no stability scene {name}"))

@@ -175,12 +175,7 @@ fn rotating_the_scene_with_camera_and_light_changes_nothing() {
                 &format!("{name} turned {angle} about z through {through:?}"),
             ));
         }
-        // Without the ground, any axis: the scene floats in space. (Not for
-        // light_parallel.scene while the renderer loses a shadow there: the
-        // ignored regression test below reproduces it.)
-        if name == "light_parallel.scene" {
-            continue;
-        }
+        // Without the ground, any axis: the scene floats in space.
         let mut free = m.clone();
         free.ground = None;
         for _ in 0..2 {
@@ -236,7 +231,7 @@ fn light_parallel_turned() -> Model {
 }
 
 #[test]
-#[ignore = "renderer bug found by the rotation sweep, reported: a shadow is lost when the light is parallel to the caster's faces up to rounding"]
+
 fn regression_rotated_parallel_light_keeps_the_shadow() {
     let m = light_parallel_turned();
     let view = View::new(&m.camera, Frame::PRINTER);

@@ -53,6 +53,12 @@
 //!   point lies deeper than this inside both (touching is allowed); a
 //!   vertex may be this far below the ground; the eye must be farther than
 //!   this outside every polyhedron.
+//! - **Grazing light** (light pass, 1e-10): a caster's face with
+//!   `|N.L| <= 1e-10` counts as parallel to the light when its shadow volume
+//!   is built (it bounds the volume by its own plane; no silhouette edge
+//!   runs between two such faces, since the plane through an edge along the
+//!   light is undefined). Whether a face is lit or in shade is still the
+//!   exact sign of `N.L`.
 //! - **Near plane** (rendering; [`render::NEAR_RELATIVE`], 1e-6): faces and
 //!   shadow polygons are clipped to depth `w >= w_near` before the
 //!   perspective division, with `w_near` = 1e-6 x the smaller of the scene

@@ -31,12 +31,22 @@ pub(crate) struct ShadowVolume {
     pub planes: Vec<SvPlane>,
 }
 
+/// How far from 0 `N.L` of a face may be for the shadow volume to treat the
+/// face as parallel to the light (see the crate docs, "Tolerances").
+pub const GRAZING: f64 = 1e-10;
+
 /// The shadow volume of `p` under the light `l`; `cos[f]` is `N.L` of
 /// face `f`.
+///
+/// Faces with `|N.L| <= GRAZING` count as parallel to the light: they bound
+/// the volume with their own planes and no silhouette edge runs between
+/// two of them. Without that margin, rounding can make one of two faces
+/// parallel to the light "lit" and the other "unlit", and the plane through
+/// their common edge — an edge along the light — has no defined direction.
 pub(crate) fn shadow_volume(p: &Polyhedron, cos: &[f64], l: Vec3) -> ShadowVolume {
     let mut planes = Vec::with_capacity(p.faces.len() + p.edges.len() / 2);
     for (f, face) in p.faces.iter().enumerate() {
-        if cos[f] >= 0.0 {
+        if cos[f] >= -GRAZING {
             planes.push(SvPlane {
                 n: face.plane.normal,
                 off: face.plane.offset,
@@ -46,7 +56,7 @@ pub(crate) fn shadow_volume(p: &Polyhedron, cos: &[f64], l: Vec3) -> ShadowVolum
     }
     for e in &p.edges {
         let (c0, c1) = (cos[e.faces[0] as usize], cos[e.faces[1] as usize]);
-        if (c0 > 0.0) == (c1 > 0.0) {
+        if (c0 > GRAZING) == (c1 > GRAZING) {
             continue;
         }
         let a = p.vertices[e.vertices[0] as usize];
