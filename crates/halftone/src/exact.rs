@@ -5,12 +5,14 @@
 //! stands for a curved primitive ([`Polyhedron::curved`]) is replaced by the
 //! true solid — sphere, cylinder or cone, intersected analytically in its
 //! canonical frame — with the true surface normal, both for visibility and
-//! for cast shadows. Plane-faced polyhedra are clipped by their face planes.
+//! for cast shadows. Plane-faced polyhedra are clipped by their face planes
+//! with the oracle's own clipping ([`crate::raycast`]).
 //! Darkness per cell is the mean over `n` x `n` stratified samples (area
 //! averaged), the reference of the speed/accuracy comparison.
 
 use crate::geom::Vec3;
 use crate::model::{Curved, CurvedKind, Model, Polyhedron};
+use crate::raycast::{clip_ray, meets_box};
 use crate::view::View;
 
 /// A ray's stay inside a solid: entry and exit parameters and the outward
@@ -196,31 +198,6 @@ enum Solid<'m> {
     Faces(&'m Polyhedron),
 }
 
-fn clip_faces(p: &Polyhedron, o: Vec3, d: Vec3) -> Option<Hit> {
-    let (mut t_in, mut t_out, mut normal) = (f64::NEG_INFINITY, f64::INFINITY, Vec3::ZERO);
-    for f in &p.faces {
-        let denom = f.plane.normal.dot(d);
-        let dist = f.plane.distance(o);
-        if denom == 0.0 {
-            if dist > 0.0 {
-                return None;
-            }
-        } else if denom < 0.0 {
-            let t = -dist / denom;
-            if t > t_in {
-                (t_in, normal) = (t, f.plane.normal);
-            }
-        } else {
-            t_out = t_out.min(-dist / denom);
-        }
-    }
-    (t_in < t_out).then_some(Hit {
-        t_in,
-        t_out,
-        normal,
-    })
-}
-
 /// The scene prepared for exact sampling.
 pub struct Reference<'m> {
     model: &'m Model,
@@ -245,12 +222,14 @@ impl<'m> Reference<'m> {
         // Every solid lies inside its polyhedron's bounding box grown by 10%
         // (facets are inscribed or close to the true surface).
         let grow = (p.max - p.min) * 0.1;
-        if !slab(p.min - grow, p.max + grow, o, d) {
-            return None;
-        }
         match &self.solids[i] {
-            Solid::Curved(c) => c.clip(o, d),
-            Solid::Faces(p) => clip_faces(p, o, d),
+            Solid::Curved(c) if meets_box(p.min - grow, p.max + grow, o, d) => c.clip(o, d),
+            Solid::Curved(_) => None,
+            Solid::Faces(p) => clip_ray(p, o, d).map(|(t_in, t_out, f)| Hit {
+                t_in,
+                t_out,
+                normal: p.faces[f].plane.normal,
+            }),
         }
     }
 
@@ -317,26 +296,6 @@ impl<'m> Reference<'m> {
         }
         out
     }
-}
-
-fn slab(min: Vec3, max: Vec3, o: Vec3, d: Vec3) -> bool {
-    let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
-    for (lo, hi, oo, dd) in [
-        (min.x, max.x, o.x, d.x),
-        (min.y, max.y, o.y, d.y),
-        (min.z, max.z, o.z, d.z),
-    ] {
-        if dd == 0.0 {
-            if oo < lo || oo > hi {
-                return false;
-            }
-        } else {
-            let (a, b) = ((lo - oo) / dd, (hi - oo) / dd);
-            t0 = t0.max(a.min(b));
-            t1 = t1.min(a.max(b));
-        }
-    }
-    t0 <= t1 && t1 > 0.0
 }
 
 #[cfg(test)]

@@ -33,20 +33,19 @@ pub struct Sample {
     pub darkness: f64,
 }
 
-/// The parameter interval `[t_in, t_out]` of the ray `o + t d` inside `p`
-/// and the face it enters through, if the ray meets the interior.
-fn clip_ray(p: &Polyhedron, o: Vec3, d: Vec3) -> Option<(f64, f64, usize)> {
-    // Slab test against the bounding box first.
+/// Whether the ray `o + t d`, `t > 0`, meets the box `[min, max]` (slab
+/// test).
+pub(crate) fn meets_box(min: Vec3, max: Vec3, o: Vec3, d: Vec3) -> bool {
     let mut t0 = f64::NEG_INFINITY;
     let mut t1 = f64::INFINITY;
     for (lo, hi, oo, dd) in [
-        (p.min.x, p.max.x, o.x, d.x),
-        (p.min.y, p.max.y, o.y, d.y),
-        (p.min.z, p.max.z, o.z, d.z),
+        (min.x, max.x, o.x, d.x),
+        (min.y, max.y, o.y, d.y),
+        (min.z, max.z, o.z, d.z),
     ] {
         if dd == 0.0 {
             if oo < lo || oo > hi {
-                return None;
+                return false;
             }
         } else {
             let (a, b) = ((lo - oo) / dd, (hi - oo) / dd);
@@ -55,7 +54,14 @@ fn clip_ray(p: &Polyhedron, o: Vec3, d: Vec3) -> Option<(f64, f64, usize)> {
             t1 = t1.min(b);
         }
     }
-    if t0 > t1 || t1 <= 0.0 {
+    t0 <= t1 && t1 > 0.0
+}
+
+/// The parameter interval `[t_in, t_out]` of the ray `o + t d` inside `p`
+/// and the face it enters through, if the ray meets the interior.
+pub(crate) fn clip_ray(p: &Polyhedron, o: Vec3, d: Vec3) -> Option<(f64, f64, usize)> {
+    // Slab test against the bounding box first.
+    if !meets_box(p.min, p.max, o, d) {
         return None;
     }
     let mut t_in = f64::NEG_INFINITY;

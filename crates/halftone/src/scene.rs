@@ -218,6 +218,31 @@ pub enum Shape {
     },
 }
 
+impl Shape {
+    /// The scene-language keyword of the shape (`box`, `sphere`, `repeat`,
+    /// ...), also the stem of the names of unnamed objects.
+    pub fn keyword(&self) -> &'static str {
+        match self {
+            Shape::Box { .. } => "box",
+            Shape::Wedge { .. } => "wedge",
+            Shape::Tetrahedron { .. } => "tetrahedron",
+            Shape::Octahedron { .. } => "octahedron",
+            Shape::Prism { .. } => "prism",
+            Shape::Pyramid { .. } => "pyramid",
+            Shape::Frustum { .. } => "frustum",
+            Shape::Cylinder { .. } => "cylinder",
+            Shape::Cone { .. } => "cone",
+            Shape::Sphere { .. } => "sphere",
+            Shape::Polyhedron { .. } => "polyhedron",
+            Shape::Hull { .. } => "hull",
+            Shape::Group { .. } => "group",
+            Shape::Use { .. } => "use",
+            Shape::Repeat { .. } => "repeat",
+            Shape::Grid { .. } => "grid",
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum Transform {
     Translate(Vec3),

@@ -137,7 +137,7 @@ impl Writer {
     fn object(&mut self, prefix: &str, o: &Object) {
         let mut head = match &o.shape {
             Shape::Use { name } => format!("{prefix}use {name}"),
-            s => format!("{prefix}{}", shape_word(s)),
+            s => format!("{prefix}{}", s.keyword()),
         };
         if let Some(n) = &o.name {
             head.push(' ');
@@ -266,27 +266,6 @@ impl Writer {
         }
         self.indent -= 1;
         self.line("}");
-    }
-}
-
-fn shape_word(s: &Shape) -> &'static str {
-    match s {
-        Shape::Box { .. } => "box",
-        Shape::Wedge { .. } => "wedge",
-        Shape::Tetrahedron { .. } => "tetrahedron",
-        Shape::Octahedron { .. } => "octahedron",
-        Shape::Prism { .. } => "prism",
-        Shape::Pyramid { .. } => "pyramid",
-        Shape::Frustum { .. } => "frustum",
-        Shape::Cylinder { .. } => "cylinder",
-        Shape::Cone { .. } => "cone",
-        Shape::Sphere { .. } => "sphere",
-        Shape::Polyhedron { .. } => "polyhedron",
-        Shape::Hull { .. } => "hull",
-        Shape::Group { .. } => "group",
-        Shape::Use { .. } => "use",
-        Shape::Repeat { .. } => "repeat",
-        Shape::Grid { .. } => "grid",
     }
 }
 

@@ -76,7 +76,7 @@ pub fn label(obj: &Object) -> String {
     }
     let word = match &obj.shape {
         Shape::Use { name } => name.as_str(),
-        s => primitives::shape_word(s),
+        s => s.keyword(),
     };
     format!("{word}@{}:{}", obj.at.line, obj.at.column)
 }

@@ -60,28 +60,6 @@ pub fn is_curved(shape: &Shape) -> bool {
     )
 }
 
-/// A short name of the shape's kind, for names of unnamed objects.
-pub fn shape_word(shape: &Shape) -> &'static str {
-    match shape {
-        Shape::Box { .. } => "box",
-        Shape::Wedge { .. } => "wedge",
-        Shape::Tetrahedron { .. } => "tetrahedron",
-        Shape::Octahedron { .. } => "octahedron",
-        Shape::Prism { .. } => "prism",
-        Shape::Pyramid { .. } => "pyramid",
-        Shape::Frustum { .. } => "frustum",
-        Shape::Cylinder { .. } => "cylinder",
-        Shape::Cone { .. } => "cone",
-        Shape::Sphere { .. } => "sphere",
-        Shape::Polyhedron { .. } => "polyhedron",
-        Shape::Hull { .. } => "hull",
-        Shape::Group { .. } => "group",
-        Shape::Use { .. } => "use",
-        Shape::Repeat { .. } => "repeat",
-        Shape::Grid { .. } => "grid",
-    }
-}
-
 fn positive(what: &str, x: f64) -> Result<(), String> {
     if !x.is_finite() || x <= 0.0 {
         Err(format!("{what} must be a positive number, not {x}"))
