@@ -33,15 +33,117 @@ fn chart_quick_writes_csv_and_svg() {
     assert!(svg.starts_with("<svg") && svg.contains("time per render"));
     // Every row has a finite time and errors in [0, 1].
     for row in csv.lines().skip(1) {
-        let f: Vec<&str> = row.rsplitn(5, ',').collect();
-        let nums: Vec<f64> = f[1..4].iter().map(|x| x.parse().unwrap()).collect();
-        assert!(nums.iter().all(|x| (0.0..=1.0).contains(x)), "{row}");
+        let r = Row::parse(row);
+        assert!(r.seconds.is_finite() && r.seconds >= 0.0, "{row}");
+        let errors = [r.tone_mismatch, r.tone_far, r.mean_abs_error];
+        assert!(errors.iter().all(|x| (0.0..=1.0).contains(x)), "{row}");
     }
     assert!(out.contains("Pareto"));
+    // The knee is computed over the same detail series in a quick run, and
+    // `detail auto` uses no more planes than it.
+    let (knee, auto) = knee_and_auto(&csv, "curved");
+    assert!(
+        auto.planes <= knee.planes,
+        "detail auto ({} planes) is past the knee ({}, {} planes)",
+        auto.planes,
+        knee.setting,
+        knee.planes
+    );
+    assert!(out.contains("on or before the knee"), "{out}");
+    assert!(svg.contains("knee"));
+}
+
+/// One row of the chart's CSV.
+struct Row {
+    scene: String,
+    method: String,
+    setting: String,
+    planes: usize,
+    seconds: f64,
+    tone_mismatch: f64,
+    tone_far: f64,
+    mean_abs_error: f64,
+    knee: bool,
+}
+
+impl Row {
+    /// `scene,"method","setting",planes,seconds,tone_mismatch,
+    /// tone_off_by_more_than_one,mean_abs_error,pareto,knee`.
+    fn parse(row: &str) -> Row {
+        let q: Vec<&str> = row.split('"').collect();
+        assert_eq!(q.len(), 5, "{row}");
+        let n: Vec<&str> = q[4].trim_start_matches(',').split(',').collect();
+        assert_eq!(n.len(), 7, "{row}");
+        let num = |i: usize| -> f64 { n[i].parse().unwrap_or_else(|_| panic!("{row}")) };
+        Row {
+            scene: q[0].trim_end_matches(',').to_string(),
+            method: q[1].to_string(),
+            setting: q[3].to_string(),
+            planes: n[0].parse().unwrap(),
+            seconds: num(1),
+            tone_mismatch: num(2),
+            tone_far: num(3),
+            mean_abs_error: num(4),
+            knee: n[6] == "true",
+        }
+    }
+}
+
+/// The knee row (exactly one, of the fixed-detail series) and the
+/// `detail auto` row of `scene` in a chart CSV.
+fn knee_and_auto(csv: &str, scene: &str) -> (Row, Row) {
+    let header = csv.lines().next().unwrap();
+    assert!(header.ends_with(",pareto,knee"), "{header}");
+    let rows: Vec<Row> = csv
+        .lines()
+        .skip(1)
+        .map(Row::parse)
+        .filter(|r| r.scene == scene)
+        .collect();
+    let mut knees = rows.iter().filter(|r| r.knee);
+    let knee = knees.next().expect("a knee row");
+    assert!(knees.next().is_none(), "one knee per scene");
+    assert_eq!(knee.method, "umbra spans, fixed detail");
+    let auto = rows
+        .iter()
+        .find(|r| r.method == "umbra spans, detail auto")
+        .expect("a detail auto row");
+    let copy = |r: &Row| Row {
+        scene: r.scene.clone(),
+        method: r.method.clone(),
+        setting: r.setting.clone(),
+        ..*r
+    };
+    (copy(knee), copy(auto))
+}
+
+/// The committed chart (`docs/speed-accuracy.csv`) is current — its
+/// `detail auto` row has the plane count resolution gives today — and
+/// shows `detail auto` on or before its knee.
+#[test]
+fn committed_chart_has_auto_on_or_before_the_knee() {
+    let csv = std::fs::read_to_string(crate::util::root().join("docs/speed-accuracy.csv")).unwrap();
+    let (knee, auto) = knee_and_auto(&csv, "curved");
+    let scene = halftone::parse_file(&fixture("scenes/curved.scene")).unwrap();
+    let model = halftone::resolve(&scene, &ResolveOptions::default()).unwrap();
+    assert_eq!(
+        auto.planes,
+        model.stats().planes,
+        "docs/speed-accuracy.csv is stale: regenerate it with `umbra chart`"
+    );
+    assert!(
+        auto.planes <= knee.planes,
+        "detail auto ({} planes) is past the knee ({}, {} planes)",
+        auto.planes,
+        knee.setting,
+        knee.planes
+    );
+    assert!(auto.tone_far <= 0.01, "{}", auto.tone_far);
 }
 
 /// Issue 6: `detail auto` on a sphere, cylinder and cone is within one tone
-/// step of the exact reference on at least 99% of cells.
+/// step of the exact reference on at least 99% of cells (the planes against
+/// the knee: the two tests above).
 #[test]
 fn detail_auto_is_within_one_tone_of_the_true_curves() {
     let scene = halftone::parse_file(&fixture("scenes/curved.scene")).unwrap();

@@ -8,6 +8,17 @@
 //! repetitions (the median), resolution of the scene excluded. The result is
 //! a CSV of every point and an SVG chart of time (log) against error, one
 //! series per method.
+//!
+//! **The knee** of the fixed-detail series ([`knee`]) is computed, not read
+//! off the chart: with x = ln(planes) and y = ln(tone mismatch), it is the
+//! point farthest below the straight line from the series' first point
+//! (fewest facets) to its last (most facets) — the "Kneedle" rule in
+//! log-log coordinates, where equal distances are equal ratios: before the
+//! knee, multiplying the facets divides the error by more than the
+//! series' average rate; after it, by less. Planes stand in for time
+//! (render time grows with them; the chart shows it) so that the knee does
+//! not move with timing noise. The CSV marks it in its `knee` column, and
+//! `detail auto` must not use more planes than it (`tests/chart.rs`).
 
 use crate::common::write_output;
 use anyhow::{Context, Result};
@@ -58,6 +69,8 @@ struct Point {
     tone_far: f64,
     mean_abs_error: f64,
     pareto: bool,
+    /// The knee of the fixed-detail series ([`knee`]).
+    knee: bool,
 }
 
 const COLUMNS: u32 = 135;
@@ -136,11 +149,8 @@ pub fn run(args: ChartArgs) -> Result<()> {
     let min_time = if quick { 0.0 } else { args.min_time.max(0.0) };
     let ref_n = if quick { 3 } else { 16 };
     let span_samples: &[u32] = if quick { &[1, 4] } else { &[1, 2, 4, 8, 16] };
-    let details: &[u32] = if quick {
-        &[8, 24]
-    } else {
-        &[6, 8, 12, 16, 24, 32, 48, 64, 96]
-    };
+    // The same series in a quick run: the knee is defined over it.
+    let details: &[u32] = &DETAILS;
     let ray_n: &[u32] = if quick { &[1] } else { &[1, 2, 4] };
     let maps: &[(u32, f64, u32)] = if quick {
         &[(512, 1e-3, 1)]
@@ -185,6 +195,7 @@ pub fn run(args: ChartArgs) -> Result<()> {
                 tone_far,
                 mean_abs_error,
                 pareto: false,
+                knee: false,
             });
         };
         let planes = auto.stats().planes;
@@ -261,6 +272,7 @@ pub fn run(args: ChartArgs) -> Result<()> {
     }
     bar.finish_and_clear();
     mark_pareto(&mut points);
+    mark_knee(&mut points);
     let csv_path = args
         .csv
         .clone()
@@ -275,6 +287,57 @@ pub fn run(args: ChartArgs) -> Result<()> {
         csv_path.display()
     );
     Ok(())
+}
+
+/// The facet counts around of the fixed-detail series.
+const DETAILS: [u32; 9] = [6, 8, 12, 16, 24, 32, 48, 64, 96];
+
+/// The method name of the fixed-detail series.
+const FIXED: &str = "umbra spans, fixed detail";
+/// The method name of the `detail auto` point.
+const AUTO: &str = "umbra spans, detail auto";
+
+/// The knee of a series of `(planes, tone mismatch)` points: the index of
+/// the point farthest below the chord from the point with the fewest
+/// planes to the one with the most, in `(ln planes, ln mismatch)`. `None`
+/// with fewer than three points, or when no point lies below the chord (no
+/// diminishing returns to speak of). Errors of 0 count as 1e-6.
+fn knee(series: &[(usize, f64)]) -> Option<usize> {
+    let log = |&(planes, e): &(usize, f64)| ((planes.max(1) as f64).ln(), e.max(1e-6).ln());
+    let first = series.iter().enumerate().min_by_key(|(_, p)| p.0)?.0;
+    let last = series.iter().enumerate().max_by_key(|(_, p)| p.0)?.0;
+    let (x0, y0) = log(&series[first]);
+    let (x1, y1) = log(&series[last]);
+    if series.len() < 3 || x1 <= x0 {
+        return None;
+    }
+    series
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let (x, y) = log(p);
+            (i, y0 + (y1 - y0) * (x - x0) / (x1 - x0) - y)
+        })
+        .filter(|&(_, below)| below > 0.0)
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i)
+}
+
+/// Marks, per scene, the knee of the fixed-detail series.
+fn mark_knee(points: &mut [Point]) {
+    let scenes: Vec<&'static str> = points.iter().map(|p| p.scene).collect();
+    for scene in scenes {
+        let idx: Vec<usize> = (0..points.len())
+            .filter(|&i| points[i].scene == scene && points[i].method == FIXED)
+            .collect();
+        let series: Vec<(usize, f64)> = idx
+            .iter()
+            .map(|&i| (points[i].planes, points[i].tone_mismatch))
+            .collect();
+        if let Some(k) = knee(&series) {
+            points[idx[k]].knee = true;
+        }
+    }
 }
 
 /// Marks, per scene, the points no other point beats in both time and
@@ -296,11 +359,11 @@ fn mark_pareto(points: &mut [Point]) {
 
 fn to_csv(points: &[Point]) -> String {
     let mut s =
-        String::from("scene,method,setting,planes,seconds,tone_mismatch,tone_off_by_more_than_one,mean_abs_error,pareto\n");
+        String::from("scene,method,setting,planes,seconds,tone_mismatch,tone_off_by_more_than_one,mean_abs_error,pareto,knee\n");
     for p in points {
         let _ = writeln!(
             s,
-            "{},\"{}\",\"{}\",{},{:.6e},{:.6},{:.6},{:.6},{}",
+            "{},\"{}\",\"{}\",{},{:.6e},{:.6},{:.6},{:.6},{},{}",
             p.scene,
             p.method,
             p.setting,
@@ -309,7 +372,8 @@ fn to_csv(points: &[Point]) -> String {
             p.tone_mismatch,
             p.tone_far,
             p.mean_abs_error,
-            p.pareto
+            p.pareto,
+            p.knee
         );
     }
     s
@@ -335,6 +399,28 @@ fn summary(points: &[Point]) -> String {
             p.mean_abs_error,
             if p.pareto { "  (Pareto)" } else { "" }
         );
+    }
+    let mut scenes: Vec<&str> = points.iter().map(|p| p.scene).collect();
+    scenes.dedup();
+    for scene in scenes {
+        let of = |f: &dyn Fn(&Point) -> bool| points.iter().find(|p| p.scene == scene && f(p));
+        if let (Some(k), Some(a)) = (of(&|p| p.knee), of(&|p| p.method == AUTO)) {
+            let _ = writeln!(
+                s,
+                "{scene}: knee of the detail series at {} ({} planes, {:.2}% of cells off); detail auto {} planes ({:.2}% off, {:.2}% by more than one tone): {}",
+                k.setting,
+                k.planes,
+                k.tone_mismatch * 100.0,
+                a.planes,
+                a.tone_mismatch * 100.0,
+                a.tone_far * 100.0,
+                if a.planes <= k.planes {
+                    "on or before the knee"
+                } else {
+                    "PAST the knee"
+                }
+            );
+        }
     }
     s
 }
@@ -407,7 +493,8 @@ fn draw(points: &[Point]) -> Result<String> {
                 .y_desc("cells with a wrong tone (fraction, log)")
                 .label_style(("sans-serif", 12))
                 .draw()?;
-            let auto = pts.iter().find(|p| p.method == "umbra spans, detail auto");
+            let auto = pts.iter().find(|p| p.method == AUTO);
+            let knee = pts.iter().find(|p| p.knee);
             for (method, color) in SERIES {
                 let mut series: Vec<(f64, f64, String)> = pts
                     .iter()
@@ -443,6 +530,22 @@ fn draw(points: &[Point]) -> Result<String> {
                             ("sans-serif", 9).into_font().color(&color),
                         )
                 }))?;
+            }
+            if let Some(k) = knee {
+                let color = SERIES[1].1;
+                let style = ShapeStyle::from(&color).stroke_width(2);
+                chart
+                    .draw_series(std::iter::once(
+                        EmptyElement::at((k.seconds, k.tone_mismatch.max(ERROR_FLOOR)))
+                            + Circle::new((0, 0), 8, style)
+                            + Text::new(
+                                "knee",
+                                (-12, 10),
+                                ("sans-serif", 11).into_font().color(&color),
+                            ),
+                    ))?
+                    .label(format!("knee of the detail series ({})", short(&k.setting)))
+                    .legend(move |(x, y)| Circle::new((x + 9, y), 5, style));
             }
             if let Some(a) = auto {
                 let style = ShapeStyle::from(&BLACK).stroke_width(2);
@@ -492,6 +595,7 @@ mod tests {
             tone_far: 0.0,
             mean_abs_error: 0.0,
             pareto: false,
+            knee: false,
         }
     }
 
@@ -507,6 +611,38 @@ mod tests {
         mark_pareto(&mut pts);
         let flags: Vec<bool> = pts.iter().map(|p| p.pareto).collect();
         assert_eq!(flags, vec![true, true, false, true, true]);
+    }
+
+    #[test]
+    fn knee_is_the_point_farthest_below_the_log_log_chord() {
+        // Error halves per doubling up to 400 planes, then barely moves.
+        let s = [
+            (100, 0.08),
+            (200, 0.04),
+            (400, 0.02),
+            (800, 0.018),
+            (1600, 0.017),
+        ];
+        assert_eq!(knee(&s), Some(2));
+        // Order does not matter.
+        let r: Vec<(usize, f64)> = s.iter().rev().copied().collect();
+        assert_eq!(knee(&r), Some(2));
+        // A straight line in log-log has no knee; nor do two points.
+        assert_eq!(knee(&[(1, 1.0), (10, 0.1), (100, 0.01)]), None);
+        assert_eq!(knee(&s[..2]), None);
+        // The committed chart's detail series (docs/speed-accuracy.csv).
+        let committed = [
+            (33, 0.038395),
+            (51, 0.033786),
+            (99, 0.027572),
+            (163, 0.023951),
+            (339, 0.015844),
+            (579, 0.012099),
+            (1251, 0.008765),
+            (2179, 0.008066),
+            (4803, 0.007531),
+        ];
+        assert_eq!(knee(&committed), Some(6), "detail 48");
     }
 
     #[test]

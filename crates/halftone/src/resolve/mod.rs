@@ -151,10 +151,11 @@ pub fn resolve(scene: &Scene, options: &ResolveOptions) -> Result<Model> {
         / 2.0
         / half
         / frame.unit_width_mm.min(frame.unit_height_mm);
+    let device = detail::Device::of(&frame);
     let mut facets = Vec::with_capacity(leaves.len());
     let mut total: u64 = 0;
     for leaf in &leaves {
-        let f = leaf_facets(leaf, &view, focal_units, options.tones);
+        let f = leaf_facets(leaf, &view, focal_units, options.tones, light, device);
         total += primitives::vertex_count(&leaf.object.shape, f).unwrap_or(0);
         if total > MAX_VERTICES {
             return Err(Error::new(
@@ -192,8 +193,16 @@ pub fn resolve(scene: &Scene, options: &ResolveOptions) -> Result<Model> {
 
 /// The facets of a leaf: its fixed detail, or `detail auto` from its
 /// projected radius (world radius x focal length in units of the finer
-/// axis / depth of its centre).
-fn leaf_facets(leaf: &Leaf, view: &View, focal_units: f64, tones: u32) -> Facets {
+/// axis / depth of its centre), its shading slope under the light and the
+/// device's resolution.
+fn leaf_facets(
+    leaf: &Leaf,
+    view: &View,
+    focal_units: f64,
+    tones: u32,
+    light: Vec3,
+    device: detail::Device,
+) -> Facets {
     match leaf.detail {
         Detail::Fixed { around, bands } => expand::fixed_facets(around, bands),
         Detail::Auto => {
@@ -210,7 +219,14 @@ fn leaf_facets(leaf: &Leaf, view: &View, focal_units: f64, tones: u32) -> Facets
             } else {
                 0.0
             };
-            detail::auto_detail(projected, leaf.k, tones)
+            detail::auto_detail(&detail::AutoInput {
+                projected_radius: projected,
+                k: leaf.k,
+                tones,
+                slope: detail::Slope::of(&leaf.object.shape, &leaf.transform, light),
+                device,
+                sphere: matches!(leaf.object.shape, Shape::Sphere { .. }),
+            })
         }
     }
 }
