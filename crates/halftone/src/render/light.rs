@@ -64,14 +64,21 @@ pub(crate) fn shadow_volume(p: &Polyhedron, cos: &[f64], l: Vec3) -> ShadowVolum
         let Some(mut n) = (b - a).cross(l).normalized() else {
             continue;
         };
-        // Outward: away from the solid, which lies on one side; the vertex
-        // farthest from the plane tells which.
-        let far = p
-            .vertices
-            .iter()
-            .map(|&v| n.dot(v - a))
-            .fold(0.0, |m: f64, d| if d.abs() > m.abs() { d } else { m });
-        if far > 0.0 {
+        // Outward: away from the solid. The outward normals of the planes
+        // through the edge that support the solid are the positive
+        // combinations of the two faces' normals; the one parallel to the
+        // light is `c_lit N_unlit - c_unlit N_lit` (its dot with L is 0),
+        // so n must point the same way.
+        let (n0, n1) = (
+            p.faces[e.faces[0] as usize].plane.normal,
+            p.faces[e.faces[1] as usize].plane.normal,
+        );
+        let outward = if c0 > GRAZING {
+            n1 * c0 - n0 * c1
+        } else {
+            n0 * c1 - n1 * c0
+        };
+        if n.dot(outward) < 0.0 {
             n = -n;
         }
         planes.push(SvPlane {
@@ -102,6 +109,15 @@ impl Receiver<'_> {
         let q = p - l * s;
         q.is_finite().then_some(q)
     }
+}
+
+/// Quick rejection before [`clip_to_volume`]: every point (of a face) is
+/// outside one plane of the volume, so the face gets no shadow from it.
+pub(crate) fn misses_volume(sv: &ShadowVolume, verts: &[Vec3], idx: &[u32]) -> bool {
+    sv.planes.iter().any(|pl| {
+        idx.iter()
+            .all(|&i| pl.n.dot(verts[i as usize]) - pl.off > 0.0)
+    })
 }
 
 /// Clips `poly` (a polygon on the receiver) to the shadow volume, in
@@ -259,6 +275,32 @@ pub(crate) fn may_shadow(caster: &LightBox, receiver: &LightBox) -> bool {
         && caster.d[1] > receiver.d[0]
 }
 
+/// Up to this many polyhedra, [`candidate_pairs`] sorts and sweeps along
+/// one axis instead of building a grid (cheaper for small scenes).
+const SWEEP_MAX: usize = 64;
+
+/// [`candidate_pairs`] by sort and sweep along the first axis across the
+/// light: cost ~ n log n + pairs overlapping along that axis.
+fn sweep_pairs(boxes: &[LightBox], wanted: &[bool], pairs: &mut Vec<(u32, u32)>) {
+    let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
+    order.sort_unstable_by(|&i, &j| boxes[i as usize].a[0].total_cmp(&boxes[j as usize].a[0]));
+    for (s, &i) in order.iter().enumerate() {
+        let bi = &boxes[i as usize];
+        for &j in &order[s + 1..] {
+            let bj = &boxes[j as usize];
+            if bj.a[0] > bi.a[1] {
+                break;
+            }
+            if wanted[j as usize] && may_shadow(bi, bj) {
+                pairs.push((i, j));
+            }
+            if wanted[i as usize] && may_shadow(bj, bi) {
+                pairs.push((j, i));
+            }
+        }
+    }
+}
+
 /// All ordered pairs `(caster, receiver)` whose light boxes allow a shadow,
 /// found with a uniform grid over the plane across the light (no all-pairs
 /// loop: cost ~ n + pairs for boxes of similar size). `wanted(i)` says
@@ -267,6 +309,10 @@ pub(crate) fn candidate_pairs(boxes: &[LightBox], wanted: &[bool]) -> Vec<(u32, 
     let n = boxes.len();
     let mut pairs = Vec::new();
     if n < 2 {
+        return pairs;
+    }
+    if n <= SWEEP_MAX {
+        sweep_pairs(boxes, wanted, &mut pairs);
         return pairs;
     }
     let (mut x0, mut x1, mut y0, mut y1) = (
@@ -383,6 +429,10 @@ mod tests {
         let wanted = vec![true; boxes.len()];
         let mut got = candidate_pairs(&boxes, &wanted);
         got.sort();
+        let mut swept = Vec::new();
+        sweep_pairs(&boxes, &wanted, &mut swept);
+        swept.sort();
+        assert_eq!(got, swept);
         let mut want = Vec::new();
         for i in 0..boxes.len() {
             for j in 0..boxes.len() {

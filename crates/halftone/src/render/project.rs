@@ -154,6 +154,9 @@ pub(crate) fn line_through(u0: f64, v0: f64, u1: f64, v1: f64) -> Option<Line2> 
 /// own `u` (shared by all polygons with that vertex); otherwise the edge's
 /// line gives `u`, clamped to the edge's `u` range.
 pub(crate) fn interval(edges: &[Edge2], v: f64) -> Option<(f64, Line2, f64, Line2)> {
+    if v.is_nan() {
+        return None;
+    }
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
     let (mut ilo, mut ihi) = (usize::MAX, usize::MAX);
@@ -161,7 +164,7 @@ pub(crate) fn interval(edges: &[Edge2], v: f64) -> Option<(f64, Line2, f64, Line
         let (v0, v1) = (e.v0, e.v1);
         let below = v < v0 && v < v1;
         let above = v > v0 && v > v1;
-        if below || above || v.is_nan() {
+        if below || above {
             continue;
         }
         // Up to two candidates: the ends on the line, or the crossing.

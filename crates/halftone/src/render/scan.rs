@@ -43,6 +43,34 @@ struct Piece {
     face: u32,
 }
 
+/// Sorts `v` by `less`: an inlined insertion sort for the few items of a
+/// scanline (the usual case), the standard sort beyond. Stable either way
+/// for up to 20 items, as the standard sort is.
+#[inline]
+fn small_sort<T: Copy>(v: &mut [T], less: impl Fn(&T, &T) -> bool) {
+    if v.len() > 20 {
+        v.sort_unstable_by(|a, b| {
+            if less(a, b) {
+                std::cmp::Ordering::Less
+            } else if less(b, a) {
+                std::cmp::Ordering::Greater
+            } else {
+                std::cmp::Ordering::Equal
+            }
+        });
+        return;
+    }
+    for i in 1..v.len() {
+        let x = v[i];
+        let mut j = i;
+        while j > 0 && less(&x, &v[j - 1]) {
+            v[j] = v[j - 1];
+            j -= 1;
+        }
+        v[j] = x;
+    }
+}
+
 /// Scratch buffers of one sweep.
 #[derive(Default)]
 struct Sweep {
@@ -78,7 +106,9 @@ impl Sweep {
             }
         }
         // Ends before starts at the same x.
-        events.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        small_sort(events, |a, b| {
+            a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).is_lt()
+        });
         let list = &mut self.list;
         list.clear();
         let mut open: Option<(f64, Line2, u32)> = None;
@@ -157,26 +187,33 @@ impl Renderer<'_> {
         if !sorted {
             order.sort_by(|&a, &b| plan.lines[a].total_cmp(&plan.lines[b]));
         }
+        // Scratch sized for the usual line, so that it does not regrow.
+        let np = self.polys.len().min(256);
+        let nf = self.faces.len().min(1024);
+        let ng = self.ground_shadows.len().min(256);
         let mut s = Scan {
             r: self,
             view_order: Order::default(),
             light_order: Order::default(),
-            sweep: Sweep::default(),
-            active: Vec::new(),
+            sweep: Sweep {
+                events: Vec::with_capacity(2 * np + 2 * ng + 8),
+                list: Vec::with_capacity(np + ng + 4),
+            },
+            active: Vec::with_capacity(np),
             next_poly: 0,
-            active_ground: Vec::new(),
+            active_ground: Vec::with_capacity(ng),
             next_ground: 0,
-            pieces: Vec::new(),
-            piece_ranges: Vec::new(),
-            ivs: Vec::new(),
-            runs: Vec::new(),
-            shadow_ivs: Vec::new(),
-            shadow_runs: Vec::new(),
-            ground_parts: Vec::new(),
+            pieces: Vec::with_capacity(nf),
+            piece_ranges: Vec::with_capacity(np),
+            ivs: Vec::with_capacity(np),
+            runs: Vec::with_capacity(2 * np + 4),
+            shadow_ivs: Vec::with_capacity(ng + 8),
+            shadow_runs: Vec::with_capacity(2 * ng + 8),
+            ground_parts: Vec::with_capacity(2 * ng + 8),
             ground_next: 0,
             face_stamp: vec![u32::MAX; self.faces.len()],
             face_parts: vec![[0, 0]; self.faces.len()],
-            parts: Vec::new(),
+            parts: Vec::with_capacity(64),
             stamp: 0,
             out: Vec::with_capacity(plan.lines.len() * 8),
             line_start: 0,
@@ -320,7 +357,9 @@ impl Scan<'_, '_> {
             }
             let Some((_, lhi)) = right else { continue };
             let ps = &mut self.pieces[p0..];
-            ps.sort_unstable_by(|a, b| a.x0.total_cmp(&b.x0).then(a.x1.total_cmp(&b.x1)));
+            small_sort(ps, |a, b| {
+                a.x0.total_cmp(&b.x0).then(a.x1.total_cmp(&b.x1)).is_lt()
+            });
             // Chain exactly: each piece starts where the previous ended.
             let (lo, llo) = (ps[0].x0, ps[0].l0);
             let mut end = lo;
