@@ -55,13 +55,34 @@ impl Rng {
     pub fn range(&mut self, a: f64, b: f64) -> f64 {
         a + (b - a) * self.f()
     }
+
+    /// Uniform in 0..n.
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+
+    /// A random unit vector (rejection sampling in the unit ball).
+    pub fn unit(&mut self) -> Vec3 {
+        loop {
+            let v = Vec3::new(
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+            );
+            let l = v.length();
+            if l > 0.1 && l <= 1.0 {
+                return v / l;
+            }
+        }
+    }
 }
 
 /// Checks the documented guarantees of [`Spans`] for a render of `plan`
 /// lines: per scanline an ordered partition of [0, width] (first span at 0,
 /// last ending at `width`, each starting where the previous ended), x0 < x1,
 /// every number finite (no NaN), darkness in [0, 1] and consistent with the
-/// light state (background 0, shade and shadow 1, lit with cos > 0).
+/// light state (background 0, shade and shadow 1, lit with cos > 0), and
+/// adjacent spans differing in surface or light (merged).
 pub fn check_spans(spans: &Spans, plan: &[f64]) -> Result<(), String> {
     if spans.lines != plan {
         return Err(format!(
@@ -109,6 +130,12 @@ pub fn check_spans(spans: &Spans, plan: &[f64]) -> Result<(), String> {
             }
             if k > 0 && s[k - 1].x1 != sp.x0 {
                 return Err(at(k, "does not start where the previous span ended"));
+            }
+            if k > 0 && s[k - 1].surface == sp.surface && s[k - 1].light == sp.light {
+                return Err(at(
+                    k,
+                    "same surface and light as the previous span, unmerged",
+                ));
             }
             if !(0.0..=1.0).contains(&sp.darkness) {
                 return Err(at(k, "darkness outside [0, 1]"));

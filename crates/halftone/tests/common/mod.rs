@@ -6,45 +6,15 @@
 #![allow(dead_code)]
 
 use halftone::raycast;
-use halftone::{Camera, Ground, Light, Model, Polyhedron, Spans, Surface, Vec3, View};
+use halftone::{Camera, Ground, Model, Polyhedron, Spans, Vec3, View};
 
-/// SplitMix64: a tiny seeded generator, so every scene is reproducible
-/// from its seed.
-#[derive(Clone, Debug)]
-pub struct Rng(pub u64);
-
-impl Rng {
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [0, 1).
-    pub fn f(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    pub fn range(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.f()
-    }
-    pub fn below(&mut self, n: usize) -> usize {
-        (self.next_u64() % n as u64) as usize
-    }
-    pub fn unit(&mut self) -> Vec3 {
-        loop {
-            let v = Vec3::new(
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-            );
-            let l = v.length();
-            if l > 0.1 && l <= 1.0 {
-                return v / l;
-            }
-        }
-    }
-}
+// The span checks and the seeded generator are those of the stability
+// suite (shared with the fuzz targets), so that all three hold the renderer
+// to the same guarantees.
+#[path = "../../../../tests/stability/check.rs"]
+mod check;
+use check::boundary_distance;
+pub use check::{compact, Rng};
 
 /// An axis-aligned box.
 pub fn cuboid(name: &str, min: Vec3, max: Vec3) -> Polyhedron {
@@ -360,42 +330,14 @@ pub fn box_grid(count: usize) -> Model {
     }
 }
 
-/// Checks the guarantees of [`Spans`] (partition of [0, width], order,
-/// x0 < x1, shared endpoints, finiteness, darkness in [0, 1]) and that
-/// adjacent spans differ in surface or light.
+/// Checks the guarantees of [`Spans`] for a render of `lines` scanlines
+/// (see `tests/stability/check.rs`): partition of [0, width], order,
+/// x0 < x1, shared endpoints, finiteness, darkness in [0, 1], adjacent
+/// spans merged.
 pub fn check_spans(spans: &Spans, lines: usize) {
     assert_eq!(spans.len(), lines);
-    assert_eq!(spans.starts.len(), lines + 1);
-    assert_eq!(spans.starts[0], 0);
-    assert_eq!(*spans.starts.last().unwrap(), spans.spans.len());
-    for (i, (v, s)) in spans.iter().enumerate() {
-        assert!(v.is_finite());
-        assert!(!s.is_empty(), "line {i} has no spans");
-        assert_eq!(s[0].x0, 0.0, "line {i}");
-        assert_eq!(s[s.len() - 1].x1, spans.width, "line {i}");
-        assert!(s[0].left_edge.is_none());
-        for (k, sp) in s.iter().enumerate() {
-            assert!(sp.x0 < sp.x1, "line {i} span {k}: {sp:?}");
-            assert!(sp.x0.is_finite() && sp.x1.is_finite());
-            assert!((0.0..=1.0).contains(&sp.darkness), "{sp:?}");
-            if let Some(l) = sp.left_edge {
-                assert!(l.a.is_finite() && l.b.is_finite() && l.c.is_finite());
-            }
-            if k > 0 {
-                let p = &s[k - 1];
-                assert_eq!(p.x1, sp.x0, "line {i} span {k}");
-                assert!(
-                    p.surface != sp.surface || p.light != sp.light,
-                    "unmerged at line {i} span {k}"
-                );
-            }
-            match (sp.surface, sp.light) {
-                (Surface::Background, Light::None) => assert_eq!(sp.darkness, 0.0),
-                (Surface::Background, _) | (_, Light::None) => panic!("bad light {sp:?}"),
-                (_, Light::Shade | Light::Shadow { .. }) => assert_eq!(sp.darkness, 1.0),
-                (_, Light::Lit { cos }) => assert!(cos > 0.0),
-            }
-        }
+    if let Err(e) = check::check_spans(spans, &spans.lines) {
+        panic!("{e}");
     }
 }
 
@@ -404,31 +346,6 @@ pub fn check_spans(spans: &Spans, lines: usize) {
 pub struct Agreement {
     pub checked: usize,
     pub skipped: usize,
-}
-
-/// Distance from `(u, v)` to the boundaries of the span at `k` of line `s`:
-/// horizontally to its ends, and perpendicular to the lines of its left and
-/// right edges.
-fn boundary_distance(s: &[halftone::Span], k: usize, u: f64, v: f64, width: f64) -> f64 {
-    let sp = &s[k];
-    let mut d = f64::INFINITY;
-    if sp.x0 > 0.0 {
-        d = d.min(u - sp.x0);
-    }
-    if sp.x1 < width {
-        d = d.min(sp.x1 - u);
-    }
-    let mut lines = vec![sp.left_edge];
-    if k + 1 < s.len() {
-        lines.push(s[k + 1].left_edge);
-    }
-    for l in lines.into_iter().flatten() {
-        let n = l.a.hypot(l.b);
-        if n > 0.0 {
-            d = d.min((l.a * u + l.b * v + l.c).abs() / n);
-        }
-    }
-    d
 }
 
 /// Compares every sample point with the oracle: the `columns` cell centres
@@ -473,19 +390,6 @@ pub fn agree(
         }
     }
     a
-}
-
-/// One line per span, for failure messages.
-pub fn compact(s: &[halftone::Span]) -> String {
-    s.iter()
-        .map(|sp| {
-            format!(
-                "    {:>12.6} .. {:>12.6}  {:?}  {:?}",
-                sp.x0, sp.x1, sp.surface, sp.light
-            )
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
 }
 
 /// A parallelepiped: the box on the axis from `s` to `e` with half-widths
