@@ -56,12 +56,15 @@ impl Rng {
         a + (b - a) * self.f()
     }
 
-    /// Uniform in 0..n.
+    /// Uniform in 0..n. (Used by the renderer's tests, which include this
+    /// file; not every includer needs it.)
+    #[allow(dead_code)]
     pub fn below(&mut self, n: usize) -> usize {
         (self.next_u64() % n as u64) as usize
     }
 
     /// A random unit vector (rejection sampling in the unit ball).
+    #[allow(dead_code)]
     pub fn unit(&mut self) -> Vec3 {
         loop {
             let v = Vec3::new(
