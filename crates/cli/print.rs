@@ -9,6 +9,7 @@ use lineprinter::asa::DEFAULT_PRINT_POSITIONS;
 use lineprinter::mesh::DEFAULT_SAMPLES;
 use lineprinter::{AsaDocument, AsaOptions, EmulatorOptions, MeshOptions, Ramp, ToneMesh};
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 /// The largest `--columns` and `--lines`.
 const MAX_SIZE: u64 = 100_000;
@@ -147,8 +148,43 @@ fn format_for(path: &Path) -> Format {
     }
 }
 
+/// With `UMBRA_TIMING` set in the environment, `umbra print` reports the
+/// time of each stage on standard error (for docs/performance.md).
+struct Timing(Option<(Instant, Vec<(&'static str, Duration)>)>);
+
+impl Timing {
+    fn from_env() -> Timing {
+        Timing(std::env::var_os("UMBRA_TIMING").map(|_| (Instant::now(), Vec::new())))
+    }
+
+    /// Ends stage `name` (begun where the previous one ended).
+    fn stage(&mut self, name: &'static str) {
+        if let Some((start, stages)) = &mut self.0 {
+            stages.push((name, start.elapsed()));
+        }
+    }
+
+    fn report(&self) {
+        if let Some((_, stages)) = &self.0 {
+            let mut last = Duration::ZERO;
+            let mut line = String::from("umbra: timing:");
+            for &(name, at) in stages {
+                line.push_str(&format!(" {name} {} µs,", (at - last).as_micros()));
+                last = at;
+            }
+            eprintln!("{line} total {} µs", last.as_micros());
+        }
+    }
+}
+
 /// Renders the scene to a tone mesh.
-fn mesh(scene: Option<&Path>, s: &Settings, cpi: f64, lpi: f64) -> Result<ToneMesh> {
+fn mesh(
+    scene: Option<&Path>,
+    s: &Settings,
+    cpi: f64,
+    lpi: f64,
+    timing: &mut Timing,
+) -> Result<ToneMesh> {
     let frame = Frame::printer(s.columns, s.lines, cpi, lpi);
     let model = load_model(
         scene,
@@ -157,6 +193,7 @@ fn mesh(scene: Option<&Path>, s: &Settings, cpi: f64, lpi: f64) -> Result<ToneMe
             tones: s.tones,
         },
     )?;
+    timing.stage("load");
     let view = View::new(&model.camera, frame);
     let plan = if s.samples == 1 {
         ScanPlan::cell_centres(s.lines)
@@ -164,13 +201,14 @@ fn mesh(scene: Option<&Path>, s: &Settings, cpi: f64, lpi: f64) -> Result<ToneMe
         ScanPlan::per_row(s.lines, s.samples)
     };
     let spans = halftone::render(&model, &view, &plan);
-    Ok(lineprinter::tone_mesh(
-        &spans,
-        &MeshOptions::for_samples(s.tones, s.samples),
-    ))
+    timing.stage("render");
+    let mesh = lineprinter::tone_mesh(&spans, &MeshOptions::for_samples(s.tones, s.samples));
+    timing.stage("mesh");
+    Ok(mesh)
 }
 
 pub fn run(args: PrintArgs) -> Result<()> {
+    let mut timing = Timing::from_env();
     let s = check(&args)?;
     let to_stdout = args.output.as_deref().is_none_or(|p| p == Path::new("-"));
     let format = match (args.format, &args.output) {
@@ -190,7 +228,7 @@ pub fn run(args: PrintArgs) -> Result<()> {
     if format == Format::Png {
         emulator.validate()?;
     }
-    let mesh = mesh(args.scene.as_deref(), &s, args.cpi, args.lpi)?;
+    let mesh = mesh(args.scene.as_deref(), &s, args.cpi, args.lpi, &mut timing)?;
     let asa_options = AsaOptions::default().with_page_lines(s.page_lines);
     let mut out = Vec::new();
     match format {
@@ -209,8 +247,12 @@ pub fn run(args: PrintArgs) -> Result<()> {
             out = lineprinter::render_page(&doc, &emulator)?.encode_png()?;
         }
     }
+    timing.stage("format");
     let path = args.output.unwrap_or_else(|| PathBuf::from("-"));
-    write_output(&path, &out)
+    write_output(&path, &out)?;
+    timing.stage("output");
+    timing.report();
+    Ok(())
 }
 
 /// Emulates an ASA printout file (called by `umbra emulate`).

@@ -54,19 +54,31 @@ impl Strikes {
     /// `None` when a byte is not an ASCII graphic or more than
     /// [`MAX_STRIKES`] distinct characters remain.
     pub fn new(chars: &[u8]) -> Option<Strikes> {
-        let mut v: Vec<u8> = chars.iter().copied().filter(|&c| c != b' ').collect();
-        if !v.iter().all(u8::is_ascii_graphic) {
-            return None;
-        }
-        v.sort_unstable();
-        v.dedup();
-        if v.len() > MAX_STRIKES {
-            return None;
-        }
+        // Insertion into a sorted array of at most MAX_STRIKES: no
+        // allocation (the committed ramp is built on every print).
         let mut s = Strikes::BLANK;
-        s.chars[..v.len()].copy_from_slice(&v);
-        s.len = v.len() as u8;
-        Some(s)
+        let mut too_many = false;
+        for &c in chars {
+            if c == b' ' {
+                continue;
+            }
+            if !c.is_ascii_graphic() {
+                return None;
+            }
+            let n = s.len as usize;
+            let at = s.chars[..n].partition_point(|&x| x < c);
+            if at < n && s.chars[at] == c {
+                continue;
+            }
+            if n == MAX_STRIKES {
+                too_many = true;
+                continue;
+            }
+            s.chars.copy_within(at..n, at + 1);
+            s.chars[at] = c;
+            s.len += 1;
+        }
+        (!too_many).then_some(s)
     }
 
     /// The characters, ascending.
@@ -477,6 +489,38 @@ mod tests {
         assert_eq!(Strikes::new(b""), Some(Strikes::BLANK));
         assert_eq!(Strikes::new(b"ABCD"), None);
         assert_eq!(Strikes::new(b"\xe9"), None);
+    }
+
+    /// `Strikes::new` against the plain definition (filter, sort, dedup).
+    #[test]
+    fn strikes_new_equals_sort_and_dedup() {
+        let mut runner = TestRunner::new_with_rng(
+            Config {
+                cases: 2000,
+                ..Config::default()
+            },
+            TestRng::from_seed(RngAlgorithm::ChaCha, &[5; 32]),
+        );
+        let byte = prop_oneof![Just(b' '), Just(b'M'), Just(b'_'), 30u8..130];
+        runner
+            .run(&prop::collection::vec(byte, 0..7), |chars| {
+                let mut v: Vec<u8> = chars.iter().copied().filter(|&c| c != b' ').collect();
+                v.sort_unstable();
+                v.dedup();
+                let expect = (chars.iter().all(|&c| c == b' ' || c.is_ascii_graphic())
+                    && v.len() <= MAX_STRIKES)
+                    .then(|| {
+                        let mut s = Strikes::BLANK;
+                        s.chars[..v.len()].copy_from_slice(&v);
+                        s.len = v.len() as u8;
+                        s
+                    });
+                // The whole value: unused characters stay blank (they take
+                // part in Eq, Ord and Hash).
+                prop_assert_eq!(Strikes::new(&chars), expect);
+                Ok(())
+            })
+            .unwrap();
     }
 
     #[test]
