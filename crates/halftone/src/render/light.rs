@@ -206,7 +206,8 @@ pub(crate) fn ground_shadow(
 /// counter-clockwise seen from +z, no repeated or collinear points.
 /// `h` is scratch space.
 pub(crate) fn hull(pts: &mut Vec<Point2>, h: &mut Vec<Point2>) {
-    pts.sort_by(|a, b| a.u.total_cmp(&b.u).then(a.v.total_cmp(&b.v)));
+    // Unstable is enough: points that compare equal are equal, and go.
+    pts.sort_unstable_by(|a, b| a.u.total_cmp(&b.u).then(a.v.total_cmp(&b.v)));
     pts.dedup();
     if pts.len() < 3 {
         return;

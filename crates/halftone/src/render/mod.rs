@@ -158,13 +158,10 @@ impl<'m> Renderer<'m> {
             let (mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY);
             // Fast path: the whole polyhedron in front of the near plane;
             // vertices projected and edge lines computed once.
-            let whole = p
-                .vertices
-                .iter()
-                .all(|&x| project::depth(view, x) >= w_near);
+            hv.clear();
+            hv.extend(p.vertices.iter().map(|&x| view.project_h(x)));
+            let whole = hv.iter().all(|h| h[2] >= w_near);
             if whole {
-                hv.clear();
-                hv.extend(p.vertices.iter().map(|&x| view.project_h(x)));
                 line_cache.clear();
                 line_cache.resize(p.edges.len(), None);
             }
