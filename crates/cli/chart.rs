@@ -340,8 +340,15 @@ fn mark_knee(points: &mut [Point]) {
     }
 }
 
-/// Marks, per scene, the points no other point beats in both time and
-/// tone mismatch.
+/// Timings of one setting differ by up to this factor from run to run on
+/// a shared machine; the Pareto test treats times within it as equal, so
+/// that the front does not change with the machine's load.
+const TIME_NOISE: f64 = 1.3;
+
+/// Marks, per scene, the points no other point beats: none is clearly
+/// faster (by more than [`TIME_NOISE`]) and at least as accurate (tone
+/// mismatch), and none is about as fast (within [`TIME_NOISE`]) and more
+/// accurate.
 fn mark_pareto(points: &mut [Point]) {
     let snapshot: Vec<(&'static str, f64, f64)> = points
         .iter()
@@ -349,10 +356,11 @@ fn mark_pareto(points: &mut [Point]) {
         .collect();
     for p in points.iter_mut() {
         p.pareto = !snapshot.iter().any(|&(s, t, e)| {
+            let clearly_faster = t * TIME_NOISE < p.seconds;
+            let about_as_fast = t <= p.seconds * TIME_NOISE;
             s == p.scene
-                && t <= p.seconds
-                && e <= p.tone_mismatch
-                && (t < p.seconds || e < p.tone_mismatch)
+                && ((clearly_faster && e <= p.tone_mismatch)
+                    || (about_as_fast && e < p.tone_mismatch))
         });
     }
 }
@@ -607,10 +615,14 @@ mod tests {
             p("a", 3.0, 0.2),
             p("b", 3.0, 0.2),
             p("a", 1.0, 0.5),
+            // Within the timing noise of a more accurate point: beaten.
+            p("a", 1.9, 0.15),
+            // Clearly faster than everything in its scene: kept.
+            p("b", 1.0, 0.9),
         ];
         mark_pareto(&mut pts);
         let flags: Vec<bool> = pts.iter().map(|p| p.pareto).collect();
-        assert_eq!(flags, vec![true, true, false, true, true]);
+        assert_eq!(flags, vec![true, true, false, true, true, false, true]);
     }
 
     #[test]
