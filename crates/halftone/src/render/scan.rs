@@ -74,7 +74,7 @@ fn small_sort<T: Copy>(v: &mut [T], less: impl Fn(&T, &T) -> bool) {
 /// Scratch buffers of one sweep.
 #[derive(Default)]
 struct Sweep {
-    events: Vec<(f64, bool, u32)>,
+    starts: Vec<u32>,
     list: Vec<u32>,
 }
 
@@ -97,35 +97,45 @@ impl Sweep {
             }
             return;
         }
-        let events = &mut self.events;
-        events.clear();
-        for (k, iv) in ivs.iter().enumerate() {
-            if iv.lo < iv.hi {
-                events.push((iv.lo, true, k as u32));
-                events.push((iv.hi, false, k as u32));
-            }
-        }
-        // Ends before starts at the same x.
-        small_sort(events, |a, b| {
-            a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).is_lt()
+        // Starts in increasing x (stable: equal starts keep their order);
+        // the next end is the smallest `hi` among the open intervals.
+        let starts = &mut self.starts;
+        starts.clear();
+        starts.extend((0..ivs.len() as u32).filter(|&k| ivs[k as usize].lo < ivs[k as usize].hi));
+        small_sort(starts, |&a, &b| {
+            ivs[a as usize].lo.total_cmp(&ivs[b as usize].lo).is_lt()
         });
         let list = &mut self.list;
         list.clear();
         let mut open: Option<(f64, Line2, u32)> = None;
-        let mut i = 0;
-        while i < events.len() {
-            let x = events[i].0;
-            let old = list.first().copied();
-            while i < events.len() && events[i].0 == x {
-                let (_, start, k) = events[i];
-                if start {
-                    let new = &ivs[k as usize];
-                    let pos = list.partition_point(|&e| first(&ivs[e as usize], new));
-                    list.insert(pos, k);
-                } else if let Some(pos) = list.iter().position(|&e| e == k) {
-                    list.remove(pos);
+        let mut si = 0;
+        loop {
+            let next_start = starts.get(si).map(|&k| ivs[k as usize].lo);
+            let next_end = list
+                .iter()
+                .map(|&k| ivs[k as usize].hi)
+                .min_by(|a, b| a.total_cmp(b));
+            let x = match (next_start, next_end) {
+                (None, None) => break,
+                (Some(a), None) => a,
+                (None, Some(b)) => b,
+                (Some(a), Some(b)) => {
+                    if b.total_cmp(&a).is_le() {
+                        b
+                    } else {
+                        a
+                    }
                 }
-                i += 1;
+            };
+            let old = list.first().copied();
+            // Ends before starts at the same x.
+            list.retain(|&k| ivs[k as usize].hi != x);
+            while si < starts.len() && ivs[starts[si] as usize].lo == x {
+                let k = starts[si];
+                let new = &ivs[k as usize];
+                let pos = list.partition_point(|&e| first(&ivs[e as usize], new));
+                list.insert(pos, k);
+                si += 1;
             }
             let new = list.first().copied();
             if new == old {
@@ -169,6 +179,8 @@ struct Scan<'r, 'm> {
     shadow_runs: Vec<Run>,
     ground_parts: Vec<Run>,
     ground_next: usize,
+    /// The u range of the ground on the current line.
+    ground_range: (f64, f64),
     face_stamp: Vec<u32>,
     face_parts: Vec<[u32; 2]>,
     parts: Vec<Run>,
@@ -196,7 +208,7 @@ impl Renderer<'_> {
             view_order: Order::default(),
             light_order: Order::default(),
             sweep: Sweep {
-                events: Vec::with_capacity(2 * np + 2 * ng + 8),
+                starts: Vec::with_capacity(np + ng + 4),
                 list: Vec::with_capacity(np + ng + 4),
             },
             active: Vec::with_capacity(np),
@@ -211,6 +223,7 @@ impl Renderer<'_> {
             shadow_runs: Vec::with_capacity(2 * ng + 8),
             ground_parts: Vec::with_capacity(2 * ng + 8),
             ground_next: 0,
+            ground_range: (f64::INFINITY, f64::INFINITY),
             face_stamp: vec![u32::MAX; self.faces.len()],
             face_parts: vec![[0, 0]; self.faces.len()],
             parts: Vec::with_capacity(64),
@@ -379,6 +392,26 @@ impl Scan<'_, '_> {
             });
         }
 
+        // Where the ground is on this line: z(u) = h.a u + h.b v + h.c < 0.
+        if let Some(g) = &r.ground {
+            let h = g.horizon;
+            let rest = h.b * v + h.c;
+            self.ground_range = if h.a == 0.0 {
+                if rest < 0.0 {
+                    (f64::NEG_INFINITY, f64::INFINITY)
+                } else {
+                    (f64::INFINITY, f64::INFINITY)
+                }
+            } else {
+                let us = -rest / h.a;
+                if h.a > 0.0 {
+                    (f64::NEG_INFINITY, us)
+                } else {
+                    (us, f64::INFINITY)
+                }
+            };
+        }
+
         // Ground shadows on this line.
         self.ground_parts.clear();
         self.ground_next = 0;
@@ -421,7 +454,7 @@ impl Scan<'_, '_> {
         let runs = std::mem::take(&mut self.runs);
         let mut left: Option<Line2> = None;
         for run in &runs {
-            self.empty(run.x0, v, left);
+            self.empty(run.x0, left);
             let [p0, p1] = self.piece_ranges[run.id as usize];
             let mut l = Some(run.l0);
             for pi in p0..p1 {
@@ -441,7 +474,7 @@ impl Scan<'_, '_> {
         }
         self.runs = runs;
         let w = r.view.frame.width;
-        self.empty(w, v, left);
+        self.empty(w, left);
         if self.cursor < w {
             // Only for a frame or plan with non-finite numbers.
             self.emit(w, Surface::Background, Light::None, 0.0, left);
@@ -565,29 +598,13 @@ impl Scan<'_, '_> {
 
     /// No polyhedron up to `x`: the ground where rays meet it, else the
     /// background.
-    fn empty(&mut self, x: f64, v: f64, left: Option<Line2>) {
+    fn empty(&mut self, x: f64, left: Option<Line2>) {
         let r = self.r;
         let Some(g) = &r.ground else {
             self.emit(x, Surface::Background, Light::None, 0.0, left);
             return;
         };
-        let h = g.horizon;
-        let rest = h.b * v + h.c;
-        // z(u) = h.a u + rest; the ground is where z < 0.
-        let (ground_lo, ground_hi) = if h.a == 0.0 {
-            if rest < 0.0 {
-                (f64::NEG_INFINITY, f64::INFINITY)
-            } else {
-                (f64::INFINITY, f64::INFINITY)
-            }
-        } else {
-            let us = -rest / h.a;
-            if h.a > 0.0 {
-                (f64::NEG_INFINITY, us)
-            } else {
-                (us, f64::INFINITY)
-            }
-        };
+        let (ground_lo, ground_hi) = self.ground_range;
         let hl = g.edge;
         let mut left = left;
         if ground_lo > self.cursor {
