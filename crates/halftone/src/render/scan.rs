@@ -228,7 +228,10 @@ impl Renderer<'_> {
             face_parts: vec![[0, 0]; self.faces.len()],
             parts: Vec::with_capacity(64),
             stamp: 0,
-            out: Vec::with_capacity(plan.lines.len() * 8),
+            // About 4 spans a line in the fixtures; more grows the vector.
+            // A generous first reservation costs more than growing: freed,
+            // it makes the allocator trim and regrow its heap every render.
+            out: Vec::with_capacity(plan.lines.len() * 4),
             line_start: 0,
             cursor: 0.0,
         };
