@@ -21,19 +21,6 @@ pub(crate) fn lex_less(a: Vec3, b: Vec3) -> bool {
     (a.x, a.y, a.z) < (b.x, b.y, b.z)
 }
 
-/// The face polygon `idx` (indices into `verts`, in order), each edge its
-/// own source. Reads the points straight from `verts` (no temporaries).
-pub(crate) fn face_polygon(verts: &[Vec3], idx: &[u32], out: &mut Vec<PVert>) {
-    out.clear();
-    let n = idx.len();
-    out.reserve(n);
-    for i in 0..n {
-        let a = verts[idx[i] as usize];
-        let b = verts[idx[if i + 1 == n { 0 } else { i + 1 }] as usize];
-        out.push(PVert { p: a, src: [a, b] });
-    }
-}
-
 /// The polygon of the given vertices (in order), each edge its own source.
 pub(crate) fn polygon(points: impl IntoIterator<Item = Vec3>, out: &mut Vec<PVert>) {
     out.clear();

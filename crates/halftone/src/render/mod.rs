@@ -174,7 +174,10 @@ impl<'m> Renderer<'m> {
                 let bb = if whole {
                     r.face_edges(p, f, &hv, &mut line_cache)
                 } else {
-                    clip::face_polygon(&p.vertices, &f.vertices, &mut poly3);
+                    clip::polygon(
+                        f.vertices.iter().map(|&i| p.vertices[i as usize]),
+                        &mut poly3,
+                    );
                     project::project_polygon(view, w_near, &poly3, &mut tmp, &mut r.edges)
                 };
                 let Some(bb) = bb else {
@@ -374,7 +377,7 @@ impl<'m> Renderer<'m> {
                 if light::misses_volume(sv, &p.vertices, &f.vertices) {
                     continue;
                 }
-                clip::face_polygon(&p.vertices, &f.vertices, poly3);
+                clip::polygon(f.vertices.iter().map(|&i| p.vertices[i as usize]), poly3);
                 let [ta, tb, tc] = order::face_triple(p, f);
                 let on_plane = move |x: Vec3| side_of_plane(ta, tb, tc, x) == Sign::Zero;
                 let receiver_plane = light::Receiver {
