@@ -1,6 +1,7 @@
 //! Checks shared by the stability suite and the fuzz targets (the fuzz
-//! crate includes this file with `#[path]`): the [`Spans`] guarantees, and
-//! agreement with the independent ray-casting oracle
+//! crate includes this file with `#[path]`, and so do the renderer's tests
+//! in `crates/halftone/tests/common`): the [`Spans`] guarantees, agreement
+//! with the independent ray-casting oracle
 //! ([`halftone::raycast::sample`]) away from span boundaries.
 //!
 //! # The boundary-distance rule
@@ -26,7 +27,7 @@
 //! the plane of a shadow volume's face. Any other disagreement is an error.
 
 use halftone::raycast;
-use halftone::{Light, Model, Span, Spans, Surface, Vec3, View};
+use halftone::{Light, Model, Polyhedron, Span, Spans, Surface, Vec3, View};
 
 /// The boundary distance, in frame units (cells on the printer, mm on the
 /// plotter), within which a sample point is not compared with the oracle.
@@ -78,6 +79,33 @@ impl Rng {
             }
         }
     }
+}
+
+/// `model` with every point (vertices, eye, target) mapped by `f` and every
+/// direction (light, up) by `g` (the perturbation tests move and turn
+/// whole scenes with it; the renderer's tests scale them).
+pub fn mapped(model: &Model, f: impl Fn(Vec3) -> Vec3, g: impl Fn(Vec3) -> Vec3) -> Model {
+    let mut out = model.clone();
+    out.polyhedra = model
+        .polyhedra
+        .iter()
+        .map(|p| {
+            let faces = p.faces.iter().map(|f| f.vertices.clone()).collect();
+            Polyhedron::new(
+                &p.name,
+                p.k,
+                p.vertices.iter().map(|&v| f(v)).collect(),
+                faces,
+            )
+            .unwrap_or_else(|e| panic!("{} after the mapping: {e}", p.name))
+        })
+        .collect();
+    out.camera.eye = f(model.camera.eye);
+    out.camera.target = f(model.camera.target);
+    out.camera.up = g(model.camera.up);
+    out.light = g(model.light);
+    out.lines = model.lines.iter().map(|l| [f(l[0]), f(l[1])]).collect();
+    out
 }
 
 /// Checks the documented guarantees of [`Spans`] for a render of `plan`

@@ -5,10 +5,10 @@
 //! picture unchanged under the same rule. Built on resolved models: the
 //! vertices are transformed and `Polyhedron::new` is called again.
 
-use super::check::Rng;
+use super::check::{mapped, Rng};
 use super::scenes::{compare_pictures, Picture};
 use super::{load, SCENES};
-use halftone::{Frame, Model, Polyhedron, ScanPlan, Vec3, View};
+use halftone::{Frame, Model, ScanPlan, Vec3, View};
 
 /// Cells whose centre is nearer than this to a span boundary (frame units,
 /// in either render) are not compared.
@@ -21,32 +21,6 @@ fn perturbed_scenes() -> impl Iterator<Item = &'static str> {
         .iter()
         .map(|(n, _)| *n)
         .filter(|n| *n != "scale_small.scene")
-}
-
-/// `model` with every point (vertices, eye, target) mapped by `f` and every
-/// direction (light, up) by `g`.
-fn mapped(model: &Model, f: impl Fn(Vec3) -> Vec3, g: impl Fn(Vec3) -> Vec3) -> Model {
-    let mut out = model.clone();
-    out.polyhedra = model
-        .polyhedra
-        .iter()
-        .map(|p| {
-            let faces = p.faces.iter().map(|f| f.vertices.clone()).collect();
-            Polyhedron::new(
-                &p.name,
-                p.k,
-                p.vertices.iter().map(|&v| f(v)).collect(),
-                faces,
-            )
-            .unwrap_or_else(|e| panic!("{} after the move: {e}", p.name))
-        })
-        .collect();
-    out.camera.eye = f(model.camera.eye);
-    out.camera.target = f(model.camera.target);
-    out.camera.up = g(model.camera.up);
-    out.light = g(model.light);
-    out.lines = model.lines.iter().map(|l| [f(l[0]), f(l[1])]).collect();
-    out
 }
 
 /// The rotation by `angle` radians about the unit `axis` (Rodrigues).

@@ -418,26 +418,9 @@ pub fn parallelepiped(name: &str, s: Vec3, e: Vec3, n1: Vec3, n2: Vec3) -> Polyh
     .expect("valid parallelepiped")
 }
 
-/// A model scaled by `s` about the origin (polyhedra and camera).
+/// A model scaled by `s` about the origin (polyhedra, camera, lines).
 pub fn scaled(m: &Model, s: f64) -> Model {
-    let mut out = m.clone();
-    out.polyhedra = m
-        .polyhedra
-        .iter()
-        .map(|p| {
-            let faces = p.faces.iter().map(|f| f.vertices.clone()).collect();
-            Polyhedron::new(
-                &p.name,
-                p.k,
-                p.vertices.iter().map(|&v| v * s).collect(),
-                faces,
-            )
-            .expect("valid")
-        })
-        .collect();
-    out.camera.eye = m.camera.eye * s;
-    out.camera.target = m.camera.target * s;
-    out
+    check::mapped(m, |v| v * s, |d| d)
 }
 
 /// A model with these polyhedra, camera and light, on the ground or not.
