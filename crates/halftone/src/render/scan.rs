@@ -621,31 +621,19 @@ impl Scan<'_, '_> {
             left = hl;
         }
         if ground_lo < x && ground_hi > self.cursor {
-            let end = ground_hi.min(x);
-            let parts = &self.ground_parts;
+            let parts = std::mem::take(&mut self.ground_parts);
             let mut next = self.ground_next;
-            while next < parts.len() && parts[next].x1 <= self.cursor {
-                next += 1;
-            }
-            if next == parts.len() || parts[next].x0 >= end {
-                // No shadow on this piece of ground (what `shaded` does
-                // then, without moving the shadow list).
-                self.ground_next = next;
-                self.emit(end, Surface::Ground, g.light, g.darkness, left);
-            } else {
-                let parts = std::mem::take(&mut self.ground_parts);
-                self.shaded(
-                    end,
-                    Surface::Ground,
-                    g.light,
-                    g.darkness,
-                    left,
-                    &parts,
-                    &mut next,
-                );
-                self.ground_next = next;
-                self.ground_parts = parts;
-            }
+            self.shaded(
+                ground_hi.min(x),
+                Surface::Ground,
+                g.light,
+                g.darkness,
+                left,
+                &parts,
+                &mut next,
+            );
+            self.ground_next = next;
+            self.ground_parts = parts;
             left = hl;
         }
         self.emit(x, Surface::Background, Light::None, 0.0, left);
