@@ -44,8 +44,8 @@ struct Piece {
 }
 
 /// Sorts `v` by `less`: an inlined insertion sort for the few items of a
-/// scanline (the usual case), the standard sort beyond. Stable either way
-/// for up to 20 items, as the standard sort is.
+/// scanline (the usual case, stable), the standard unstable sort beyond 20
+/// items (where the standard library's sort is not stable either).
 #[inline]
 fn small_sort<T: Copy>(v: &mut [T], less: impl Fn(&T, &T) -> bool) {
     if v.len() > 20 {
