@@ -694,6 +694,38 @@ fn the_drawing_comparison_tells_drawings_apart() {
     }
 }
 
+/// Polls the served `/version` until the first render is done (version
+/// 1 or later), panicking after `limit`.
+fn wait_for_first_render(url: &str, limit: Duration) {
+    use std::io::{Read, Write};
+    let addr = url
+        .strip_prefix("http://")
+        .and_then(|a| a.strip_suffix('/'))
+        .unwrap_or_else(|| panic!("not a served URL: {url}"));
+    let start = Instant::now();
+    let mut last = String::new();
+    while start.elapsed() < limit {
+        let mut s = std::net::TcpStream::connect(addr).unwrap();
+        s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+        write!(
+            s,
+            "GET /version HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n"
+        )
+        .unwrap();
+        let mut reply = String::new();
+        s.read_to_string(&mut reply).unwrap();
+        let body = reply.split("\r\n\r\n").nth(1).unwrap_or("");
+        let v: serde_json::Value =
+            serde_json::from_str(body).unwrap_or_else(|e| panic!("{url}version: {e}: {reply}"));
+        if v["version"].as_u64().is_some_and(|n| n >= 1) {
+            return;
+        }
+        last = body.to_string();
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    panic!("{url}: no render within {limit:?}; /version said {last}");
+}
+
 /// The `--serve` child, killed when dropped (also when a test fails).
 struct Served(std::process::Child);
 
@@ -724,6 +756,10 @@ fn chromium_loads_the_served_page_and_its_polling_without_console_messages() {
     std::io::BufRead::read_line(&mut std::io::BufReader::new(stdout), &mut url).unwrap();
     let url = url.trim().to_string();
     assert!(url.starts_with("http://127.0.0.1:"), "{url}");
+    // The first render runs in the background. Chromium's virtual time
+    // does not wait for it, so on a busy machine the budget could run out
+    // on the "Rendering…" page (CI once did): wait for the picture first.
+    wait_for_first_render(&url, Duration::from_secs(60));
     let profile = tempdir();
     // Virtual time lets the page's 500 ms /version polls run several times.
     let o = run_limited(
