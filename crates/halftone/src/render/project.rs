@@ -149,11 +149,12 @@ pub(crate) fn line_through(u0: f64, v0: f64, u1: f64, v1: f64) -> Option<Line2> 
 }
 
 /// The interval a convex frame polygon (its edges) covers on the scanline
-/// `v`: `(x_left, line_left, x_right, line_right)`, or `None` when the
+/// `v`: `(x_left, edge_left, x_right, edge_right)` (edges as indices into
+/// `edges`), or `None` when the
 /// scanline misses it. An edge end exactly on the scanline contributes its
 /// own `u` (shared by all polygons with that vertex); otherwise the edge's
 /// line gives `u`, clamped to the edge's `u` range.
-pub(crate) fn interval(edges: &[Edge2], v: f64) -> Option<(f64, Line2, f64, Line2)> {
+pub(crate) fn interval(edges: &[Edge2], v: f64) -> Option<(f64, usize, f64, usize)> {
     if v.is_nan() {
         return None;
     }
@@ -206,7 +207,7 @@ pub(crate) fn interval(edges: &[Edge2], v: f64) -> Option<(f64, Line2, f64, Line
             ihi = k;
         }
     }
-    (ilo != usize::MAX && ihi != usize::MAX).then(|| (lo, edges[ilo].line, hi, edges[ihi].line))
+    (ilo != usize::MAX && ihi != usize::MAX).then_some((lo, ilo, hi, ihi))
 }
 
 #[cfg(test)]

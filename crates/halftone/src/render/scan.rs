@@ -14,13 +14,23 @@ use super::{Renderer, ShadowPoly};
 use crate::geom::{Line2, Vec3};
 use crate::spans::{Light, ScanPlan, Span, Spans, Surface};
 
-/// An interval on a scanline, with the lines of its two ends.
+/// The edge whose line ends a span on the left: an index into the
+/// renderer's edges, or [`NO_EDGE`] or [`HORIZON`]. Resolved to its line
+/// only when a span is written, so that the sweeps move 4 bytes, not a
+/// [`Line2`].
+type EdgeRef = u32;
+/// No edge: the frame's left border.
+const NO_EDGE: EdgeRef = u32::MAX;
+/// The ground's horizon.
+const HORIZON: EdgeRef = u32::MAX - 1;
+
+/// An interval on a scanline, with the edges of its two ends.
 #[derive(Clone, Copy, Debug)]
 struct Iv {
     lo: f64,
-    llo: Line2,
     hi: f64,
-    lhi: Line2,
+    llo: EdgeRef,
+    lhi: EdgeRef,
     id: u32,
 }
 
@@ -30,8 +40,8 @@ struct Run {
     x0: f64,
     x1: f64,
     id: u32,
-    l0: Line2,
-    l1: Line2,
+    l0: EdgeRef,
+    l1: EdgeRef,
 }
 
 /// A face's piece of its polyhedron's interval.
@@ -39,7 +49,7 @@ struct Run {
 struct Piece {
     x0: f64,
     x1: f64,
-    l0: Line2,
+    l0: EdgeRef,
     face: u32,
 }
 
@@ -107,7 +117,7 @@ impl Sweep {
         });
         let list = &mut self.list;
         list.clear();
-        let mut open: Option<(f64, Line2, u32)> = None;
+        let mut open: Option<(f64, EdgeRef, u32)> = None;
         let mut si = 0;
         loop {
             let next_start = starts.get(si).map(|&k| ivs[k as usize].lo);
@@ -301,13 +311,13 @@ fn shadow_runs(
             continue;
         }
         let edges = &r.edges[s.edges[0] as usize..s.edges[1] as usize];
-        if let Some((lo, llo, hi, lhi)) = interval(edges, v) {
+        if let Some((lo, ilo, hi, ihi)) = interval(edges, v) {
             if lo < hi {
                 ivs.push(Iv {
                     lo,
-                    llo,
                     hi,
-                    lhi,
+                    llo: s.edges[0] + ilo as u32,
+                    lhi: s.edges[0] + ihi as u32,
                     id: s.caster,
                 });
             }
@@ -350,23 +360,23 @@ impl Scan<'_, '_> {
         for &k in &self.active {
             let vp = r.polys[k as usize];
             let p0 = self.pieces.len();
-            let mut right: Option<(f64, Line2)> = None;
+            let mut right: Option<(f64, EdgeRef)> = None;
             for g in vp.faces[0]..vp.faces[1] {
                 let f = &r.faces[g as usize];
                 if !(v >= f.vmin && v <= f.vmax) {
                     continue;
                 }
                 let edges = &r.edges[f.edges[0] as usize..f.edges[1] as usize];
-                if let Some((x0, l0, x1, l1)) = interval(edges, v) {
+                if let Some((x0, i0, x1, i1)) = interval(edges, v) {
                     if x0 < x1 {
                         self.pieces.push(Piece {
                             x0,
                             x1,
-                            l0,
+                            l0: f.edges[0] + i0 as u32,
                             face: g,
                         });
                         if right.is_none_or(|(x, _)| x1 > x) {
-                            right = Some((x1, l1));
+                            right = Some((x1, f.edges[0] + i1 as u32));
                         }
                     }
                 }
@@ -388,8 +398,8 @@ impl Scan<'_, '_> {
                 .push([p0 as u32, self.pieces.len() as u32]);
             self.ivs.push(Iv {
                 lo,
-                llo,
                 hi: end,
+                llo,
                 lhi,
                 id: vp.index,
             });
@@ -455,11 +465,11 @@ impl Scan<'_, '_> {
 
         // Emit: gaps to the ground or background, runs to their faces.
         let runs = std::mem::take(&mut self.runs);
-        let mut left: Option<Line2> = None;
+        let mut left = NO_EDGE;
         for run in &runs {
             self.empty(run.x0, left);
             let [p0, p1] = self.piece_ranges[run.id as usize];
-            let mut l = Some(run.l0);
+            let mut l = run.l0;
             for pi in p0..p1 {
                 let p = self.pieces[pi as usize];
                 if p.x1 <= run.x0 {
@@ -469,11 +479,11 @@ impl Scan<'_, '_> {
                     break;
                 }
                 if p.x0 > run.x0 {
-                    l = Some(p.l0);
+                    l = p.l0;
                 }
                 self.face(p.face, p.x1.min(run.x1), v, l);
             }
-            left = Some(run.l1);
+            left = run.l1;
         }
         self.runs = runs;
         let w = r.view.frame.width;
@@ -484,9 +494,18 @@ impl Scan<'_, '_> {
         }
     }
 
+    /// The line of an edge reference.
+    fn line_of(&self, e: EdgeRef) -> Option<Line2> {
+        match e {
+            NO_EDGE => None,
+            HORIZON => self.r.ground.and_then(|g| g.edge),
+            _ => Some(self.r.edges[e as usize].line),
+        }
+    }
+
     /// Appends a span from the cursor to `x` (clamped to the frame), merged
     /// with the previous one when surface and light are the same.
-    fn emit(&mut self, x: f64, surface: Surface, light: Light, darkness: f64, left: Option<Line2>) {
+    fn emit(&mut self, x: f64, surface: Surface, light: Light, darkness: f64, left: EdgeRef) {
         let x = x.min(self.r.view.frame.width);
         if x.is_nan() || x <= self.cursor {
             return;
@@ -499,7 +518,11 @@ impl Scan<'_, '_> {
                 return;
             }
         }
-        let left = if self.cursor == 0.0 { None } else { left };
+        let left = if self.cursor == 0.0 {
+            None
+        } else {
+            self.line_of(left)
+        };
         self.out.push(Span {
             x0: self.cursor,
             x1: x,
@@ -520,7 +543,7 @@ impl Scan<'_, '_> {
         surface: Surface,
         light: Light,
         darkness: f64,
-        mut left: Option<Line2>,
+        mut left: EdgeRef,
         parts: &[Run],
         next: &mut usize,
     ) {
@@ -532,7 +555,7 @@ impl Scan<'_, '_> {
             let p = parts[k];
             if p.x0 > self.cursor {
                 self.emit(p.x0, surface, light, darkness, left);
-                left = Some(p.l0);
+                left = p.l0;
             }
             self.emit(
                 p.x1.min(x),
@@ -544,14 +567,14 @@ impl Scan<'_, '_> {
             if p.x1 > x {
                 return;
             }
-            left = Some(p.l1);
+            left = p.l1;
             k += 1;
         }
         self.emit(x, surface, light, darkness, left);
     }
 
     /// Face `g` (an index into the renderer's faces) up to `x`.
-    fn face(&mut self, g: u32, x: f64, v: f64, left: Option<Line2>) {
+    fn face(&mut self, g: u32, x: f64, v: f64, left: EdgeRef) {
         let r = self.r;
         let f = &r.faces[g as usize];
         let surface = Surface::Face {
@@ -601,14 +624,14 @@ impl Scan<'_, '_> {
 
     /// No polyhedron up to `x`: the ground where rays meet it, else the
     /// background.
-    fn empty(&mut self, x: f64, left: Option<Line2>) {
+    fn empty(&mut self, x: f64, left: EdgeRef) {
         let r = self.r;
         let Some(g) = &r.ground else {
             self.emit(x, Surface::Background, Light::None, 0.0, left);
             return;
         };
         let (ground_lo, ground_hi) = self.ground_range;
-        let hl = g.edge;
+        let hl = HORIZON;
         let mut left = left;
         if ground_lo > self.cursor {
             self.emit(
