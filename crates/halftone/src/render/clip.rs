@@ -93,7 +93,7 @@ pub(crate) fn clip(
     let mut da = d_first;
     for i in 0..n {
         let a = poly[i];
-        let b = poly[(i + 1) % n];
+        let b = poly[if i + 1 == n { 0 } else { i + 1 }];
         let db = if i + 1 == n { d_first } else { dist(b.p) };
         let a_in = da <= 0.0;
         let b_in = db <= 0.0;

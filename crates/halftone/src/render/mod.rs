@@ -304,7 +304,8 @@ impl<'m> Renderer<'m> {
             f64::NEG_INFINITY,
         ];
         for i in 0..n {
-            let (ia, ib) = (f.vertices[i] as usize, f.vertices[(i + 1) % n] as usize);
+            let next = if i + 1 == n { 0 } else { i + 1 };
+            let (ia, ib) = (f.vertices[i] as usize, f.vertices[next] as usize);
             let (u0, v0) = project::from_h(hv[ia]);
             let (u1, v1) = project::from_h(hv[ib]);
             bb = [bb[0].min(u0), bb[1].max(u0), bb[2].min(v0), bb[3].max(v0)];
@@ -354,6 +355,8 @@ impl<'m> Renderer<'m> {
         let mut volumes: Vec<Option<light::ShadowVolume>> = vec![None; polys.len()];
         let mut cos: Vec<f64> = Vec::new();
         let mut found: Vec<(u32, ShadowPoly)> = Vec::new();
+        // Light boxes of the receiving faces, computed when first needed.
+        let mut face_boxes: Vec<Option<light::LightBox>> = vec![None; self.faces.len()];
         for (caster, receiver) in pairs {
             let c = &polys[caster as usize];
             let sv = volumes[caster as usize].get_or_insert_with(|| {
@@ -369,9 +372,10 @@ impl<'m> Renderer<'m> {
                     continue;
                 }
                 let f = &p.faces[vf.face as usize];
-                let fb =
-                    light::light_box(f.vertices.iter().map(|&i| p.vertices[i as usize]), basis, l);
-                if !light::may_shadow(&boxes[caster as usize], &fb) {
+                let fb = face_boxes[g as usize].get_or_insert_with(|| {
+                    light::light_box(f.vertices.iter().map(|&i| p.vertices[i as usize]), basis, l)
+                });
+                if !light::may_shadow(&boxes[caster as usize], fb) {
                     continue;
                 }
                 if light::misses_volume(sv, &p.vertices, &f.vertices) {

@@ -119,32 +119,52 @@ impl Sweep {
         list.clear();
         let mut open: Option<(f64, EdgeRef, u32)> = None;
         let mut si = 0;
+        // The smallest `hi` in `list` (by `total_cmp`), kept as the list
+        // changes.
+        let mut next_end = f64::NAN;
+        let min_hi = |a: f64, b: f64| if b.total_cmp(&a).is_lt() { b } else { a };
         loop {
             let next_start = starts.get(si).map(|&k| ivs[k as usize].lo);
-            let next_end = list
-                .iter()
-                .map(|&k| ivs[k as usize].hi)
-                .min_by(|a, b| a.total_cmp(b));
-            let x = match (next_start, next_end) {
-                (None, None) => break,
-                (Some(a), None) => a,
-                (None, Some(b)) => b,
-                (Some(a), Some(b)) => {
-                    if b.total_cmp(&a).is_le() {
-                        b
+            let x = match (next_start, list.is_empty()) {
+                (None, true) => break,
+                (Some(a), true) => a,
+                (None, false) => next_end,
+                (Some(a), false) => {
+                    if next_end.total_cmp(&a).is_le() {
+                        next_end
                     } else {
                         a
                     }
                 }
             };
             let old = list.first().copied();
-            // Ends before starts at the same x.
-            list.retain(|&k| ivs[k as usize].hi != x);
+            // Ends before starts at the same x. Every `hi` is at least
+            // `next_end`, so none can equal `x` unless `next_end` does.
+            if !list.is_empty() && next_end == x {
+                next_end = f64::NAN;
+                list.retain(|&k| {
+                    let hi = ivs[k as usize].hi;
+                    let keep = hi != x;
+                    if keep {
+                        next_end = if next_end.is_nan() {
+                            hi
+                        } else {
+                            min_hi(next_end, hi)
+                        };
+                    }
+                    keep
+                });
+            }
             while si < starts.len() && ivs[starts[si] as usize].lo == x {
                 let k = starts[si];
                 let new = &ivs[k as usize];
                 let pos = list.partition_point(|&e| first(&ivs[e as usize], new));
                 list.insert(pos, k);
+                next_end = if next_end.is_nan() {
+                    new.hi
+                } else {
+                    min_hi(next_end, new.hi)
+                };
                 si += 1;
             }
             let new = list.first().copied();
@@ -467,7 +487,9 @@ impl Scan<'_, '_> {
         let runs = std::mem::take(&mut self.runs);
         let mut left = NO_EDGE;
         for run in &runs {
-            self.empty(run.x0, left);
+            if run.x0 > self.cursor {
+                self.empty(run.x0, left);
+            }
             let [p0, p1] = self.piece_ranges[run.id as usize];
             let mut l = run.l0;
             for pi in p0..p1 {
