@@ -142,18 +142,21 @@ impl Sweep {
             // `next_end`, so none can equal `x` unless `next_end` does.
             if !list.is_empty() && next_end == x {
                 next_end = f64::NAN;
-                list.retain(|&k| {
+                let mut kept = 0;
+                for i in 0..list.len() {
+                    let k = list[i];
                     let hi = ivs[k as usize].hi;
-                    let keep = hi != x;
-                    if keep {
+                    if hi != x {
+                        list[kept] = k;
+                        kept += 1;
                         next_end = if next_end.is_nan() {
                             hi
                         } else {
                             min_hi(next_end, hi)
                         };
                     }
-                    keep
-                });
+                }
+                list.truncate(kept);
             }
             while si < starts.len() && ivs[starts[si] as usize].lo == x {
                 let k = starts[si];
