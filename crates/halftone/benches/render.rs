@@ -260,9 +260,26 @@ fn bench_fixtures(c: &mut Crit) {
     }
 }
 
+/// A fixed, renderer-free CPU workload (a dependent chain of 200 000
+/// multiply-xorshift steps): how fast this core is at the moment. The VM's
+/// speed drifts by up to 2x within an hour; `docs/performance.md` quotes
+/// the render times together with this reading.
+fn bench_machine(c: &mut Crit) {
+    c.bench_function("machine/spin", |b| {
+        b.iter(|| {
+            let mut x = black_box(0x9E37_79B9_7F4A_7C15u64);
+            for _ in 0..200_000 {
+                x = x.wrapping_mul(0x2545_F491_4F6C_DD1D);
+                x ^= x >> 29;
+            }
+            x
+        })
+    });
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().with_measurement(ThreadCpu);
-    targets = bench_table1e, bench_boxes, bench_fixtures
+    targets = bench_machine, bench_table1e, bench_boxes, bench_fixtures
 }
 criterion_main!(benches);

@@ -149,6 +149,7 @@ impl<'m> Renderer<'m> {
         let mut poly3: Vec<PVert> = Vec::new();
         let mut tmp: Vec<PVert> = Vec::new();
         let mut hv: Vec<[f64; 3]> = Vec::new();
+        let mut uv: Vec<(f64, f64)> = Vec::new();
         let mut line_cache: Vec<Option<Option<Line2>>> = Vec::new();
         let in_frame = |bb: [f64; 4]| bb[1] >= 0.0 && bb[0] <= w && bb[3] >= 0.0 && bb[2] <= h;
 
@@ -162,6 +163,8 @@ impl<'m> Renderer<'m> {
             hv.extend(p.vertices.iter().map(|&x| view.project_h(x)));
             let whole = hv.iter().all(|h| h[2] >= w_near);
             if whole {
+                uv.clear();
+                uv.extend(hv.iter().map(|&h| project::from_h(h)));
                 line_cache.clear();
                 line_cache.resize(p.edges.len(), None);
             }
@@ -172,7 +175,7 @@ impl<'m> Renderer<'m> {
                 }
                 let e0 = r.edges.len() as u32;
                 let bb = if whole {
-                    r.face_edges(p, f, &hv, &mut line_cache)
+                    r.face_edges(p, f, &hv, &uv, &mut line_cache)
                 } else {
                     clip::polygon(
                         f.vertices.iter().map(|&i| p.vertices[i as usize]),
@@ -286,13 +289,15 @@ impl<'m> Renderer<'m> {
     }
 
     /// The frame edges of face `f` of `p` (entirely in front of the near
-    /// plane) from the homogeneous images `hv` of its vertices, with each
+    /// plane) from the homogeneous images `hv` of its vertices and their
+    /// frame positions `uv`, with each
     /// edge's line computed once per polyhedron (`cache`, by edge index).
     fn face_edges(
         &mut self,
         p: &crate::model::Polyhedron,
         f: &crate::model::Face,
         hv: &[[f64; 3]],
+        uv: &[(f64, f64)],
         cache: &mut [Option<Option<Line2>>],
     ) -> Option<[f64; 4]> {
         let n = f.vertices.len();
@@ -306,8 +311,8 @@ impl<'m> Renderer<'m> {
         for i in 0..n {
             let next = if i + 1 == n { 0 } else { i + 1 };
             let (ia, ib) = (f.vertices[i] as usize, f.vertices[next] as usize);
-            let (u0, v0) = project::from_h(hv[ia]);
-            let (u1, v1) = project::from_h(hv[ib]);
+            let (u0, v0) = uv[ia];
+            let (u1, v1) = uv[ib];
             bb = [bb[0].min(u0), bb[1].max(u0), bb[2].min(v0), bb[3].max(v0)];
             let line = *cache[f.edges[i] as usize].get_or_insert_with(|| {
                 let (pa, pb) = (p.vertices[ia], p.vertices[ib]);

@@ -154,6 +154,7 @@ pub(crate) fn line_through(u0: f64, v0: f64, u1: f64, v1: f64) -> Option<Line2> 
 /// scanline misses it. An edge end exactly on the scanline contributes its
 /// own `u` (shared by all polygons with that vertex); otherwise the edge's
 /// line gives `u`, clamped to the edge's `u` range.
+#[inline]
 pub(crate) fn interval(edges: &[Edge2], v: f64) -> Option<(f64, usize, f64, usize)> {
     if v.is_nan() {
         return None;
