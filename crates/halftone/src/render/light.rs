@@ -308,7 +308,8 @@ fn sweep_pairs(boxes: &[LightBox], wanted: &[bool], pairs: &mut Vec<(u32, u32)>)
 /// whether polyhedron `i` needs its received shadows.
 pub(crate) fn candidate_pairs(boxes: &[LightBox], wanted: &[bool]) -> Vec<(u32, u32)> {
     let n = boxes.len();
-    let mut pairs = Vec::new();
+    // Usually a few pairs per polyhedron.
+    let mut pairs = Vec::with_capacity(4 * n);
     if n < 2 {
         return pairs;
     }

@@ -141,16 +141,17 @@ impl<'m> Renderer<'m> {
             w_near,
             edges: Vec::with_capacity(model.polyhedra.iter().map(|p| p.edges.len() * 2).sum()),
             faces: Vec::with_capacity(model.polyhedra.iter().map(|p| p.faces.len() / 2 + 1).sum()),
-            polys: Vec::new(),
+            polys: Vec::with_capacity(model.polyhedra.len()),
             shadows: Vec::new(),
-            ground_shadows: Vec::new(),
+            ground_shadows: Vec::with_capacity(model.polyhedra.len()),
             ground: None,
         };
-        let mut poly3: Vec<PVert> = Vec::new();
-        let mut tmp: Vec<PVert> = Vec::new();
-        let mut hv: Vec<[f64; 3]> = Vec::new();
-        let mut uv: Vec<(f64, f64)> = Vec::new();
-        let mut line_cache: Vec<Option<Option<Line2>>> = Vec::new();
+        // Scratch, sized for the usual polyhedron so that it does not regrow.
+        let mut poly3: Vec<PVert> = Vec::with_capacity(16);
+        let mut tmp: Vec<PVert> = Vec::with_capacity(16);
+        let mut hv: Vec<[f64; 3]> = Vec::with_capacity(16);
+        let mut uv: Vec<(f64, f64)> = Vec::with_capacity(16);
+        let mut line_cache: Vec<Option<Option<Line2>>> = Vec::with_capacity(32);
         let in_frame = |bb: [f64; 4]| bb[1] >= 0.0 && bb[0] <= w && bb[3] >= 0.0 && bb[2] <= h;
 
         // View pass: front faces (eq. 1, exact), near clipping, projection.
@@ -249,7 +250,7 @@ impl<'m> Renderer<'m> {
             if l.z > 0.0 {
                 let far = FAR_RELATIVE * scale;
                 let centre = Vec3::new(eye.x, eye.y, 0.0);
-                let mut pts = (Vec::new(), Vec::new());
+                let mut pts = (Vec::with_capacity(16), Vec::with_capacity(16));
                 for (pi, p) in model.polyhedra.iter().enumerate() {
                     light::ground_shadow(p, l, far, centre, &mut pts, &mut poly3, &mut tmp);
                     if poly3.len() < 3 {
@@ -359,7 +360,7 @@ impl<'m> Renderer<'m> {
         pairs.sort_unstable_by_key(|&(c, p)| (p, c));
         let mut volumes: Vec<Option<light::ShadowVolume>> = vec![None; polys.len()];
         let mut cos: Vec<f64> = Vec::new();
-        let mut found: Vec<(u32, ShadowPoly)> = Vec::new();
+        let mut found: Vec<(u32, ShadowPoly)> = Vec::with_capacity(pairs.len());
         // Light boxes of the receiving faces, computed when first needed.
         let mut face_boxes: Vec<Option<light::LightBox>> = vec![None; self.faces.len()];
         for (caster, receiver) in pairs {
