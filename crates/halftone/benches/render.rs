@@ -264,7 +264,66 @@ fn bench_fixtures(c: &mut Crit) {
 /// multiply-xorshift steps): how fast this core is at the moment. The VM's
 /// speed drifts by up to 2x within an hour; `docs/performance.md` quotes
 /// the render times together with this reading.
+/// The fig7e fixture, resolved, if it parses.
+fn fig7e() -> Option<Model> {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/paper/fig7e.scene");
+    let scene = halftone::parse_file(&path).ok()?;
+    halftone::resolve(&scene, &halftone::ResolveOptions::default()).ok()
+}
+
+/// `UMBRA_SPREAD=R` times R rounds of 200 printer renders of the Table 1
+/// (e)-like scene and of the fig7e fixture, rounds interleaved, and prints
+/// the fastest, median and slowest round's CPU time per render, then
+/// exits. On this shared VM the median moves by ±25 % within minutes while
+/// the fastest round stays put: the fastest is the speed of the code on an
+/// uncontended core, the median what a user sees on a busy one.
+fn spread() {
+    let Some(rounds) = std::env::var("UMBRA_SPREAD")
+        .ok()
+        .and_then(|s| s.parse::<usize>().ok())
+    else {
+        return;
+    };
+    let mut scenes = vec![("table1e/printer/render", table1e())];
+    if let Some(m) = fig7e() {
+        scenes.push(("fixture/fig7e/printer", m));
+    }
+    let plan = ScanPlan::cell_centres(180);
+    let views: Vec<View> = scenes
+        .iter()
+        .map(|(_, m)| View::new(&m.camera, Frame::PRINTER))
+        .collect();
+    let mut times = vec![Vec::with_capacity(rounds); scenes.len()];
+    const PER_ROUND: u64 = 200;
+    for _ in 0..rounds.max(1) {
+        for (k, (_, m)) in scenes.iter().enumerate() {
+            let t = thread_cpu_ns();
+            for _ in 0..PER_ROUND {
+                black_box(halftone::render(black_box(m), &views[k], &plan));
+            }
+            times[k].push((thread_cpu_ns() - t) as f64 / PER_ROUND as f64 / 1e3);
+        }
+    }
+    for (k, (name, _)) in scenes.iter().enumerate() {
+        let t = &mut times[k];
+        t.sort_by(f64::total_cmp);
+        println!(
+            "{name}: {} rounds of {PER_ROUND}: fastest {:.1} µs, median {:.1} µs, slowest {:.1} µs per render",
+            t.len(),
+            t[0],
+            t[t.len() / 2],
+            t[t.len() - 1]
+        );
+    }
+    std::process::exit(0);
+}
+
 fn bench_machine(c: &mut Crit) {
+    // First target: `UMBRA_LOOP` and `UMBRA_SPREAD` exit before any
+    // measurement.
+    fixed_loop(&table1e());
+    spread();
     c.bench_function("machine/spin", |b| {
         b.iter(|| {
             let mut x = black_box(0x9E37_79B9_7F4A_7C15u64);
