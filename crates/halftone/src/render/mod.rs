@@ -69,6 +69,8 @@ struct VisPoly {
 struct ShadowPoly {
     caster: u32,
     edges: [u32; 2],
+    umin: f64,
+    umax: f64,
     vmin: f64,
     vmax: f64,
 }
@@ -261,6 +263,8 @@ impl<'m> Renderer<'m> {
                         Some(bb) if in_frame(bb) => r.ground_shadows.push(ShadowPoly {
                             caster: pi as u32,
                             edges: [e0, r.edges.len() as u32],
+                            umin: bb[0],
+                            umax: bb[1],
                             vmin: bb[2],
                             vmax: bb[3],
                         }),
@@ -406,6 +410,8 @@ impl<'m> Renderer<'m> {
                         ShadowPoly {
                             caster,
                             edges: [e0, self.edges.len() as u32],
+                            umin: bb[0],
+                            umax: bb[1],
                             vmin: bb[2],
                             vmax: bb[3],
                         },

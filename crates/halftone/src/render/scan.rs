@@ -314,11 +314,15 @@ fn on_plane(r: &Renderer, u: f64, v: f64, n: Vec3, off: f64) -> Vec3 {
 /// The intervals of the shadow polygons `list` on the line `v`, resolved
 /// into runs of one caster each (run ids are casters): where shadows
 /// overlap, the caster a ray from the surface (plane `n.x = off`) towards
-/// the light meets first.
+/// the light meets first. Only shadows whose u range (`shows(umin, umax)`,
+/// first of the polygon's bounding box, then of its interval) may show are
+/// taken: leaving out one that covers no visible point of the surface
+/// changes no run where the surface shows.
 #[allow(clippy::too_many_arguments)]
 fn shadow_runs(
     r: &Renderer,
     list: impl Iterator<Item = ShadowPoly>,
+    shows: impl Fn(f64, f64) -> bool,
     v: f64,
     n: Vec3,
     off: f64,
@@ -330,12 +334,12 @@ fn shadow_runs(
     ivs.clear();
     runs.clear();
     for s in list {
-        if !(v >= s.vmin && v <= s.vmax) {
+        if !(v >= s.vmin && v <= s.vmax) || !shows(s.umin, s.umax) {
             continue;
         }
         let edges = &r.edges[s.edges[0] as usize..s.edges[1] as usize];
         if let Some((lo, ilo, hi, ihi)) = interval(edges, v) {
-            if lo < hi {
+            if lo < hi && shows(lo, hi) {
                 ivs.push(Iv {
                     lo,
                     hi,
@@ -358,6 +362,29 @@ fn shadow_runs(
     });
     for run in runs.iter_mut() {
         run.id = ivs[run.id as usize].id;
+    }
+}
+
+/// Whether the open interval `(lo, hi)` (`lo < hi`) reaches outside the
+/// runs `runs` (sorted, disjoint): into a gap between two of them or
+/// beyond the first or the last.
+fn reaches_gap(runs: &[Run], lo: f64, hi: f64) -> bool {
+    // The first run ending after `lo`; the runs before it end at or
+    // before `lo`.
+    let mut i = runs.partition_point(|r| r.x1 <= lo);
+    if runs.get(i).is_none_or(|r| r.x0 > lo) {
+        return true;
+    }
+    // Run i covers `lo`: follow the runs that touch end to start.
+    loop {
+        let end = runs[i].x1;
+        if end >= hi {
+            return false;
+        }
+        match runs.get(i + 1) {
+            Some(next) if next.x0 <= end => i += 1,
+            _ => return true,
+        }
     }
 }
 
@@ -448,7 +475,20 @@ impl Scan<'_, '_> {
             };
         }
 
-        // Ground shadows on this line.
+        // The visibility sweep.
+        let eye = r.view.camera.eye;
+        let view = &r.view;
+        let polys = &r.model.polyhedra;
+        let vo = &mut self.view_order;
+        self.sweep.run(&self.ivs, &mut self.runs, |a, b| {
+            let (x0, x1) = (a.lo.max(b.lo), a.hi.min(b.hi));
+            let probe = |s: f64| (eye, view.ray(x0 + (x1 - x0) * s, v));
+            vo.first(polys, a.id, b.id, Source::Point(eye), probe)
+        });
+
+        // Ground shadows on this line, where the ground may show: those
+        // that reach into a gap between the runs (most shadows on a busy
+        // line lie behind the polyhedra that cast them).
         self.ground_parts.clear();
         self.ground_next = 0;
         if r.ground
@@ -462,9 +502,12 @@ impl Scan<'_, '_> {
             }
             let gs = &r.ground_shadows;
             self.active_ground.retain(|&k| gs[k as usize].vmax >= v);
+            let runs = &self.runs;
+            let shows = |lo: f64, hi: f64| reaches_gap(runs, lo, hi);
             shadow_runs(
                 r,
                 self.active_ground.iter().map(|&k| gs[k as usize]),
+                shows,
                 v,
                 Vec3::Z,
                 0.0,
@@ -474,17 +517,6 @@ impl Scan<'_, '_> {
                 &mut self.ground_parts,
             );
         }
-
-        // The visibility sweep.
-        let eye = r.view.camera.eye;
-        let view = &r.view;
-        let polys = &r.model.polyhedra;
-        let vo = &mut self.view_order;
-        self.sweep.run(&self.ivs, &mut self.runs, |a, b| {
-            let (x0, x1) = (a.lo.max(b.lo), a.hi.min(b.hi));
-            let probe = |s: f64| (eye, view.ray(x0 + (x1 - x0) * s, v));
-            vo.first(polys, a.id, b.id, Source::Point(eye), probe)
-        });
 
         // Emit: gaps to the ground or background, runs to their faces.
         let runs = std::mem::take(&mut self.runs);
@@ -619,6 +651,7 @@ impl Scan<'_, '_> {
                 r.shadows[f.shadows[0] as usize..f.shadows[1] as usize]
                     .iter()
                     .copied(),
+                |_, _| true,
                 v,
                 plane.normal,
                 plane.offset,
