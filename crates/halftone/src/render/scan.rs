@@ -334,7 +334,7 @@ fn shadow_runs(
     ivs.clear();
     runs.clear();
     for s in list {
-        if !(v >= s.vmin && v <= s.vmax) || !shows(s.umin, s.umax) {
+        if !(v >= s.vmin && v <= s.vmax && shows(s.umin, s.umax)) {
             continue;
         }
         let edges = &r.edges[s.edges[0] as usize..s.edges[1] as usize];
