@@ -720,3 +720,55 @@ impl Scan<'_, '_> {
         self.emit(x, Surface::Background, Light::None, 0.0, left);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(x0: f64, x1: f64) -> Run {
+        Run {
+            x0,
+            x1,
+            id: 0,
+            l0: NO_EDGE,
+            l1: NO_EDGE,
+        }
+    }
+
+    #[test]
+    fn reaches_gap_agrees_with_the_union_of_the_runs() {
+        // Seeded runs on a grid of 0.5 (so that ends touch and coincide
+        // with the queries' ends), against the merged union.
+        let mut seed = 7u64;
+        let mut next = |n: u64| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) % n
+        };
+        for _ in 0..2000 {
+            let mut runs = Vec::new();
+            let mut x = next(4) as f64 * 0.5;
+            for _ in 0..next(6) {
+                let w = (1 + next(4)) as f64 * 0.5;
+                runs.push(run(x, x + w));
+                x += w + next(3) as f64 * 0.5;
+            }
+            let mut union: Vec<(f64, f64)> = Vec::new();
+            for r in &runs {
+                match union.last_mut() {
+                    Some(u) if u.1 >= r.x0 => u.1 = r.x1,
+                    _ => union.push((r.x0, r.x1)),
+                }
+            }
+            let lo = next(30) as f64 * 0.5 - 1.0;
+            let hi = lo + (1 + next(10)) as f64 * 0.5;
+            let covered = union.iter().any(|&(a, b)| a <= lo && b >= hi);
+            assert_eq!(
+                reaches_gap(&runs, lo, hi),
+                !covered,
+                "{runs:?} ({lo}, {hi})"
+            );
+        }
+    }
+}
