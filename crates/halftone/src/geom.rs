@@ -202,6 +202,40 @@ fn c3(p: Vec3) -> robust::Coord3D<f64> {
     }
 }
 
+/// The smaller of two numbers that are not NaN: one `minsd`, where the
+/// standard `f64::min` adds the NaN handling (hot bounding-box loops).
+#[inline(always)]
+pub(crate) fn min_num(a: f64, b: f64) -> f64 {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+/// The larger of two numbers that are not NaN (see [`min_num`]).
+#[inline(always)]
+pub(crate) fn max_num(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
+/// `x` clamped to `[lo, hi]` (`lo <= hi`, neither NaN); a NaN `x` stays
+/// NaN. `f64::clamp` also checks its bounds, with a panic path.
+#[inline(always)]
+pub(crate) fn clamp_num(x: f64, lo: f64, hi: f64) -> f64 {
+    if x < lo {
+        lo
+    } else if x > hi {
+        hi
+    } else {
+        x
+    }
+}
+
 /// Exact orientation of `d` against the plane through `a`, `b`, `c`:
 /// `Positive` when `d` lies on the side the normal `(a - b) x (c - b)`
 /// points to (for a face stored clockwise from outside: outside the solid),

@@ -13,7 +13,7 @@
 //! of its projected vertices.
 
 use super::clip::{clip, PVert};
-use crate::geom::{orient2d, Point2, Sign, Vec3};
+use crate::geom::{max_num, min_num, orient2d, Point2, Sign, Vec3};
 use crate::model::Polyhedron;
 
 /// One bounding plane of a shadow volume: inside is `n.x - off <= 0`.
@@ -258,9 +258,9 @@ pub(crate) fn light_box(pts: impl Iterator<Item = Vec3>, basis: (Vec3, Vec3), l:
     };
     for p in pts {
         let (x, y, z) = (p.dot(basis.0), p.dot(basis.1), p.dot(l));
-        b.a = [b.a[0].min(x), b.a[1].max(x)];
-        b.b = [b.b[0].min(y), b.b[1].max(y)];
-        b.d = [b.d[0].min(z), b.d[1].max(z)];
+        b.a = [min_num(b.a[0], x), max_num(b.a[1], x)];
+        b.b = [min_num(b.b[0], y), max_num(b.b[1], y)];
+        b.d = [min_num(b.d[0], z), max_num(b.d[1], z)];
     }
     b
 }

@@ -22,7 +22,7 @@ mod scan;
 
 pub use order::DEPTH_TOLERANCE;
 
-use crate::geom::{side_of_plane, Line2, Sign, Vec3};
+use crate::geom::{max_num, min_num, side_of_plane, Line2, Sign, Vec3};
 use crate::model::Model;
 use crate::spans::{Light, ScanPlan, Spans};
 use crate::view::View;
@@ -318,7 +318,12 @@ impl<'m> Renderer<'m> {
             let (ia, ib) = (f.vertices[i] as usize, f.vertices[next] as usize);
             let (u0, v0) = uv[ia];
             let (u1, v1) = uv[ib];
-            bb = [bb[0].min(u0), bb[1].max(u0), bb[2].min(v0), bb[3].max(v0)];
+            bb = [
+                min_num(bb[0], u0),
+                max_num(bb[1], u0),
+                min_num(bb[2], v0),
+                max_num(bb[3], v0),
+            ];
             let line = *cache[f.edges[i] as usize].get_or_insert_with(|| {
                 let (pa, pb) = (p.vertices[ia], p.vertices[ib]);
                 if clip::lex_less(pb, pa) {

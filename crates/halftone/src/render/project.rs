@@ -5,7 +5,7 @@
 //! that two polygons sharing an edge get the bit-identical line).
 
 use super::clip::{clip, lex_less, PVert};
-use crate::geom::{Line2, Vec3};
+use crate::geom::{clamp_num, max_num, min_num, Line2, Vec3};
 use crate::view::View;
 
 /// Frame coordinates are clamped to this magnitude (points just in front
@@ -29,8 +29,8 @@ pub(crate) fn project(view: &View, p: Vec3) -> (f64, f64) {
 
 /// The frame position of homogeneous image `(u w, v w, w)`, clamped.
 pub(crate) fn from_h([uw, vw, w]: [f64; 3]) -> (f64, f64) {
-    let u = (uw / w).clamp(-COORD_LIMIT, COORD_LIMIT);
-    let v = (vw / w).clamp(-COORD_LIMIT, COORD_LIMIT);
+    let u = clamp_num(uw / w, -COORD_LIMIT, COORD_LIMIT);
+    let v = clamp_num(vw / w, -COORD_LIMIT, COORD_LIMIT);
     (
         if u.is_nan() { 0.0 } else { u },
         if v.is_nan() { 0.0 } else { v },
@@ -114,7 +114,12 @@ pub(crate) fn project_polygon(
         };
         let (u0, v0) = cur;
         let (u1, v1) = next;
-        bb = [bb[0].min(u0), bb[1].max(u0), bb[2].min(v0), bb[3].max(v0)];
+        bb = [
+            min_num(bb[0], u0),
+            max_num(bb[1], u0),
+            min_num(bb[2], v0),
+            max_num(bb[3], v0),
+        ];
         let line =
             line_of(view, poly[i].src[0], poly[i].src[1]).or_else(|| line_through(u0, v0, u1, v1));
         if let Some(line) = line {
@@ -194,7 +199,7 @@ pub(crate) fn interval(edges: &[Edge2], v: f64) -> Option<(f64, usize, f64, usiz
                     umin
                 }
             };
-            let x = x.clamp(umin, umax);
+            let x = clamp_num(x, umin, umax);
             (x, x)
         };
         let (xmin, xmax) = if xa <= xb { (xa, xb) } else { (xb, xa) };

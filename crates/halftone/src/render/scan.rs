@@ -11,7 +11,7 @@
 use super::order::{Order, Source};
 use super::project::interval;
 use super::{Renderer, ShadowPoly};
-use crate::geom::{Line2, Vec3};
+use crate::geom::{max_num, min_num, Line2, Vec3};
 use crate::spans::{Light, ScanPlan, Span, Spans, Surface};
 
 /// The edge whose line ends a span on the left: an index into the
@@ -356,7 +356,7 @@ fn shadow_runs(
     let l = r.model.light;
     let polys = &r.model.polyhedra;
     sweep.run(ivs, runs, |a, b| {
-        let (x0, x1) = (a.lo.max(b.lo), a.hi.min(b.hi));
+        let (x0, x1) = (max_num(a.lo, b.lo), min_num(a.hi, b.hi));
         let probe = |s: f64| (on_plane(r, x0 + (x1 - x0) * s, v, n, off), l);
         order.first(polys, a.id, b.id, Source::Direction(l), probe)
     });
@@ -441,7 +441,7 @@ impl Scan<'_, '_> {
             let mut end = lo;
             for p in ps.iter_mut() {
                 p.x0 = end;
-                p.x1 = p.x1.max(end);
+                p.x1 = max_num(p.x1, end);
                 end = p.x1;
             }
             self.piece_ranges
@@ -481,7 +481,7 @@ impl Scan<'_, '_> {
         let polys = &r.model.polyhedra;
         let vo = &mut self.view_order;
         self.sweep.run(&self.ivs, &mut self.runs, |a, b| {
-            let (x0, x1) = (a.lo.max(b.lo), a.hi.min(b.hi));
+            let (x0, x1) = (max_num(a.lo, b.lo), min_num(a.hi, b.hi));
             let probe = |s: f64| (eye, view.ray(x0 + (x1 - x0) * s, v));
             vo.first(polys, a.id, b.id, Source::Point(eye), probe)
         });
@@ -538,7 +538,7 @@ impl Scan<'_, '_> {
                 if p.x0 > run.x0 {
                     l = p.l0;
                 }
-                self.face(p.face, p.x1.min(run.x1), v, l);
+                self.face(p.face, min_num(p.x1, run.x1), v, l);
             }
             left = run.l1;
         }
