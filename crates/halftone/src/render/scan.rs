@@ -84,7 +84,8 @@ fn small_sort<T: Copy>(v: &mut [T], less: impl Fn(&T, &T) -> bool) {
 /// Scratch buffers of one sweep.
 #[derive(Default)]
 struct Sweep {
-    starts: Vec<u32>,
+    /// `(lo, index)` of the intervals, by `lo`.
+    starts: Vec<(f64, u32)>,
     list: Vec<u32>,
 }
 
@@ -111,10 +112,13 @@ impl Sweep {
         // the next end is the smallest `hi` among the open intervals.
         let starts = &mut self.starts;
         starts.clear();
-        starts.extend((0..ivs.len() as u32).filter(|&k| ivs[k as usize].lo < ivs[k as usize].hi));
-        small_sort(starts, |&a, &b| {
-            ivs[a as usize].lo.total_cmp(&ivs[b as usize].lo).is_lt()
-        });
+        starts.extend(
+            ivs.iter()
+                .enumerate()
+                .filter(|(_, iv)| iv.lo < iv.hi)
+                .map(|(k, iv)| (iv.lo, k as u32)),
+        );
+        small_sort(starts, |a, b| a.0.total_cmp(&b.0).is_lt());
         let list = &mut self.list;
         list.clear();
         let mut open: Option<(f64, EdgeRef, u32)> = None;
@@ -124,7 +128,7 @@ impl Sweep {
         let mut next_end = f64::NAN;
         let min_hi = |a: f64, b: f64| if b.total_cmp(&a).is_lt() { b } else { a };
         loop {
-            let next_start = starts.get(si).map(|&k| ivs[k as usize].lo);
+            let next_start = starts.get(si).map(|s| s.0);
             let x = match (next_start, list.is_empty()) {
                 (None, true) => break,
                 (Some(a), true) => a,
@@ -158,8 +162,8 @@ impl Sweep {
                 }
                 list.truncate(kept);
             }
-            while si < starts.len() && ivs[starts[si] as usize].lo == x {
-                let k = starts[si];
+            while si < starts.len() && starts[si].0 == x {
+                let k = starts[si].1;
                 let new = &ivs[k as usize];
                 let pos = list.partition_point(|&e| first(&ivs[e as usize], new));
                 list.insert(pos, k);
