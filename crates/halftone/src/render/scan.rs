@@ -81,6 +81,22 @@ fn small_sort<T: Copy>(v: &mut [T], less: impl Fn(&T, &T) -> bool) {
     }
 }
 
+/// Keeps the items of `v` for which `f` holds, in order: `Vec::retain`
+/// for the few items of a scanline, without its panic guard (which costs
+/// more than the loop there).
+#[inline]
+fn keep(v: &mut Vec<u32>, f: impl Fn(u32) -> bool) {
+    let mut kept = 0;
+    for i in 0..v.len() {
+        let k = v[i];
+        if f(k) {
+            v[kept] = k;
+            kept += 1;
+        }
+    }
+    v.truncate(kept);
+}
+
 /// Scratch buffers of one sweep.
 #[derive(Default)]
 struct Sweep {
@@ -405,7 +421,7 @@ impl Scan<'_, '_> {
             self.active.push(self.next_poly as u32);
             self.next_poly += 1;
         }
-        self.active.retain(|&k| r.polys[k as usize].vmax >= v);
+        keep(&mut self.active, |k| r.polys[k as usize].vmax >= v);
 
         // Each active polyhedron's interval, from its front faces' pieces.
         self.ivs.clear();
@@ -505,7 +521,7 @@ impl Scan<'_, '_> {
                 self.next_ground += 1;
             }
             let gs = &r.ground_shadows;
-            self.active_ground.retain(|&k| gs[k as usize].vmax >= v);
+            keep(&mut self.active_ground, |k| gs[k as usize].vmax >= v);
             let runs = &self.runs;
             let shows = |lo: f64, hi: f64| reaches_gap(runs, lo, hi);
             shadow_runs(
