@@ -111,6 +111,9 @@ impl Sweep {
     /// Run ids are indices into `ivs`.
     fn run(&mut self, ivs: &[Iv], runs: &mut Vec<Run>, mut first: impl FnMut(&Iv, &Iv) -> bool) {
         runs.clear();
+        if ivs.is_empty() {
+            return;
+        }
         if ivs.len() == 1 {
             let a = ivs[0];
             if a.lo < a.hi {
