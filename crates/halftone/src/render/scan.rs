@@ -510,8 +510,8 @@ impl Scan<'_, '_> {
         });
 
         // Ground shadows on this line, where the ground may show: those
-        // that reach into a gap between the runs (most shadows on a busy
-        // line lie behind the polyhedra that cast them).
+        // that reach into a gap between the runs (on a busy line most
+        // shadows lie wholly behind polyhedra).
         self.ground_parts.clear();
         self.ground_next = 0;
         if r.ground
