@@ -85,7 +85,7 @@ fn small_sort<T: Copy>(v: &mut [T], less: impl Fn(&T, &T) -> bool) {
 /// for the few items of a scanline, without its panic guard (which costs
 /// more than the loop there).
 #[inline]
-fn keep(v: &mut Vec<u32>, f: impl Fn(u32) -> bool) {
+fn keep(v: &mut Vec<u32>, mut f: impl FnMut(u32) -> bool) {
     let mut kept = 0;
     for i in 0..v.len() {
         let k = v[i];
@@ -143,9 +143,15 @@ impl Sweep {
         let mut open: Option<(f64, EdgeRef, u32)> = None;
         let mut si = 0;
         // The smallest `hi` in `list` (by `total_cmp`), kept as the list
-        // changes.
+        // changes; NaN while nothing is in it.
         let mut next_end = f64::NAN;
-        let min_hi = |a: f64, b: f64| if b.total_cmp(&a).is_lt() { b } else { a };
+        let min_hi = |a: f64, b: f64| {
+            if a.is_nan() || b.total_cmp(&a).is_lt() {
+                b
+            } else {
+                a
+            }
+        };
         loop {
             let next_start = starts.get(si).map(|s| s.0);
             let x = match (next_start, list.is_empty()) {
@@ -165,32 +171,20 @@ impl Sweep {
             // `next_end`, so none can equal `x` unless `next_end` does.
             if !list.is_empty() && next_end == x {
                 next_end = f64::NAN;
-                let mut kept = 0;
-                for i in 0..list.len() {
-                    let k = list[i];
+                keep(list, |k| {
                     let hi = ivs[k as usize].hi;
                     if hi != x {
-                        list[kept] = k;
-                        kept += 1;
-                        next_end = if next_end.is_nan() {
-                            hi
-                        } else {
-                            min_hi(next_end, hi)
-                        };
+                        next_end = min_hi(next_end, hi);
                     }
-                }
-                list.truncate(kept);
+                    hi != x
+                });
             }
             while si < starts.len() && starts[si].0 == x {
                 let k = starts[si].1;
                 let new = &ivs[k as usize];
                 let pos = list.partition_point(|&e| first(&ivs[e as usize], new));
                 list.insert(pos, k);
-                next_end = if next_end.is_nan() {
-                    new.hi
-                } else {
-                    min_hi(next_end, new.hi)
-                };
+                next_end = min_hi(next_end, new.hi);
                 si += 1;
             }
             let new = list.first().copied();
