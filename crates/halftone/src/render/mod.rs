@@ -22,7 +22,7 @@ mod scan;
 
 pub use order::DEPTH_TOLERANCE;
 
-use crate::geom::{max_num, min_num, side_of_plane, Line2, Sign, Vec3};
+use crate::geom::{side_of_plane, Line2, Sign, Vec3};
 use crate::model::Model;
 use crate::spans::{Light, ScanPlan, Spans};
 use crate::view::View;
@@ -307,23 +307,13 @@ impl<'m> Renderer<'m> {
     ) -> Option<[f64; 4]> {
         let n = f.vertices.len();
         let start = self.edges.len();
-        let mut bb = [
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        ];
+        let mut bb = project::EMPTY_BOX;
         for i in 0..n {
             let next = if i + 1 == n { 0 } else { i + 1 };
             let (ia, ib) = (f.vertices[i] as usize, f.vertices[next] as usize);
             let (u0, v0) = uv[ia];
             let (u1, v1) = uv[ib];
-            bb = [
-                min_num(bb[0], u0),
-                max_num(bb[1], u0),
-                min_num(bb[2], v0),
-                max_num(bb[3], v0),
-            ];
+            bb = project::take_in(bb, u0, v0);
             let line = *cache[f.edges[i] as usize].get_or_insert_with(|| {
                 let (pa, pb) = (p.vertices[ia], p.vertices[ib]);
                 if clip::lex_less(pb, pa) {

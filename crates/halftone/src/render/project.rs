@@ -22,6 +22,25 @@ pub(crate) struct Edge2 {
     pub line: Line2,
 }
 
+/// A frame bounding box `[umin, umax, vmin, vmax]` with nothing in it.
+pub(crate) const EMPTY_BOX: [f64; 4] = [
+    f64::INFINITY,
+    f64::NEG_INFINITY,
+    f64::INFINITY,
+    f64::NEG_INFINITY,
+];
+
+/// `bb` grown to take in the frame point `(u, v)` (neither NaN).
+#[inline(always)]
+pub(crate) fn take_in(bb: [f64; 4], u: f64, v: f64) -> [f64; 4] {
+    [
+        min_num(bb[0], u),
+        max_num(bb[1], u),
+        min_num(bb[2], v),
+        max_num(bb[3], v),
+    ]
+}
+
 /// The frame position of a point: `(u, v)`.
 pub(crate) fn project(view: &View, p: Vec3) -> (f64, f64) {
     from_h(view.project_h(p))
@@ -98,12 +117,7 @@ pub(crate) fn project_polygon(
         return None;
     }
     let start = edges.len();
-    let mut bb = [
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    ];
+    let mut bb = EMPTY_BOX;
     let first = project(view, poly[0].p);
     let mut cur = first;
     for i in 0..poly.len() {
@@ -114,12 +128,7 @@ pub(crate) fn project_polygon(
         };
         let (u0, v0) = cur;
         let (u1, v1) = next;
-        bb = [
-            min_num(bb[0], u0),
-            max_num(bb[1], u0),
-            min_num(bb[2], v0),
-            max_num(bb[3], v0),
-        ];
+        bb = take_in(bb, u0, v0);
         let line =
             line_of(view, poly[i].src[0], poly[i].src[1]).or_else(|| line_through(u0, v0, u1, v1));
         if let Some(line) = line {
