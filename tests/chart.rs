@@ -41,14 +41,7 @@ fn chart_quick_writes_csv_and_svg() {
     assert!(out.contains("Pareto"));
     // The knee is computed over the same detail series in a quick run, and
     // `detail auto` uses no more planes than it.
-    let (knee, auto) = knee_and_auto(&csv, "curved");
-    assert!(
-        auto.planes <= knee.planes,
-        "detail auto ({} planes) is past the knee ({}, {} planes)",
-        auto.planes,
-        knee.setting,
-        knee.planes
-    );
+    auto_before_knee(&csv, "curved");
     assert!(out.contains("on or before the knee"), "{out}");
     assert!(svg.contains("knee"));
 }
@@ -89,9 +82,10 @@ impl Row {
     }
 }
 
-/// The knee row (exactly one, of the fixed-detail series) and the
-/// `detail auto` row of `scene` in a chart CSV.
-fn knee_and_auto(csv: &str, scene: &str) -> (Row, Row) {
+/// The `detail auto` row of `scene` in a chart CSV, after asserting that
+/// it has no more planes than the knee (exactly one row, of the
+/// fixed-detail series).
+fn auto_before_knee(csv: &str, scene: &str) -> Row {
     let header = csv.lines().next().unwrap();
     assert!(header.ends_with(",pareto,knee"), "{header}");
     let rows: Vec<Row> = csv
@@ -104,17 +98,18 @@ fn knee_and_auto(csv: &str, scene: &str) -> (Row, Row) {
     let knee = knees.next().expect("a knee row");
     assert!(knees.next().is_none(), "one knee per scene");
     assert_eq!(knee.method, "umbra spans, fixed detail");
+    let knee_planes = knee.planes;
+    let knee_setting = knee.setting.clone();
     let auto = rows
-        .iter()
+        .into_iter()
         .find(|r| r.method == "umbra spans, detail auto")
         .expect("a detail auto row");
-    let copy = |r: &Row| Row {
-        scene: r.scene.clone(),
-        method: r.method.clone(),
-        setting: r.setting.clone(),
-        ..*r
-    };
-    (copy(knee), copy(auto))
+    assert!(
+        auto.planes <= knee_planes,
+        "detail auto ({} planes) is past the knee ({knee_setting}, {knee_planes} planes)",
+        auto.planes,
+    );
+    auto
 }
 
 /// The committed chart (`docs/speed-accuracy.csv`) is current — its
@@ -123,20 +118,13 @@ fn knee_and_auto(csv: &str, scene: &str) -> (Row, Row) {
 #[test]
 fn committed_chart_has_auto_on_or_before_the_knee() {
     let csv = std::fs::read_to_string(crate::util::root().join("docs/speed-accuracy.csv")).unwrap();
-    let (knee, auto) = knee_and_auto(&csv, "curved");
+    let auto = auto_before_knee(&csv, "curved");
     let scene = halftone::parse_file(&fixture("scenes/curved.scene")).unwrap();
     let model = halftone::resolve(&scene, &ResolveOptions::default()).unwrap();
     assert_eq!(
         auto.planes,
         model.stats().planes,
         "docs/speed-accuracy.csv is stale: regenerate it with `umbra chart`"
-    );
-    assert!(
-        auto.planes <= knee.planes,
-        "detail auto ({} planes) is past the knee ({}, {} planes)",
-        auto.planes,
-        knee.setting,
-        knee.planes
     );
     assert!(auto.tone_far <= 0.01, "{}", auto.tone_far);
 }
