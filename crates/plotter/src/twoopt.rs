@@ -84,7 +84,7 @@ fn or_opt(
     ends: &[[Point2; 2]],
     start: Point2,
     order: &mut [(usize, bool)],
-    near: &[Vec<usize>],
+    near: &Near,
     budget: &mut usize,
 ) -> bool {
     let n = order.len();
@@ -108,7 +108,7 @@ fn or_opt(
         let mut best: Option<(f64, usize, bool)> = None;
         let (r, _) = order[p];
         for end in [2 * r, 2 * r + 1] {
-            for &c in &near[end] {
+            for c in near.of(end) {
                 let j = pos[c / 2];
                 let c_is_exit = c % 2 == 1 - order[j].1 as usize;
                 let k = if c_is_exit {
@@ -171,7 +171,7 @@ fn two_opt_near(
     ends: &[[Point2; 2]],
     start: Point2,
     order: &mut [(usize, bool)],
-    near: &[Vec<usize>],
+    near: &Near,
     budget: &mut usize,
 ) {
     let n = order.len();
@@ -210,7 +210,7 @@ fn two_opt_near(
         if t > 0 {
             let (ai, ar) = order[t - 1];
             let a_id = 2 * ai + 1 - ar as usize;
-            for &c in &near[a_id] {
+            for c in near.of(a_id) {
                 let j = pos[c / 2];
                 if is_exit(order, c) {
                     if j >= t {
@@ -226,7 +226,7 @@ fn two_opt_near(
             // From the start: every later exit.
             candidates.extend((0..n).map(|j| (0, j)));
         }
-        for &c in &near[b_id] {
+        for c in near.of(b_id) {
             let j = pos[c / 2];
             if !is_exit(order, c) {
                 if j < t {
@@ -292,8 +292,15 @@ fn reverse(order: &mut [(usize, bool)], pos: &mut [usize], lo: usize, hi: usize)
 }
 
 /// For each endpoint id (2 i + k), the ids of the [`NEIGHBOURS`] nearest
-/// ends of other polylines, nearest first (ties by id).
-fn neighbours(ends: &[[Point2; 2]]) -> Vec<Vec<usize>> {
+/// ends of other polylines, nearest first (by squared distance, ties by id).
+///
+/// The ends are binned in a uniform grid of about two a cell (one flat
+/// array, by counting sort); each end's search visits the rings of cells
+/// around its own, one ring's perimeter at a time, keeping the k nearest
+/// so far by squared distance, and stops when the k-th is nearer than
+/// every cell not yet visited (the distance from the end to the edge of
+/// the visited square, sides at the grid's border not counted).
+fn neighbours(ends: &[[Point2; 2]]) -> Near {
     let pts: Vec<Point2> = ends.iter().flatten().copied().collect();
     let m = pts.len();
     let (mut lo, mut hi) = (pts[0], pts[0]);
@@ -301,63 +308,186 @@ fn neighbours(ends: &[[Point2; 2]]) -> Vec<Vec<usize>> {
         lo = Point2::new(lo.u.min(p.u), lo.v.min(p.v));
         hi = Point2::new(hi.u.max(p.u), hi.v.max(p.v));
     }
-    // About two points a cell.
-    let side = (((hi.u - lo.u) * (hi.v - lo.v)).max(0.0) / (m as f64 / 2.0))
+    // About two points a cell if they were spread evenly; but plotted ends
+    // lie along the picture's lines, so the cells are then made smaller
+    // until the cells that hold any hold about three (a few rounds at
+    // most, and never more than 16 cells a point).
+    let (wu, wv) = (hi.u - lo.u, hi.v - lo.v);
+    let mut side = ((wu * wv).max(0.0) / (m as f64 / 2.0))
         .sqrt()
-        .max((hi.u - lo.u).max(hi.v - lo.v) / 2048.0)
+        .max(wu.max(wv) / 2048.0)
         .max(1e-9);
-    let cols = (((hi.u - lo.u) / side) as usize + 1).min(2048);
-    let rows = (((hi.v - lo.v) / side) as usize + 1).min(2048);
+    let dims = |side: f64| {
+        (
+            ((wu / side) as usize + 1).min(2048),
+            ((wv / side) as usize + 1).min(2048),
+        )
+    };
+    let mut seen: Vec<u32> = Vec::new();
+    for _ in 0..3 {
+        let (cols, rows) = dims(side);
+        seen.clear();
+        seen.extend(pts.iter().map(|p| {
+            let c = (((p.u - lo.u) / side) as usize).min(cols - 1);
+            let r = (((p.v - lo.v) / side) as usize).min(rows - 1);
+            (r * cols + c) as u32
+        }));
+        seen.sort_unstable();
+        seen.dedup();
+        let per_cell = m as f64 / seen.len() as f64;
+        if per_cell <= 4.0 {
+            break;
+        }
+        let smaller = side * (3.0 / per_cell).max(0.25);
+        let (c, r) = dims(smaller);
+        if smaller < 1e-9 || c * r > 16 * m + 1024 {
+            break;
+        }
+        side = smaller;
+    }
+    let (cols, rows) = dims(side);
     let cell = |p: Point2| {
         (
             (((p.u - lo.u) / side) as usize).min(cols - 1),
             (((p.v - lo.v) / side) as usize).min(rows - 1),
         )
     };
-    let mut grid: Vec<Vec<usize>> = vec![Vec::new(); cols * rows];
-    for (id, &p) in pts.iter().enumerate() {
-        let (c, r) = cell(p);
-        grid[r * cols + c].push(id);
+    // Counting sort of the ids by cell: cell c holds ids[first[c]..first[c + 1]].
+    let mut first = vec![0u32; cols * rows + 1];
+    let cells: Vec<u32> = pts
+        .iter()
+        .map(|&p| {
+            let (c, r) = cell(p);
+            (r * cols + c) as u32
+        })
+        .collect();
+    for &c in &cells {
+        first[c as usize + 1] += 1;
+    }
+    for c in 0..cols * rows {
+        first[c + 1] += first[c];
+    }
+    let mut fill = first.clone();
+    let mut ids = vec![0u32; m];
+    for (id, &c) in cells.iter().enumerate() {
+        ids[fill[c as usize] as usize] = id as u32;
+        fill[c as usize] += 1;
     }
     let k = NEIGHBOURS.min(m.saturating_sub(2));
-    let mut out = Vec::with_capacity(m);
-    let mut found: Vec<(f64, usize)> = Vec::new();
+    let mut near = Near {
+        k,
+        ids: Vec::with_capacity(m * k),
+    };
+    // The k nearest so far, sorted by (squared distance, id): a fixed
+    // buffer, each newcomer moved down from the end to its place.
+    let mut found = [(0.0f64, 0u32); NEIGHBOURS];
     for (id, &p) in pts.iter().enumerate() {
-        found.clear();
+        let mut len = 0usize;
         let (c0, r0) = cell(p);
+        let (pu, pv) = ((p.u - lo.u) / side, (p.v - lo.v) / side);
+        let visit = |c: usize, r: usize, found: &mut [(f64, u32); NEIGHBOURS], len: &mut usize| {
+            let cell = r * cols + c;
+            for &q in &ids[first[cell] as usize..first[cell + 1] as usize] {
+                if q as usize / 2 == id / 2 {
+                    continue;
+                }
+                let (du, dv) = (p.u - pts[q as usize].u, p.v - pts[q as usize].v);
+                let d2 = du * du + dv * dv;
+                let less = |y: &(f64, u32)| d2 < y.0 || (d2 == y.0 && q < y.1);
+                let mut at = if *len < k {
+                    *len += 1;
+                    *len - 1
+                } else if less(&found[k - 1]) {
+                    k - 1
+                } else {
+                    continue;
+                };
+                while at > 0 && less(&found[at - 1]) {
+                    found[at] = found[at - 1];
+                    at -= 1;
+                }
+                found[at] = (d2, q);
+            }
+        };
         for ring in 0..=cols.max(rows) {
-            // Everything within `ring - 1` cells is in: stop when the k-th
-            // nearest is nearer than the ring's inner edge.
-            if k > 0 && found.len() >= k {
-                // The k nearest so far (in any order), the k-th at k - 1.
-                found.select_nth_unstable_by(k - 1, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                found.truncate(k);
-                if found[k - 1].0 <= (ring as f64 - 1.0).max(0.0) * side {
+            if k == 0 {
+                break;
+            }
+            if ring > 0 && len == k {
+                // Rings 0..ring have been visited: every point nearer than
+                // `cover` is in.
+                let r = ring as f64 - 1.0;
+                let mut cover = f64::INFINITY;
+                if c0 >= ring {
+                    cover = cover.min(pu - (c0 as f64 - r));
+                }
+                if c0 + ring < cols {
+                    cover = cover.min(c0 as f64 + r + 1.0 - pu);
+                }
+                if r0 >= ring {
+                    cover = cover.min(pv - (r0 as f64 - r));
+                }
+                if r0 + ring < rows {
+                    cover = cover.min(r0 as f64 + r + 1.0 - pv);
+                }
+                let cover = cover.max(0.0) * side;
+                if found[k - 1].0 < cover * cover {
                     break;
                 }
             }
-            let (rl, rh) = (r0.saturating_sub(ring), (r0 + ring).min(rows - 1));
+            if ring > c0 && ring > r0 && c0 + ring >= cols && r0 + ring >= rows {
+                break;
+            }
+            if ring == 0 {
+                visit(c0, r0, &mut found, &mut len);
+                continue;
+            }
+            // The ring's perimeter, each cell once: the rows at r0 -
+            // ring and r0 + ring whole, then the columns at c0 - ring and
+            // c0 + ring between them.
             let (cl, ch) = (c0.saturating_sub(ring), (c0 + ring).min(cols - 1));
-            for r in rl..=rh {
+            if r0 >= ring {
                 for c in cl..=ch {
-                    let on_ring =
-                        r + ring == r0 || r == r0 + ring || c + ring == c0 || c == c0 + ring;
-                    if !on_ring {
-                        continue;
-                    }
-                    for &q in &grid[r * cols + c] {
-                        if q / 2 != id / 2 {
-                            found.push((dist(p, pts[q]), q));
-                        }
-                    }
+                    visit(c, r0 - ring, &mut found, &mut len);
+                }
+            }
+            if r0 + ring < rows {
+                for c in cl..=ch {
+                    visit(c, r0 + ring, &mut found, &mut len);
+                }
+            }
+            let (rl, rh) = (r0.saturating_sub(ring - 1), (r0 + ring - 1).min(rows - 1));
+            for r in rl..=rh {
+                if c0 >= ring {
+                    visit(c0 - ring, r, &mut found, &mut len);
+                }
+                if c0 + ring < cols {
+                    visit(c0 + ring, r, &mut found, &mut len);
                 }
             }
         }
-        found.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        found.truncate(k);
-        out.push(found.iter().map(|f| f.1).collect());
+        // Fewer than k only if there are fewer other ends (then all).
+        near.ids.extend(found[..len].iter().map(|f| f.1));
+        near.ids.extend(std::iter::repeat_n(u32::MAX, k - len));
     }
-    out
+    near
+}
+
+/// The neighbour lists of [`neighbours`]: `k` ids an end, nearest first
+/// (`u32::MAX` pads a list that has fewer).
+struct Near {
+    k: usize,
+    ids: Vec<u32>,
+}
+
+impl Near {
+    /// The nearest ends of other polylines to end `id`, nearest first.
+    fn of(&self, id: usize) -> impl Iterator<Item = usize> + '_ {
+        self.ids[id * self.k..(id + 1) * self.k]
+            .iter()
+            .take_while(|&&q| q != u32::MAX)
+            .map(|&q| q as usize)
+    }
 }
 
 /// The pen-up travel of `order` from `start`.
@@ -454,19 +584,71 @@ mod tests {
         }
     }
 
+    /// The brute-force lists: every other polyline's ends by (squared
+    /// distance, id), the first [`NEIGHBOURS`].
+    fn check_neighbours(ends: &[[Point2; 2]]) {
+        let near = neighbours(ends);
+        let pts: Vec<Point2> = ends.iter().flatten().copied().collect();
+        for id in 0..pts.len() {
+            let list: Vec<usize> = near.of(id).collect();
+            let mut all: Vec<(f64, usize)> = (0..pts.len())
+                .filter(|&q| q / 2 != id / 2)
+                .map(|q| {
+                    let (du, dv) = (pts[id].u - pts[q].u, pts[id].v - pts[q].v);
+                    (du * du + dv * dv, q)
+                })
+                .collect();
+            all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            let want: Vec<usize> = all.iter().take(NEIGHBOURS).map(|x| x.1).collect();
+            assert_eq!(list, want, "end {id} of {}", pts.len());
+        }
+    }
+
+    #[test]
+    fn neighbours_of_clustered_collinear_and_coincident_ends() {
+        // All on one horizontal line (a grid of zero height), many ends
+        // at the same points (junctions), with ties everywhere.
+        let line: Vec<[Point2; 2]> = (0..120)
+            .map(|i| {
+                let u = (i % 17) as f64 * 3.0;
+                [Point2::new(u, 5.0), Point2::new(u + 3.0, 5.0)]
+            })
+            .collect();
+        check_neighbours(&line);
+        // Two tight clusters far apart, and a lone polyline.
+        let mut clusters: Vec<[Point2; 2]> = scattered(60, 9)
+            .into_iter()
+            .map(|[a, b]| {
+                let off = if a.u < 100.0 { 0.0 } else { 1e4 };
+                [
+                    Point2::new(a.u * 1e-3 + off, a.v * 1e-3),
+                    Point2::new(b.u * 1e-3 + off, b.v * 1e-3),
+                ]
+            })
+            .collect();
+        clusters.push([Point2::new(-5e3, 7e3), Point2::new(-5e3, 7e3)]);
+        check_neighbours(&clusters);
+        // Fewer ends than a full list, and the smallest case.
+        check_neighbours(&scattered(5, 4));
+        check_neighbours(&scattered(2, 5));
+        check_neighbours(&scattered(1, 6));
+    }
+
     #[test]
     fn neighbours_are_the_nearest_ends_of_other_polylines() {
+        check_neighbours(&scattered(200, 3));
         let ends = scattered(200, 3);
         let near = neighbours(&ends);
         let pts: Vec<Point2> = ends.iter().flatten().copied().collect();
-        for (id, list) in near.iter().enumerate() {
+        for id in 0..pts.len() {
+            let list: Vec<usize> = near.of(id).collect();
             let mut all: Vec<(f64, usize)> = (0..pts.len())
                 .filter(|&q| q / 2 != id / 2)
                 .map(|q| (dist(pts[id], pts[q]), q))
                 .collect();
             all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             let want: Vec<usize> = all.iter().take(NEIGHBOURS).map(|x| x.1).collect();
-            assert_eq!(list, &want, "end {id}");
+            assert_eq!(list, want, "end {id}");
         }
     }
 }
