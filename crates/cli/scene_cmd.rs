@@ -98,7 +98,7 @@ fn json(model: &halftone::Model, frame: Frame, tones: u32) -> Result<String> {
                 "name": p.name,
                 "k": p.k,
                 "vertices": p.vertices.iter().map(|&v| v3(v)).collect::<Vec<_>>(),
-                "faces": p.faces.iter().map(|f| f.vertices.clone()).collect::<Vec<_>>(),
+                "faces": p.faces.iter().map(|f| f.vertices.to_vec()).collect::<Vec<_>>(),
             })
         })
         .collect();

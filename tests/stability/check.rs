@@ -90,7 +90,7 @@ pub fn mapped(model: &Model, f: impl Fn(Vec3) -> Vec3, g: impl Fn(Vec3) -> Vec3)
         .polyhedra
         .iter()
         .map(|p| {
-            let faces = p.faces.iter().map(|f| f.vertices.clone()).collect();
+            let faces = p.faces.iter().map(|f| f.vertices.to_vec()).collect();
             Polyhedron::new(
                 &p.name,
                 p.k,

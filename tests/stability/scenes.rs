@@ -567,7 +567,7 @@ fn coordinates_at_1e_minus_6_and_1e6_scale() {
         .polyhedra
         .iter()
         .map(|p| {
-            let faces = p.faces.iter().map(|f| f.vertices.clone()).collect();
+            let faces = p.faces.iter().map(|f| f.vertices.to_vec()).collect();
             halftone::Polyhedron::new(
                 &p.name,
                 p.k,

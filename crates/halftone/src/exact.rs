@@ -209,7 +209,7 @@ impl<'m> Reference<'m> {
         let solids = model
             .polyhedra
             .iter()
-            .map(|p| match p.curved.as_ref().and_then(Canonical::new) {
+            .map(|p| match p.curved.as_deref().and_then(Canonical::new) {
                 Some(c) => Solid::Curved(c),
                 None => Solid::Faces(p),
             })
@@ -390,7 +390,7 @@ mod resolved_tests {
         .unwrap();
         assert_eq!(model.polyhedra.len(), 3);
         for p in &model.polyhedra {
-            let c = Canonical::new(p.curved.as_ref().expect("curved recorded")).unwrap();
+            let c = Canonical::new(p.curved.as_deref().expect("curved recorded")).unwrap();
             for &v in &p.vertices {
                 let q = mat_vec(&c.inv, v - c.offset);
                 let on = match c.kind {

@@ -109,6 +109,10 @@
 //! - `nom`: the scene language parser (the design card's choice).
 //! - `robust`: Shewchuk's adaptive exact predicates (orient2d, orient3d), so
 //!   that every combinatorial decision is exact on its inputs.
+//! - `smallvec`: a face's vertex and edge indices kept in place up to four
+//!   ([`model::FaceIndices`]), so that a box is not twelve small heap
+//!   blocks (100 000 boxes: 431 -> 384 MB peak with the boxed
+//!   [`model::Curved`]; issue 13, "a compact model").
 //! - `libc` (Unix only): the `O_NONBLOCK` flag, so that an included file is
 //!   opened without waiting on a FIFO put in its place.
 

@@ -15,22 +15,27 @@
 
 use crate::error::{Error, ErrorKind, Num, Result};
 use crate::geom::{Plane, Vec3};
+use smallvec::SmallVec;
 
 /// Relative tolerance for planarity, convexity and repeated vertices,
 /// scaled by the polyhedron's size (its largest bounding-box extent).
 /// Documented in the crate docs, "Tolerances".
 pub const SHAPE_TOLERANCE: f64 = 1e-9;
 
+/// The indices of a face's vertices or edges: up to four kept in place
+/// (the faces of boxes, prisms and most facets), more on the heap.
+pub type FaceIndices = SmallVec<[u32; 4]>;
+
 /// One face: a convex polygon, clockwise seen from outside.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Face {
     /// Indices into the polyhedron's vertices, clockwise from outside.
-    pub vertices: Vec<u32>,
+    pub vertices: FaceIndices,
     /// Outward unit normal and offset.
     pub plane: Plane,
     /// Indices into the polyhedron's edges: `edges[i]` joins `vertices[i]`
     /// and `vertices[i + 1]` (cyclically).
-    pub edges: Vec<u32>,
+    pub edges: FaceIndices,
 }
 
 /// An edge between two faces.
@@ -57,8 +62,10 @@ pub struct Polyhedron {
     /// The true curved solid this polyhedron approximates, when it is a
     /// faceted sphere, cylinder or cone; `None` for plane-faced solids. The
     /// renderer never looks at it: it serves the exact reference
-    /// ([`crate::exact`]) and the choice of facet counts.
-    pub curved: Option<Curved>,
+    /// ([`crate::exact`]) and the choice of facet counts. Boxed: most
+    /// polyhedra have none, and the model should not carry 100 bytes of
+    /// nothing for each of them.
+    pub curved: Option<Box<Curved>>,
 }
 
 /// Which canonical curved solid, in its own frame.
@@ -141,7 +148,7 @@ impl Polyhedron {
 
     /// The same polyhedron, recorded as the facets of a curved solid.
     pub fn with_curved(mut self, curved: Curved) -> Polyhedron {
-        self.curved = Some(curved);
+        self.curved = Some(Box::new(curved));
         self
     }
 
@@ -278,9 +285,9 @@ impl Draft {
                 }
             }
             out_faces.push(Face {
-                vertices: f,
+                vertices: FaceIndices::from_slice(&f),
                 plane,
-                edges: Vec::new(),
+                edges: FaceIndices::new(),
             });
         }
         Ok(Draft {
@@ -359,7 +366,7 @@ impl Draft {
         let mut edge_id: Vec<u32> = vec![u32::MAX; directed.len()];
         for f in out_faces.iter_mut() {
             let n = f.vertices.len();
-            f.edges = Vec::with_capacity(n);
+            f.edges = FaceIndices::with_capacity(n);
             for a in 0..n {
                 let p = f.vertices[a];
                 let q = f.vertices[(a + 1) % n];
@@ -662,7 +669,7 @@ mod tests {
         let c = unit_cube(false);
         let mut v = c.vertices.clone();
         v[6] = Vec3::new(0.6, 0.6, 0.4); // dent the top corner inwards
-        let f: Vec<Vec<u32>> = c.faces.iter().map(|f| f.vertices.clone()).collect();
+        let f: Vec<Vec<u32>> = c.faces.iter().map(|f| f.vertices.to_vec()).collect();
         let e = Polyhedron::new("dent", 0.5, v, f.clone()).unwrap_err();
         assert_eq!(e.kind, ErrorKind::BadPolyhedron);
         let e = Polyhedron::new("open", 0.5, c.vertices.clone(), f[..5].to_vec()).unwrap_err();

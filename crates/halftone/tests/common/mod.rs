@@ -155,7 +155,7 @@ pub fn random_shape(rng: &mut Rng, name: &str, radius: f64) -> Polyhedron {
 
 /// Moves a polyhedron by `d`.
 pub fn translated(p: &Polyhedron, d: Vec3) -> Polyhedron {
-    let faces = p.faces.iter().map(|f| f.vertices.clone()).collect();
+    let faces = p.faces.iter().map(|f| f.vertices.to_vec()).collect();
     Polyhedron::new(
         &p.name,
         p.k,
