@@ -176,6 +176,7 @@ fn two_opt_near(
 ) {
     let n = order.len();
     let mut pos = positions(order, ends.len());
+    let mut jumps = Jumps::new(ends, start, order);
     let mut candidates: Vec<(usize, usize)> = Vec::with_capacity(4 * NEIGHBOURS);
     // Junctions still to look at ("don't-look bits"): all at first; the
     // two a move changes go back in. At most MAX_PASSES n looks.
@@ -240,10 +241,11 @@ fn two_opt_near(
         }
         for &(lo, hi) in &candidates {
             let len = hi + 1 - lo;
-            if len > *budget || gain(ends, start, order, lo, hi) <= GAIN_EPS {
+            if len > *budget || !jumps.gains(ends, start, order, lo, hi) {
                 continue;
             }
             *budget -= len;
+            jumps.reverse(ends, start, order, lo, hi);
             reverse(order, &mut pos, lo, hi);
             moved = true;
             for u in [lo, hi + 1, t] {
@@ -257,8 +259,88 @@ fn two_opt_near(
     }
 }
 
+/// The pen-up moves' lengths, kept as the order changes: `len[t]` is the
+/// move into position `t` (from the start for `t = 0`). The same values
+/// [`gain`] computes afresh (a distance does not depend on the direction
+/// it is measured in), so that the moves taken are the same, with two
+/// square roots a candidate instead of four.
+struct Jumps {
+    len: Vec<f64>,
+}
+
+impl Jumps {
+    fn new(ends: &[[Point2; 2]], start: Point2, o: &[(usize, bool)]) -> Jumps {
+        let mut at = start;
+        let len = o
+            .iter()
+            .map(|&(i, r)| {
+                let d = dist(at, ends[i][r as usize]);
+                at = ends[i][1 - r as usize];
+                d
+            })
+            .collect();
+        Jumps { len }
+    }
+
+    /// Whether drawing positions `lo..=hi` backwards shortens the travel by
+    /// more than [`GAIN_EPS`]: [`gain`]'s test, the same sum in the same
+    /// order, given up once the part already summed cannot pass (what is
+    /// left to subtract is a distance).
+    fn gains(
+        &self,
+        ends: &[[Point2; 2]],
+        start: Point2,
+        o: &[(usize, bool)],
+        lo: usize,
+        hi: usize,
+    ) -> bool {
+        let entry = |p: usize| ends[o[p].0][o[p].1 as usize];
+        let exit = |p: usize| ends[o[p].0][1 - o[p].1 as usize];
+        let a = if lo == 0 { start } else { exit(lo - 1) };
+        let c = exit(hi);
+        let old_d = if hi + 1 < o.len() {
+            self.len[hi + 1]
+        } else {
+            0.0
+        };
+        let part = self.len[lo] + old_d - dist(a, c);
+        if part <= GAIN_EPS {
+            return false;
+        }
+        let new_d = if hi + 1 < o.len() {
+            dist(entry(lo), entry(hi + 1))
+        } else {
+            0.0
+        };
+        part - new_d > GAIN_EPS
+    }
+
+    /// The lengths after positions `lo..=hi` of `o` (not yet reversed)
+    /// are drawn backwards.
+    fn reverse(
+        &mut self,
+        ends: &[[Point2; 2]],
+        start: Point2,
+        o: &[(usize, bool)],
+        lo: usize,
+        hi: usize,
+    ) {
+        let entry = |p: usize| ends[o[p].0][o[p].1 as usize];
+        let exit = |p: usize| ends[o[p].0][1 - o[p].1 as usize];
+        let a = if lo == 0 { start } else { exit(lo - 1) };
+        let (b, c) = (entry(lo), exit(hi));
+        // The moves inside the block join the same points the other way.
+        self.len[lo + 1..=hi].reverse();
+        self.len[lo] = dist(a, c);
+        if hi + 1 < o.len() {
+            self.len[hi + 1] = dist(b, entry(hi + 1));
+        }
+    }
+}
+
 /// How much shorter the pen-up travel gets if positions `lo..=hi` are
-/// drawn backwards.
+/// drawn backwards, computed afresh: what [`Jumps::gains`] must agree with.
+#[cfg(test)]
 fn gain(ends: &[[Point2; 2]], start: Point2, o: &[(usize, bool)], lo: usize, hi: usize) -> f64 {
     let entry = |p: usize| ends[o[p].0][o[p].1 as usize];
     let exit = |p: usize| ends[o[p].0][1 - o[p].1 as usize];
@@ -507,11 +589,13 @@ pub fn pen_up(ends: &[[Point2; 2]], start: Point2, order: &[(usize, bool)]) -> f
 pub fn full_two_opt(ends: &[[Point2; 2]], start: Point2, order: &mut [(usize, bool)]) {
     let n = order.len();
     let mut pos = positions(order, ends.len());
+    let mut jumps = Jumps::new(ends, start, order);
     for _ in 0..MAX_PASSES {
         let mut improved = false;
         for lo in 0..n {
             for hi in lo..n {
-                if gain(ends, start, order, lo, hi) > GAIN_EPS {
+                if jumps.gains(ends, start, order, lo, hi) {
+                    jumps.reverse(ends, start, order, lo, hi);
                     reverse(order, &mut pos, lo, hi);
                     improved = true;
                 }
@@ -542,6 +626,41 @@ mod tests {
                 [a, b]
             })
             .collect()
+    }
+
+    #[test]
+    fn kept_jump_lengths_decide_as_the_fresh_gain_and_follow_reversals() {
+        for seed in 1..6u64 {
+            let ends = scattered(40, seed);
+            let start = Point2::new(3.0, 4.0);
+            let mut order: Vec<(usize, bool)> = (0..ends.len()).map(|i| (i, i % 2 == 0)).collect();
+            let mut pos = positions(&order, ends.len());
+            let mut jumps = Jumps::new(&ends, start, &order);
+            let n = order.len();
+            let mut x = seed;
+            for _ in 0..300 {
+                x = x
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let (p, q) = ((x >> 33) as usize % n, (x >> 13) as usize % n);
+                let (lo, hi) = (p.min(q), p.max(q));
+                assert_eq!(
+                    jumps.gains(&ends, start, &order, lo, hi),
+                    gain(&ends, start, &order, lo, hi) > GAIN_EPS
+                );
+                jumps.reverse(&ends, start, &order, lo, hi);
+                reverse(&mut order, &mut pos, lo, hi);
+                let fresh = Jumps::new(&ends, start, &order);
+                assert!(
+                    jumps
+                        .len
+                        .iter()
+                        .zip(&fresh.len)
+                        .all(|(a, b)| a.to_bits() == b.to_bits()),
+                    "seed {seed}: kept lengths differ from fresh ones after reversing {lo}..={hi}"
+                );
+            }
+        }
     }
 
     #[test]
