@@ -405,18 +405,33 @@ impl<'m> Renderer<'m> {
             .collect();
         let mut pairs = light::candidate_pairs(&boxes, &wanted);
         pairs.sort_unstable_by_key(|&(c, p)| (p, c));
+        // Each caster's shadow volume is built when first needed and
+        // dropped after the last receiver that needs it (`last_use`: the
+        // index of that receiver's run of pairs), so that the volumes alive
+        // at once are those of the casters around the receivers being
+        // done, not of the whole scene (100 000 boxes: 33 MB).
         let mut volumes: Vec<Option<light::ShadowVolume>> = vec![None; polys.len()];
+        let mut last_use = vec![0u32; polys.len()];
+        for (run, receiver_pairs) in pairs.chunk_by(|a, b| a.1 == b.1).enumerate() {
+            for &(caster, _) in receiver_pairs {
+                last_use[caster as usize] = run as u32;
+            }
+        }
         let mut cos: Vec<f64> = Vec::new();
-        let mut found: Vec<(u32, ShadowPoly)> = Vec::with_capacity(pairs.len());
-        // Light boxes of the receiving faces, computed when first needed.
-        let mut face_boxes: Vec<Option<light::LightBox>> = vec![None; self.faces.len()];
+        let mut found: Vec<(u32, ShadowPoly)> = Vec::new();
+        // Light boxes of the receiver's faces (its pairs are all in one
+        // run), computed when first needed.
+        let mut face_boxes: Vec<Option<light::LightBox>> = Vec::new();
         let frame = self.view.frame;
         let margin = BAND_TOLERANCE * frame.width.abs().max(frame.height.abs());
         // One receiver at a time (the pairs are sorted by receiver): its
         // covered shadows are dropped when it is done, so that they never
         // pile up.
-        for receiver_pairs in pairs.chunk_by(|a, b| a.1 == b.1) {
+        for (run, receiver_pairs) in pairs.chunk_by(|a, b| a.1 == b.1).enumerate() {
             let found_from = found.len();
+            let receiver_faces = face_range[receiver_pairs[0].1 as usize];
+            face_boxes.clear();
+            face_boxes.resize((receiver_faces[1] - receiver_faces[0]) as usize, None);
             for &(caster, receiver) in receiver_pairs {
                 let c = &polys[caster as usize];
                 let sv = volumes[caster as usize].get_or_insert_with(|| {
@@ -432,7 +447,7 @@ impl<'m> Renderer<'m> {
                         continue;
                     }
                     let f = &p.faces[vf.face as usize];
-                    let fb = face_boxes[g as usize].get_or_insert_with(|| {
+                    let fb = face_boxes[(g - range[0]) as usize].get_or_insert_with(|| {
                         light::light_box(
                             f.vertices.iter().map(|&i| p.vertices[i as usize]),
                             basis,
@@ -488,6 +503,11 @@ impl<'m> Renderer<'m> {
                     &boxes,
                     margin,
                 );
+            }
+            for &(caster, _) in receiver_pairs {
+                if last_use[caster as usize] == run as u32 {
+                    volumes[caster as usize] = None;
+                }
             }
         }
         found.sort_by_key(|&(g, s)| (g, s.caster));

@@ -594,10 +594,20 @@ impl Renderer<'_> {
             spans: Vec::new(),
             starts: Vec::with_capacity(plan.lines.len() + 1),
         };
-        if sorted && parts.len() == 1 {
-            let (out, ranges) = parts.into_iter().next().unwrap_or_default();
+        if sorted {
+            // The parts are runs of consecutive lines: the first part's
+            // spans become the result and the others are appended, each
+            // freed as it goes (no second copy of the first).
+            let mut parts = parts.into_iter();
+            let (out, ranges) = parts.next().unwrap_or_default();
             spans.spans = out;
+            spans.spans.reserve(total - spans.spans.len());
             spans.starts.extend(ranges.iter().map(|r| r[0]));
+            for (out, ranges) in parts {
+                let base = spans.spans.len();
+                spans.starts.extend(ranges.iter().map(|r| base + r[0]));
+                spans.spans.extend_from_slice(&out);
+            }
             spans.starts.push(spans.spans.len());
         } else {
             // The plan's line `order[j]` is the part's line `j - first`.
