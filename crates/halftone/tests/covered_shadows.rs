@@ -5,7 +5,9 @@
 //! picture (the same area of each surface in each light, the same surface
 //! and light at sample points), as with every
 //! shadow polygon kept, on the paper's fixtures, the grazing forest and
-//! seeded random scenes, each also under a grazing light.
+//! seeded random scenes, each also under a grazing light. The scan-only
+//! renderer ([`Renderer::for_scan`]), which also drops those shadows'
+//! edges, gives the same spans too.
 
 mod common;
 
@@ -43,10 +45,14 @@ fn same_picture(m: &Model, frame: Frame, what: &str) -> usize {
     let cut = Renderer::new(m, &view);
     let all = Renderer::new_keeping_covered_shadows(m, &view);
     let plan = ScanPlan::per_row(frame.height.ceil() as u32, 4);
+    let spans = format!("{:?}", cut.scan(&plan));
+    assert_eq!(spans, format!("{:?}", all.scan(&plan)), "{what}: spans");
+    // The scan-only renderer, without the covered shadows' edges: the
+    // same spans again.
     assert_eq!(
-        format!("{:?}", cut.scan(&plan)),
-        format!("{:?}", all.scan(&plan)),
-        "{what}: spans"
+        spans,
+        format!("{:?}", Renderer::for_scan(m, &view).scan(&plan)),
+        "{what}: spans of the compacted renderer"
     );
     // The trapezoids: the same picture. Not the same decomposition: the
     // dropped shadows' corners no longer cut bands (they cut nothing that

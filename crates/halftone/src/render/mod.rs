@@ -43,14 +43,14 @@ pub const FAR_RELATIVE: f64 = 1e9;
 
 /// Renders `model` seen through `view` along the scanlines of `plan`.
 pub fn render(model: &Model, view: &View, plan: &ScanPlan) -> Spans {
-    Renderer::new(model, view).scan(plan)
+    Renderer::for_scan(model, view).scan(plan)
 }
 
 /// [`render`] with the scan on up to `threads` threads
 /// ([`Renderer::scan_threads`]): the same spans, bit for bit; one thread
 /// for scenes under [`PARALLEL_MIN_POLYHEDRA`] polyhedra in view.
 pub fn render_threads(model: &Model, view: &View, plan: &ScanPlan, threads: usize) -> Spans {
-    Renderer::new(model, view).scan_threads(plan, threads)
+    Renderer::for_scan(model, view).scan_threads(plan, threads)
 }
 
 /// Renders `model` seen through `view` as exact bands of trapezoids, with
@@ -137,7 +137,16 @@ pub struct Renderer<'m> {
 impl<'m> Renderer<'m> {
     /// The view pass and the light pass.
     pub fn new(model: &'m Model, view: &View) -> Renderer<'m> {
-        Renderer::build(model, view, true)
+        Renderer::build(model, view, true, false)
+    }
+
+    /// [`Renderer::new`] for scanning only ([`Renderer::scan`]): the
+    /// edges of the shadow polygons dropped as covered are dropped too,
+    /// which [`Renderer::trapezoids`] and [`Renderer::bands`] still cut
+    /// bands at (docs/performance.md, "Covered shadows"). The same spans,
+    /// bit for bit; under a grazing sun, about half the memory.
+    pub fn for_scan(model: &'m Model, view: &View) -> Renderer<'m> {
+        Renderer::build(model, view, true, true)
     }
 
     /// [`Renderer::new`] keeping every shadow polygon on a face, also those
@@ -145,10 +154,10 @@ impl<'m> Renderer<'m> {
     /// work. For tests that check exactly that.
     #[doc(hidden)]
     pub fn new_keeping_covered_shadows(model: &'m Model, view: &View) -> Renderer<'m> {
-        Renderer::build(model, view, false)
+        Renderer::build(model, view, false, false)
     }
 
-    fn build(model: &'m Model, view: &View, drop_covered: bool) -> Renderer<'m> {
+    fn build(model: &'m Model, view: &View, drop_covered: bool, compact: bool) -> Renderer<'m> {
         let eye = view.camera.eye;
         let l = model.light;
         let (w, h) = (view.frame.width, view.frame.height);
@@ -323,7 +332,50 @@ impl<'m> Renderer<'m> {
             }
         }
         r.polys.sort_by(|a, b| a.vmin.total_cmp(&b.vmin));
+        if compact {
+            r.compact_edges();
+        }
         r
+    }
+
+    /// Drops the edges that no face, shadow polygon or ground shadow
+    /// refers to (those of the covered shadows), moving the others down
+    /// in their order: every range stays contiguous and every comparison
+    /// of two edge indices comes out the same.
+    fn compact_edges(&mut self) {
+        let mut keep = vec![false; self.edges.len()];
+        let ranges = self
+            .faces
+            .iter()
+            .map(|f| f.edges)
+            .chain(self.shadows.iter().map(|s| s.edges))
+            .chain(self.ground_shadows.iter().map(|s| s.edges));
+        for [a, b] in ranges {
+            keep[a as usize..b as usize].fill(true);
+        }
+        if keep.iter().all(|&k| k) {
+            return;
+        }
+        // new_index[i]: how many kept edges come before edge i.
+        let mut new_index = Vec::with_capacity(self.edges.len() + 1);
+        let mut n = 0u32;
+        for &k in &keep {
+            new_index.push(n);
+            n += k as u32;
+        }
+        new_index.push(n);
+        let remap = |e: &mut [u32; 2]| *e = [new_index[e[0] as usize], new_index[e[1] as usize]];
+        self.faces.iter_mut().for_each(|f| remap(&mut f.edges));
+        self.shadows.iter_mut().for_each(|s| remap(&mut s.edges));
+        self.ground_shadows
+            .iter_mut()
+            .for_each(|s| remap(&mut s.edges));
+        let mut i = 0;
+        self.edges.retain(|_| {
+            i += 1;
+            keep[i - 1]
+        });
+        self.edges.shrink_to_fit();
     }
 
     /// The near plane distance used: `w >= w_near` is kept.
