@@ -284,7 +284,7 @@ impl<'m> Renderer<'m> {
         }
 
         // Light pass: shadows on the visible lit faces.
-        r.face_shadows(&mut poly3, &mut tmp, drop_covered);
+        r.face_shadows(&mut poly3, &mut tmp, drop_covered, compact);
 
         // The ground and its shadows.
         if let (Some(g), true) = (model.ground, ground_visible) {
@@ -435,7 +435,13 @@ impl<'m> Renderer<'m> {
         (self.edges.len() - start >= 2).then_some(bb)
     }
 
-    fn face_shadows(&mut self, poly3: &mut Vec<PVert>, tmp: &mut Vec<PVert>, drop_covered: bool) {
+    fn face_shadows(
+        &mut self,
+        poly3: &mut Vec<PVert>,
+        tmp: &mut Vec<PVert>,
+        drop_covered: bool,
+        compact: bool,
+    ) {
         let model = self.model;
         let l = model.light;
         let polys = &model.polyhedra;
@@ -481,6 +487,7 @@ impl<'m> Renderer<'m> {
         // pile up.
         for (run, receiver_pairs) in pairs.chunk_by(|a, b| a.1 == b.1).enumerate() {
             let found_from = found.len();
+            let edges_from = self.edges.len();
             let receiver_faces = face_range[receiver_pairs[0].1 as usize];
             face_boxes.clear();
             face_boxes.resize((receiver_faces[1] - receiver_faces[0]) as usize, None);
@@ -555,6 +562,20 @@ impl<'m> Renderer<'m> {
                     &boxes,
                     margin,
                 );
+            }
+            if compact {
+                // This run's shadows' edges are the tail of the edge list:
+                // the kept ones moved down over the dropped ones', so
+                // that those never pile up (see `compact_edges`).
+                found[found_from..].sort_by_key(|&(_, s)| s.edges[0]);
+                let mut to = edges_from;
+                for (_, sh) in &mut found[found_from..] {
+                    let [a, b] = sh.edges;
+                    self.edges.copy_within(a as usize..b as usize, to);
+                    sh.edges = [to as u32, (to + (b - a) as usize) as u32];
+                    to += (b - a) as usize;
+                }
+                self.edges.truncate(to);
             }
             for &(caster, _) in receiver_pairs {
                 if last_use[caster as usize] == run as u32 {
