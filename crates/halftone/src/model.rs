@@ -100,7 +100,7 @@ impl Polyhedron {
         vertices: Vec<Vec3>,
         faces: Vec<Vec<u32>>,
     ) -> Result<Polyhedron> {
-        let s = Draft::new(name, k, vertices, faces)?;
+        let s = Draft::new(name, k, vertices, &faces)?;
         s.convex(name)?;
         s.closed(name)
     }
@@ -117,7 +117,7 @@ impl Polyhedron {
         name: &str,
         k: f64,
         vertices: Vec<Vec3>,
-        faces: Vec<Vec<u32>>,
+        faces: &[Vec<u32>],
     ) -> Result<Polyhedron> {
         let s = Draft::new(name, k, vertices, faces)?;
         let same = s.faces.len() == template.faces.len()
@@ -171,7 +171,7 @@ struct Draft {
 }
 
 impl Draft {
-    fn new(name: &str, k: f64, vertices: Vec<Vec3>, faces: Vec<Vec<u32>>) -> Result<Draft> {
+    fn new(name: &str, k: f64, vertices: Vec<Vec3>, faces: &[Vec<u32>]) -> Result<Draft> {
         let bad = |msg: String| Error::new(ErrorKind::BadPolyhedron, msg).object(name);
         if !(0.0..=1.0).contains(&k) {
             return Err(Error::new(
@@ -223,14 +223,14 @@ impl Draft {
         }
         let centroid = vertices.iter().fold(Vec3::ZERO, |a, &v| a + v) / vertices.len() as f64;
         let mut out_faces = Vec::with_capacity(faces.len());
-        for (fi, f) in faces.into_iter().enumerate() {
+        for (fi, f) in faces.iter().enumerate() {
             if f.len() < 3 {
                 return Err(bad(format!(
                     "face {fi} has {} vertices; a face needs at least 3",
                     f.len()
                 )));
             }
-            for &i in &f {
+            for &i in f {
                 if i as usize >= vertices.len() {
                     return Err(bad(format!(
                         "face {fi} refers to vertex {i}, but there are only {} vertices",
@@ -262,7 +262,7 @@ impl Draft {
                     "face {fi} has no area (its vertices are collinear)"
                 )));
             };
-            let mut f = f;
+            let mut f = FaceIndices::from_slice(f);
             // Clockwise from outside means the right-hand normal points in.
             if unit.dot(c - centroid) > 0.0 {
                 f.reverse();
@@ -285,7 +285,7 @@ impl Draft {
                 }
             }
             out_faces.push(Face {
-                vertices: FaceIndices::from_slice(&f),
+                vertices: f,
                 plane,
                 edges: FaceIndices::new(),
             });

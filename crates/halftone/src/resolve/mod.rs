@@ -537,7 +537,7 @@ fn build(leaf: &Leaf, facets: Facets, templates: &mut Templates) -> Result<Polyh
             };
             let vertices = place(&m.vertices)?;
             match template {
-                Some(t) => Polyhedron::like(t, &leaf.name, leaf.k, vertices, m.faces.clone()),
+                Some(t) => Polyhedron::like(t, &leaf.name, leaf.k, vertices, &m.faces),
                 None => Polyhedron::new(&leaf.name, leaf.k, vertices, m.faces.clone()),
             }
         }
