@@ -1,6 +1,7 @@
 //! The scan on several threads gives the serial scan's spans bit for bit
 //! (issue 13): on the paper's fixtures, a scale fixture and seeded random
-//! scenes, with sorted and unsorted plans, on 2, 3 and 7 threads.
+//! scenes, with sorted and unsorted plans, on 2, 3 and 7 threads; and the
+//! light pass on several threads makes the same renderer.
 
 mod common;
 
@@ -68,5 +69,60 @@ fn random_scenes_scan_the_same_on_any_number_of_threads() {
     for seed in 0..200 {
         let m = random_scene(seed);
         same_on_threads(&m, Frame::PRINTER, &format!("random scene {seed}"));
+    }
+}
+
+/// The light pass on several threads ([`Renderer::for_scan_light_threads`],
+/// every size) makes the one-thread renderer, edge for edge and shadow for
+/// shadow (its `Debug` form, every float included), and so the same spans.
+fn same_light_pass_on_threads(model: &Model, frame: Frame, what: &str) {
+    let view = View::new(&model.camera, frame);
+    let serial = Renderer::for_scan(model, &view);
+    let want = format!("{serial:?}");
+    let plan = ScanPlan::per_row(frame.height.ceil() as u32, 4);
+    let spans = bits(&serial.scan(&plan));
+    for threads in [2, 3, 5] {
+        let r = Renderer::for_scan_light_threads(model, &view, threads);
+        assert!(
+            format!("{r:?}") == want,
+            "{what}: light pass on {threads} threads"
+        );
+        assert_eq!(bits(&r.scan(&plan)), spans, "{what}: {threads} threads");
+    }
+}
+
+/// `m` under a sun `elevation` degrees high, same azimuth.
+fn low_sun(m: &Model, elevation: f64) -> Model {
+    let l = m.light;
+    let h = l.x.hypot(l.y);
+    let (x, y) = if h > 0.0 {
+        (l.x / h, l.y / h)
+    } else {
+        (1.0, 0.0)
+    };
+    let e = elevation.to_radians();
+    let mut g = m.clone();
+    g.light = halftone::geom::Vec3::new(x * e.cos(), y * e.cos(), e.sin());
+    g
+}
+
+#[test]
+fn the_light_pass_makes_the_same_renderer_on_any_number_of_threads() {
+    for name in ["fig7a", "fig7b", "fig7c", "fig7d", "fig7e", "fig7f"] {
+        let m = model(&format!("paper/{name}.scene"), Frame::PRINTER);
+        same_light_pass_on_threads(&m, Frame::PRINTER, name);
+        same_light_pass_on_threads(
+            &low_sun(&m, 5.0),
+            Frame::PRINTER,
+            &format!("{name}, low sun"),
+        );
+    }
+    let m = model("scale/forest-grazing-1k.scene", Frame::PRINTER);
+    same_light_pass_on_threads(&m, Frame::PRINTER, "forest-grazing-1k");
+    for seed in 0..60 {
+        let m = random_scene(seed);
+        same_light_pass_on_threads(&m, Frame::PRINTER, &format!("random scene {seed}"));
+        let g = low_sun(&m, 6.0);
+        same_light_pass_on_threads(&g, Frame::PRINTER, &format!("random scene {seed}, low sun"));
     }
 }

@@ -50,7 +50,7 @@ pub fn render(model: &Model, view: &View, plan: &ScanPlan) -> Spans {
 /// ([`Renderer::scan_threads`]): the same spans, bit for bit; one thread
 /// for scenes under [`PARALLEL_MIN_POLYHEDRA`] polyhedra in view.
 pub fn render_threads(model: &Model, view: &View, plan: &ScanPlan, threads: usize) -> Spans {
-    Renderer::for_scan(model, view).scan_threads(plan, threads)
+    Renderer::for_scan_threads(model, view, threads).scan_threads(plan, threads)
 }
 
 /// Renders `model` seen through `view` as exact bands of trapezoids, with
@@ -137,7 +137,7 @@ pub struct Renderer<'m> {
 impl<'m> Renderer<'m> {
     /// The view pass and the light pass.
     pub fn new(model: &'m Model, view: &View) -> Renderer<'m> {
-        Renderer::build(model, view, true, false)
+        Renderer::build(model, view, true, false, LightThreads::ONE)
     }
 
     /// [`Renderer::new`] for scanning only ([`Renderer::scan`]): the
@@ -146,7 +146,43 @@ impl<'m> Renderer<'m> {
     /// bands at (docs/performance.md, "Covered shadows"). The same spans,
     /// bit for bit; under a grazing sun, about half the memory.
     pub fn for_scan(model: &'m Model, view: &View) -> Renderer<'m> {
-        Renderer::build(model, view, true, true)
+        Renderer::build(model, view, true, true, LightThreads::ONE)
+    }
+
+    /// [`Renderer::for_scan`] with the light pass on up to `threads`
+    /// threads where it is heavy (at least [`LIGHT_PARALLEL_MIN_PAIRS`]
+    /// candidate pairs, [`LIGHT_PARALLEL_MIN_PAIRS_PER_RECEIVER`] a
+    /// receiver): the same renderer, edge for edge.
+    pub fn for_scan_threads(model: &'m Model, view: &View, threads: usize) -> Renderer<'m> {
+        Renderer::build(
+            model,
+            view,
+            true,
+            true,
+            LightThreads {
+                threads,
+                min_pairs: LIGHT_PARALLEL_MIN_PAIRS,
+                min_per_receiver: LIGHT_PARALLEL_MIN_PAIRS_PER_RECEIVER,
+            },
+        )
+    }
+
+    /// [`Renderer::for_scan_threads`] with the light pass on `threads`
+    /// threads whatever its size: for tests that check that it makes the
+    /// same renderer.
+    #[doc(hidden)]
+    pub fn for_scan_light_threads(model: &'m Model, view: &View, threads: usize) -> Renderer<'m> {
+        Renderer::build(
+            model,
+            view,
+            true,
+            true,
+            LightThreads {
+                threads,
+                min_pairs: 0,
+                min_per_receiver: 0,
+            },
+        )
     }
 
     /// [`Renderer::new`] keeping every shadow polygon on a face, also those
@@ -154,10 +190,16 @@ impl<'m> Renderer<'m> {
     /// work. For tests that check exactly that.
     #[doc(hidden)]
     pub fn new_keeping_covered_shadows(model: &'m Model, view: &View) -> Renderer<'m> {
-        Renderer::build(model, view, false, false)
+        Renderer::build(model, view, false, false, LightThreads::ONE)
     }
 
-    fn build(model: &'m Model, view: &View, drop_covered: bool, compact: bool) -> Renderer<'m> {
+    fn build(
+        model: &'m Model,
+        view: &View,
+        drop_covered: bool,
+        compact: bool,
+        threads: LightThreads,
+    ) -> Renderer<'m> {
         let eye = view.camera.eye;
         let l = model.light;
         let (w, h) = (view.frame.width, view.frame.height);
@@ -284,7 +326,7 @@ impl<'m> Renderer<'m> {
         }
 
         // Light pass: shadows on the visible lit faces.
-        r.face_shadows(&mut poly3, &mut tmp, drop_covered, compact);
+        r.face_shadows(drop_covered, compact, threads);
 
         // The ground and its shadows.
         if let (Some(g), true) = (model.ground, ground_visible) {
@@ -435,13 +477,7 @@ impl<'m> Renderer<'m> {
         (self.edges.len() - start >= 2).then_some(bb)
     }
 
-    fn face_shadows(
-        &mut self,
-        poly3: &mut Vec<PVert>,
-        tmp: &mut Vec<PVert>,
-        drop_covered: bool,
-        compact: bool,
-    ) {
+    fn face_shadows(&mut self, drop_covered: bool, compact: bool, threads: LightThreads) {
         let model = self.model;
         let l = model.light;
         let polys = &model.polyhedra;
@@ -463,126 +499,112 @@ impl<'m> Renderer<'m> {
             .collect();
         let mut pairs = light::candidate_pairs(&boxes, &wanted);
         pairs.sort_unstable_by_key(|&(c, p)| (p, c));
+        // One run of pairs a receiver (the pairs are sorted by receiver).
+        let runs: Vec<&[(u32, u32)]> = pairs.chunk_by(|a, b| a.1 == b.1).collect();
         // Each caster's shadow volume is built when first needed and
         // dropped after the last receiver that needs it (`last_use`: the
-        // index of that receiver's run of pairs), so that the volumes alive
-        // at once are those of the casters around the receivers being
-        // done, not of the whole scene (100 000 boxes: 33 MB).
-        let mut volumes: Vec<Option<light::ShadowVolume>> = vec![None; polys.len()];
-        let mut last_use = vec![0u32; polys.len()];
-        for (run, receiver_pairs) in pairs.chunk_by(|a, b| a.1 == b.1).enumerate() {
-            for &(caster, _) in receiver_pairs {
-                last_use[caster as usize] = run as u32;
-            }
-        }
-        let mut cos: Vec<f64> = Vec::new();
-        let mut found: Vec<(u32, ShadowPoly)> = Vec::new();
-        // Light boxes of the receiver's faces (its pairs are all in one
-        // run), computed when first needed.
-        let mut face_boxes: Vec<Option<light::LightBox>> = Vec::new();
-        let frame = self.view.frame;
-        let margin = BAND_TOLERANCE * frame.width.abs().max(frame.height.abs());
-        // One receiver at a time (the pairs are sorted by receiver): its
-        // covered shadows are dropped when it is done, so that they never
-        // pile up.
-        for (run, receiver_pairs) in pairs.chunk_by(|a, b| a.1 == b.1).enumerate() {
-            let found_from = found.len();
-            let edges_from = self.edges.len();
-            let receiver_faces = face_range[receiver_pairs[0].1 as usize];
-            face_boxes.clear();
-            face_boxes.resize((receiver_faces[1] - receiver_faces[0]) as usize, None);
-            for &(caster, receiver) in receiver_pairs {
-                let c = &polys[caster as usize];
-                let sv = volumes[caster as usize].get_or_insert_with(|| {
-                    cos.clear();
-                    cos.extend(c.faces.iter().map(|f| f.plane.normal.dot(l)));
-                    light::shadow_volume(c, &cos, l)
-                });
-                let p = &polys[receiver as usize];
-                let range = face_range[receiver as usize];
-                for g in range[0]..range[1] {
-                    let vf = self.faces[g as usize];
-                    if !matches!(vf.light, Light::Lit { .. }) {
-                        continue;
-                    }
-                    let f = &p.faces[vf.face as usize];
-                    let fb = face_boxes[(g - range[0]) as usize].get_or_insert_with(|| {
-                        light::light_box(
-                            f.vertices.iter().map(|&i| p.vertices[i as usize]),
-                            basis,
-                            l,
-                        )
-                    });
-                    if !light::may_shadow(&boxes[caster as usize], fb) {
-                        continue;
-                    }
-                    if light::misses_volume(sv, &p.vertices, &f.vertices) {
-                        continue;
-                    }
-                    clip::polygon(f.vertices.iter().map(|&i| p.vertices[i as usize]), poly3);
-                    let [ta, tb, tc] = order::face_triple(p, f);
-                    let on_plane = move |x: Vec3| side_of_plane(ta, tb, tc, x) == Sign::Zero;
-                    let receiver_plane = light::Receiver {
-                        n: f.plane.normal,
-                        off: f.plane.offset,
-                        on_plane: &on_plane,
-                    };
-                    if !light::clip_to_volume(poly3, tmp, sv, l, &receiver_plane) {
-                        continue;
-                    }
-                    let e0 = self.edges.len() as u32;
-                    match project::project_polygon(
-                        &self.view,
-                        self.w_near,
-                        poly3,
-                        tmp,
-                        &mut self.edges,
-                    ) {
-                        Some(bb) => found.push((
-                            g,
-                            ShadowPoly {
-                                caster,
-                                edges: [e0, self.edges.len() as u32],
-                                umin: bb[0],
-                                umax: bb[1],
-                                vmin: bb[2],
-                                vmax: bb[3],
-                            },
-                        )),
-                        None => self.edges.truncate(e0 as usize),
-                    }
+        // index of that receiver's run, among a worker's runs), so that the
+        // volumes alive at once are those of the casters around the
+        // receivers being done, not of the whole scene (100 000 boxes: 33
+        // MB).
+        let last_use = |group: std::ops::Range<usize>| {
+            let mut last = vec![0u32; polys.len()];
+            for run in group {
+                for &(caster, _) in runs[run] {
+                    last[caster as usize] = run as u32;
                 }
             }
-            if drop_covered {
-                drop_covered_shadows(
-                    &mut found,
-                    found_from,
-                    &self.faces,
-                    &self.edges,
-                    &boxes,
-                    margin,
+            last
+        };
+        let frame = self.view.frame;
+        let pass = LightPass {
+            model,
+            view: &self.view,
+            w_near: self.w_near,
+            faces: &self.faces,
+            face_range: &face_range,
+            boxes: &boxes,
+            basis,
+            margin: BAND_TOLERANCE * frame.width.abs().max(frame.height.abs()),
+            drop_covered,
+            compact,
+        };
+        let parallel = pairs.len() >= threads.min_pairs
+            && pairs.len() >= threads.min_per_receiver * runs.len();
+        let threads = threads.threads.clamp(1, runs.len().max(1));
+        let found = if threads > 1 && parallel {
+            // Contiguous groups of runs with about as many pairs each; each
+            // worker's shadow edges are numbered from 0 in its own list,
+            // then the lists are appended in order: the same edges in the
+            // same order as one thread makes them.
+            let mut groups: Vec<std::ops::Range<usize>> = Vec::with_capacity(threads);
+            let per = pairs.len().div_ceil(threads);
+            let (mut from, mut count) = (0, 0);
+            for (i, r) in runs.iter().enumerate() {
+                count += r.len();
+                if count >= per * (groups.len() + 1) && groups.len() + 1 < threads {
+                    groups.push(from..i + 1);
+                    from = i + 1;
+                }
+            }
+            groups.push(from..runs.len());
+            let face_edges: &[Edge2] = &self.edges;
+            let parts: Vec<(Vec<Edge2>, Vec<FoundShadow>)> = std::thread::scope(|scope| {
+                let handles: Vec<_> = groups
+                    .iter()
+                    .map(|g| {
+                        let (pass, runs, g, last_use) = (&pass, &runs, g.clone(), &last_use);
+                        scope.spawn(move || {
+                            let mut w = LightWork::new(pass.model.polyhedra.len());
+                            // A caster the next worker needs too is dropped
+                            // here after this worker's last use of it.
+                            let last_use = last_use(g.clone());
+                            let mut edges = Vec::new();
+                            for run in g {
+                                pass.run(
+                                    run,
+                                    runs[run],
+                                    &last_use,
+                                    &mut w,
+                                    &mut edges,
+                                    Some(face_edges),
+                                );
+                            }
+                            (edges, w.found)
+                        })
+                    })
+                    .collect();
+                handles
+                    .into_iter()
+                    .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+                    .collect()
+            });
+            let mut found = Vec::with_capacity(parts.iter().map(|p| p.1.len()).sum());
+            for (edges, part) in parts {
+                let base = self.edges.len() as u32;
+                self.edges.extend_from_slice(&edges);
+                found.extend(part.into_iter().map(|(g, mut s)| {
+                    s.edges = [s.edges[0] + base, s.edges[1] + base];
+                    (g, s)
+                }));
+            }
+            found
+        } else {
+            let mut w = LightWork::new(polys.len());
+            let last_use = last_use(0..runs.len());
+            for (run, receiver_pairs) in runs.iter().enumerate() {
+                pass.run(
+                    run,
+                    receiver_pairs,
+                    &last_use,
+                    &mut w,
+                    &mut self.edges,
+                    None,
                 );
             }
-            if compact {
-                // This run's shadows' edges are the tail of the edge list:
-                // the kept ones moved down over the dropped ones', so
-                // that those never pile up (see `compact_edges`).
-                found[found_from..].sort_by_key(|&(_, s)| s.edges[0]);
-                let mut to = edges_from;
-                for (_, sh) in &mut found[found_from..] {
-                    let [a, b] = sh.edges;
-                    self.edges.copy_within(a as usize..b as usize, to);
-                    sh.edges = [to as u32, (to + (b - a) as usize) as u32];
-                    to += (b - a) as usize;
-                }
-                self.edges.truncate(to);
-            }
-            for &(caster, _) in receiver_pairs {
-                if last_use[caster as usize] == run as u32 {
-                    volumes[caster as usize] = None;
-                }
-            }
-        }
+            w.found
+        };
+        let mut found = found;
         found.sort_by_key(|&(g, s)| (g, s.caster));
         let mut k = 0;
         for g in 0..self.faces.len() {
@@ -593,6 +615,192 @@ impl<'m> Renderer<'m> {
             self.faces[g].shadows = [start as u32, k as u32];
         }
         self.shadows = found.into_iter().map(|(_, s)| s).collect();
+    }
+}
+
+/// The light pass on more than one thread only from this many candidate
+/// pairs of polyhedra, and this many a receiver: where each receiver's
+/// shadows take many clippings (a low sun over a forest: about 80 pairs a
+/// receiver). Where they take few (a box grid under a high sun: about 3),
+/// appending each worker's edges costs more than the second core gives
+/// (docs/performance.md, "Both cores").
+pub const LIGHT_PARALLEL_MIN_PAIRS: usize = 100_000;
+
+/// See [`LIGHT_PARALLEL_MIN_PAIRS`].
+pub const LIGHT_PARALLEL_MIN_PAIRS_PER_RECEIVER: usize = 16;
+
+/// How many threads the light pass may take, and from what size.
+#[derive(Clone, Copy, Debug)]
+struct LightThreads {
+    threads: usize,
+    min_pairs: usize,
+    min_per_receiver: usize,
+}
+
+impl LightThreads {
+    const ONE: LightThreads = LightThreads {
+        threads: 1,
+        min_pairs: 0,
+        min_per_receiver: 0,
+    };
+}
+
+/// A shadow polygon found on a face (the face's index in
+/// `Renderer::faces`).
+type FoundShadow = (u32, ShadowPoly);
+
+/// What the light pass's runs read, shared by its workers.
+struct LightPass<'a> {
+    model: &'a Model,
+    view: &'a View,
+    w_near: f64,
+    faces: &'a [VisFace],
+    face_range: &'a [[u32; 2]],
+    boxes: &'a [light::LightBox],
+    basis: (Vec3, Vec3),
+    margin: f64,
+    drop_covered: bool,
+    compact: bool,
+}
+
+/// One worker's caches, scratch and shadows found.
+struct LightWork {
+    volumes: Vec<Option<light::ShadowVolume>>,
+    cos: Vec<f64>,
+    face_boxes: Vec<Option<light::LightBox>>,
+    poly3: Vec<PVert>,
+    tmp: Vec<PVert>,
+    found: Vec<FoundShadow>,
+}
+
+impl LightWork {
+    fn new(polyhedra: usize) -> LightWork {
+        LightWork {
+            volumes: vec![None; polyhedra],
+            cos: Vec::new(),
+            face_boxes: Vec::new(),
+            poly3: Vec::with_capacity(16),
+            tmp: Vec::with_capacity(16),
+            found: Vec::new(),
+        }
+    }
+}
+
+impl LightPass<'_> {
+    /// The shadows of run `run` (one receiver's pairs) on the receiver's
+    /// lit faces: appended to `w.found`, their edges to `edges` (numbered
+    /// by their place there). The faces' own edges are in `face_edges`,
+    /// or, when `None`, at the start of `edges` itself.
+    fn run(
+        &self,
+        run: usize,
+        receiver_pairs: &[(u32, u32)],
+        last_use: &[u32],
+        w: &mut LightWork,
+        edges: &mut Vec<Edge2>,
+        face_edges: Option<&[Edge2]>,
+    ) {
+        let l = self.model.light;
+        let polys = &self.model.polyhedra;
+        let found_from = w.found.len();
+        let edges_from = edges.len();
+        let receiver_faces = self.face_range[receiver_pairs[0].1 as usize];
+        // Light boxes of the receiver's faces, computed when first needed.
+        w.face_boxes.clear();
+        w.face_boxes
+            .resize((receiver_faces[1] - receiver_faces[0]) as usize, None);
+        for &(caster, receiver) in receiver_pairs {
+            let c = &polys[caster as usize];
+            let cos = &mut w.cos;
+            let sv = w.volumes[caster as usize].get_or_insert_with(|| {
+                cos.clear();
+                cos.extend(c.faces.iter().map(|f| f.plane.normal.dot(l)));
+                light::shadow_volume(c, cos, l)
+            });
+            let p = &polys[receiver as usize];
+            let range = self.face_range[receiver as usize];
+            for g in range[0]..range[1] {
+                let vf = self.faces[g as usize];
+                if !matches!(vf.light, Light::Lit { .. }) {
+                    continue;
+                }
+                let f = &p.faces[vf.face as usize];
+                let fb = w.face_boxes[(g - range[0]) as usize].get_or_insert_with(|| {
+                    light::light_box(
+                        f.vertices.iter().map(|&i| p.vertices[i as usize]),
+                        self.basis,
+                        l,
+                    )
+                });
+                if !light::may_shadow(&self.boxes[caster as usize], fb) {
+                    continue;
+                }
+                if light::misses_volume(sv, &p.vertices, &f.vertices) {
+                    continue;
+                }
+                clip::polygon(
+                    f.vertices.iter().map(|&i| p.vertices[i as usize]),
+                    &mut w.poly3,
+                );
+                let [ta, tb, tc] = order::face_triple(p, f);
+                let on_plane = move |x: Vec3| side_of_plane(ta, tb, tc, x) == Sign::Zero;
+                let receiver_plane = light::Receiver {
+                    n: f.plane.normal,
+                    off: f.plane.offset,
+                    on_plane: &on_plane,
+                };
+                if !light::clip_to_volume(&mut w.poly3, &mut w.tmp, sv, l, &receiver_plane) {
+                    continue;
+                }
+                let e0 = edges.len() as u32;
+                match project::project_polygon(self.view, self.w_near, &w.poly3, &mut w.tmp, edges)
+                {
+                    Some(bb) => w.found.push((
+                        g,
+                        ShadowPoly {
+                            caster,
+                            edges: [e0, edges.len() as u32],
+                            umin: bb[0],
+                            umax: bb[1],
+                            vmin: bb[2],
+                            vmax: bb[3],
+                        },
+                    )),
+                    None => edges.truncate(e0 as usize),
+                }
+            }
+        }
+        if self.drop_covered {
+            let shadow_edges: &[Edge2] = edges;
+            drop_covered_shadows(
+                &mut w.found,
+                found_from,
+                self.faces,
+                face_edges.unwrap_or(shadow_edges),
+                shadow_edges,
+                self.boxes,
+                self.margin,
+            );
+        }
+        if self.compact {
+            // This run's shadows' edges are the tail of the edge list: the
+            // kept ones moved down over the dropped ones', so that those
+            // never pile up (see `compact_edges`).
+            w.found[found_from..].sort_by_key(|&(_, s)| s.edges[0]);
+            let mut to = edges_from;
+            for (_, sh) in &mut w.found[found_from..] {
+                let [a, b] = sh.edges;
+                edges.copy_within(a as usize..b as usize, to);
+                sh.edges = [to as u32, (to + (b - a) as usize) as u32];
+                to += (b - a) as usize;
+            }
+            edges.truncate(to);
+        }
+        for &(caster, _) in receiver_pairs {
+            if last_use[caster as usize] == run as u32 {
+                w.volumes[caster as usize] = None;
+            }
+        }
     }
 }
 
@@ -613,6 +821,7 @@ fn drop_covered_shadows(
     found: &mut Vec<(u32, ShadowPoly)>,
     from: usize,
     faces: &[VisFace],
+    face_edges: &[Edge2],
     edges: &[Edge2],
     boxes: &[light::LightBox],
     margin: f64,
@@ -664,7 +873,7 @@ fn drop_covered_shadows(
             end += 1;
         }
         let f = &faces[g as usize];
-        let face = &edges[f.edges[0] as usize..f.edges[1] as usize];
+        let face = &face_edges[f.edges[0] as usize..f.edges[1] as usize];
         for i in start..end {
             let a = &found[i].1;
             let a_near = boxes[a.caster as usize].d[0];
