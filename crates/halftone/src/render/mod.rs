@@ -374,18 +374,16 @@ impl<'m> Renderer<'m> {
             }
         }
         r.polys.sort_by(|a, b| a.vmin.total_cmp(&b.vmin));
-        if compact {
-            r.compact_edges();
-        }
+        // The light pass dropped the covered shadows' edges as it went.
+        debug_assert!(!compact || r.every_edge_referenced());
         r
     }
 
-    /// Drops the edges that no face, shadow polygon or ground shadow
-    /// refers to (those of the covered shadows), moving the others down
-    /// in their order: every range stays contiguous and every comparison
-    /// of two edge indices comes out the same.
-    fn compact_edges(&mut self) {
-        let mut keep = vec![false; self.edges.len()];
+    /// Whether every edge belongs to a face, a shadow polygon or a ground
+    /// shadow (so: none of a covered shadow's are left), as
+    /// [`Renderer::for_scan`] promises.
+    fn every_edge_referenced(&self) -> bool {
+        let mut seen = vec![false; self.edges.len()];
         let ranges = self
             .faces
             .iter()
@@ -393,31 +391,9 @@ impl<'m> Renderer<'m> {
             .chain(self.shadows.iter().map(|s| s.edges))
             .chain(self.ground_shadows.iter().map(|s| s.edges));
         for [a, b] in ranges {
-            keep[a as usize..b as usize].fill(true);
+            seen[a as usize..b as usize].fill(true);
         }
-        if keep.iter().all(|&k| k) {
-            return;
-        }
-        // new_index[i]: how many kept edges come before edge i.
-        let mut new_index = Vec::with_capacity(self.edges.len() + 1);
-        let mut n = 0u32;
-        for &k in &keep {
-            new_index.push(n);
-            n += k as u32;
-        }
-        new_index.push(n);
-        let remap = |e: &mut [u32; 2]| *e = [new_index[e[0] as usize], new_index[e[1] as usize]];
-        self.faces.iter_mut().for_each(|f| remap(&mut f.edges));
-        self.shadows.iter_mut().for_each(|s| remap(&mut s.edges));
-        self.ground_shadows
-            .iter_mut()
-            .for_each(|s| remap(&mut s.edges));
-        let mut i = 0;
-        self.edges.retain(|_| {
-            i += 1;
-            keep[i - 1]
-        });
-        self.edges.shrink_to_fit();
+        seen.iter().all(|&k| k)
     }
 
     /// The near plane distance used: `w >= w_near` is kept.
@@ -785,7 +761,7 @@ impl LightPass<'_> {
         if self.compact {
             // This run's shadows' edges are the tail of the edge list: the
             // kept ones moved down over the dropped ones', so that those
-            // never pile up (see `compact_edges`).
+            // never pile up (`Renderer::every_edge_referenced`).
             w.found[found_from..].sort_by_key(|&(_, s)| s.edges[0]);
             let mut to = edges_from;
             for (_, sh) in &mut w.found[found_from..] {
