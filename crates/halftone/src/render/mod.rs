@@ -555,7 +555,13 @@ impl<'m> Renderer<'m> {
                     .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
                     .collect()
             });
+            // The pairs are done with: freed before the parts are copied,
+            // so that they and the copies are not all there at once.
+            drop(runs);
+            drop(pairs);
             let mut found = Vec::with_capacity(parts.iter().map(|p| p.1.len()).sum());
+            self.edges
+                .reserve(parts.iter().map(|p| p.0.len()).sum::<usize>());
             for (edges, part) in parts {
                 let base = self.edges.len() as u32;
                 self.edges.extend_from_slice(&edges);
