@@ -47,6 +47,22 @@ fn same_picture(m: &Model, frame: Frame, what: &str) -> usize {
     let plan = ScanPlan::per_row(frame.height.ceil() as u32, 4);
     let spans = format!("{:?}", cut.scan(&plan));
     assert_eq!(spans, format!("{:?}", all.scan(&plan)), "{what}: spans");
+    // The scan-only renderer skips clipping the shadows it can tell are
+    // covered before clipping them: it must keep exactly the shadows the
+    // full renderer keeps after clipping them all, edge for edge.
+    let scan_only = Renderer::for_scan(m, &view);
+    let (kept, want) = (scan_only.face_shadow_polygons(), cut.face_shadow_polygons());
+    assert_eq!(kept.len(), want.len(), "{what}: shadows kept");
+    for (a, b) in kept.iter().zip(&want) {
+        let bits =
+            |e: &Vec<[f64; 7]>| -> Vec<u64> { e.iter().flatten().map(|x| x.to_bits()).collect() };
+        assert!(
+            a.0 == b.0 && a.1 == b.1 && bits(&a.2) == bits(&b.2),
+            "{what}: shadow of {} on face {} differs",
+            b.1,
+            b.0
+        );
+    }
     // The scan-only renderer, without the covered shadows' edges: the
     // same spans again.
     assert_eq!(

@@ -396,6 +396,25 @@ impl<'m> Renderer<'m> {
         seen.iter().all(|&k| k)
     }
 
+    /// Every shadow polygon on a face: the face (its index among the
+    /// front faces in view), the caster and the polygon's frame edges
+    /// (`[u0, v0, u1, v1]` and the line's `[a, b, c]`), in order. For tests
+    /// that compare the shadows two renderers keep.
+    #[doc(hidden)]
+    pub fn face_shadow_polygons(&self) -> Vec<(u32, u32, Vec<[f64; 7]>)> {
+        let mut out = Vec::with_capacity(self.shadows.len());
+        for (g, f) in self.faces.iter().enumerate() {
+            for s in &self.shadows[f.shadows[0] as usize..f.shadows[1] as usize] {
+                let edges = self.edges[s.edges[0] as usize..s.edges[1] as usize]
+                    .iter()
+                    .map(|e| [e.u0, e.v0, e.u1, e.v1, e.line.a, e.line.b, e.line.c])
+                    .collect();
+                out.push((g as u32, s.caster, edges));
+            }
+        }
+        out
+    }
+
     /// The near plane distance used: `w >= w_near` is kept.
     pub fn near(&self) -> f64 {
         self.w_near
@@ -653,6 +672,12 @@ struct LightWork {
     poly3: Vec<PVert>,
     tmp: Vec<PVert>,
     found: Vec<FoundShadow>,
+    /// The run's pairs in the order they are done.
+    order: Vec<(u32, u32)>,
+    /// Scratch of the covered-before-clipping test.
+    uv: Vec<(f64, f64)>,
+    /// The run's kept shadow edges, laid out again.
+    kept_edges: Vec<Edge2>,
 }
 
 impl LightWork {
@@ -664,11 +689,92 @@ impl LightWork {
             poly3: Vec::with_capacity(16),
             tmp: Vec::with_capacity(16),
             found: Vec::new(),
+            order: Vec::new(),
+            uv: Vec::with_capacity(4),
+            kept_edges: Vec::new(),
         }
     }
 }
 
 impl LightPass<'_> {
+    /// Whether the shadow of `caster` on face `g` (face `f` of the
+    /// receiver) is covered, before it is clipped, by a shadow `earlier`
+    /// on the same face whose caster lies wholly nearer the face. The
+    /// caster's light box across the light, widened by 1e-9 of its size
+    /// and put on the face's plane along the light, is a parallelogram
+    /// that holds the shadow; if its corners are inside that shadow with
+    /// twice the covered-shadow margin (the sides along the face's own
+    /// edges aside, as the shadow is on the face), then so is every
+    /// vertex of the shadow with the margin, and `drop_covered_shadows`
+    /// would drop it. So the same shadows are kept, edge for edge
+    /// (`tests/covered_shadows.rs` compares them with
+    /// [`Renderer::new`]'s, which clips every pair).
+    #[allow(clippy::too_many_arguments)]
+    fn covered_before_clipping(
+        &self,
+        caster: u32,
+        g: u32,
+        f: &crate::model::Face,
+        earlier: &[FoundShadow],
+        face_edges: &[Edge2],
+        edges: &[Edge2],
+        uv: &mut Vec<(f64, f64)>,
+    ) -> bool {
+        let cb = &self.boxes[caster as usize];
+        let nearer = |s: &ShadowPoly| self.boxes[s.caster as usize].d[1] < cb.d[0];
+        if !earlier.iter().any(|(h, s)| *h == g && nearer(s)) {
+            return false;
+        }
+        // The caster's light box across the light, put on the face's plane
+        // along the light: a parallelogram there that holds the shadow
+        // (and more, off the face: the sides along the face's own edges are
+        // not tested, and the rest holds for the part on the face).
+        let (e1, e2) = self.basis;
+        let l = self.model.light;
+        let slack = 1e-9
+            * (cb.a[1] - cb.a[0])
+                .max(cb.b[1] - cb.b[0])
+                .max(f64::MIN_POSITIVE);
+        let nl = f.plane.normal.dot(l);
+        if nl.is_nan() || nl <= 0.0 {
+            return false;
+        }
+        uv.clear();
+        for (x, y) in [(0, 0), (1, 0), (1, 1), (0, 1)] {
+            let ax = if x == 0 {
+                cb.a[0] - slack
+            } else {
+                cb.a[1] + slack
+            };
+            let by = if y == 0 {
+                cb.b[0] - slack
+            } else {
+                cb.b[1] + slack
+            };
+            let c = e1 * ax + e2 * by;
+            let q = c + l * ((f.plane.offset - f.plane.normal.dot(c)) / nl);
+            let w = project::depth(self.view, q);
+            if !q.is_finite() || w.is_nan() || w < self.w_near {
+                return false;
+            }
+            uv.push(project::project(self.view, q));
+        }
+        // No box to compare: the parallelogram reaches off the face.
+        let bb = [
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        let vf = &self.faces[g as usize];
+        let face = &face_edges[vf.edges[0] as usize..vf.edges[1] as usize];
+        earlier.iter().any(|(h, s)| {
+            *h == g
+                && nearer(s)
+                && covers(face, s, edges, bb, uv.iter().copied(), 2.0 * self.margin)
+        })
+    }
+
     /// The shadows of run `run` (one receiver's pairs) on the receiver's
     /// lit faces: appended to `w.found`, their edges to `edges` (numbered
     /// by their place there). The faces' own edges are in `face_edges`,
@@ -691,7 +797,22 @@ impl LightPass<'_> {
         w.face_boxes.clear();
         w.face_boxes
             .resize((receiver_faces[1] - receiver_faces[0]) as usize, None);
-        for &(caster, receiver) in receiver_pairs {
+        // Scanning only, the casters nearest the receiver go first, and a
+        // shadow that one of theirs already covers is not clipped at all
+        // (`covered_before_clipping`): what `drop_covered_shadows` would
+        // drop anyway. The kept shadows' edges are laid out in the pairs'
+        // own order at the end, as if done in it.
+        let skip_covered = self.compact && self.drop_covered;
+        let mut order = std::mem::take(&mut w.order);
+        order.clear();
+        order.extend_from_slice(receiver_pairs);
+        if skip_covered {
+            order.sort_by(|x, y| {
+                let (bx, by) = (&self.boxes[x.0 as usize], &self.boxes[y.0 as usize]);
+                bx.d[0].total_cmp(&by.d[0]).then(x.0.cmp(&y.0))
+            });
+        }
+        for &(caster, receiver) in &order {
             let c = &polys[caster as usize];
             let cos = &mut w.cos;
             let sv = w.volumes[caster as usize].get_or_insert_with(|| {
@@ -718,6 +839,19 @@ impl LightPass<'_> {
                     continue;
                 }
                 if light::misses_volume(sv, &p.vertices, &f.vertices) {
+                    continue;
+                }
+                if skip_covered
+                    && self.covered_before_clipping(
+                        caster,
+                        g,
+                        f,
+                        &w.found[found_from..],
+                        face_edges.unwrap_or(&edges[..]),
+                        &edges[..],
+                        &mut w.uv,
+                    )
+                {
                     continue;
                 }
                 clip::polygon(
@@ -764,19 +898,24 @@ impl LightPass<'_> {
                 self.margin,
             );
         }
+        w.order = order;
         if self.compact {
             // This run's shadows' edges are the tail of the edge list: the
-            // kept ones moved down over the dropped ones', so that those
+            // kept ones laid out again in the order the pairs come in
+            // (caster, then face), over the dropped ones', so that those
             // never pile up (`Renderer::every_edge_referenced`).
-            w.found[found_from..].sort_by_key(|&(_, s)| s.edges[0]);
+            w.found[found_from..].sort_by_key(|&(g, s)| (s.caster, g));
+            w.kept_edges.clear();
             let mut to = edges_from;
             for (_, sh) in &mut w.found[found_from..] {
                 let [a, b] = sh.edges;
-                edges.copy_within(a as usize..b as usize, to);
+                w.kept_edges
+                    .extend_from_slice(&edges[a as usize..b as usize]);
                 sh.edges = [to as u32, (to + (b - a) as usize) as u32];
                 to += (b - a) as usize;
             }
-            edges.truncate(to);
+            edges.truncate(edges_from);
+            edges.extend_from_slice(&w.kept_edges);
         }
         for &(caster, _) in receiver_pairs {
             if last_use[caster as usize] == run as u32 {
@@ -784,6 +923,51 @@ impl LightPass<'_> {
             }
         }
     }
+}
+
+/// Whether the convex frame polygon with vertices `points` (and bounding
+/// box `bb`, `[umin, umax, vmin, vmax]`) lies inside the shadow polygon
+/// `outer` (edges in `edges`) with `margin` to spare, not counting the
+/// sides of `outer` along the face's own edges `face` (both are on the
+/// face: the inner polygon is inside those). The boxes are compared with
+/// `margin` of slack: a quick rejection only, which rounding along the
+/// face's edges must not decide.
+fn covers(
+    face: &[Edge2],
+    outer: &ShadowPoly,
+    edges: &[Edge2],
+    bb: [f64; 4],
+    points: impl Iterator<Item = (f64, f64)> + Clone,
+    margin: f64,
+) -> bool {
+    if bb[0] < outer.umin - margin
+        || bb[1] > outer.umax + margin
+        || bb[2] < outer.vmin - margin
+        || bb[3] > outer.vmax + margin
+    {
+        return false;
+    }
+    let oe = &edges[outer.edges[0] as usize..outer.edges[1] as usize];
+    // The outer polygon's centre: inside it, as it is convex.
+    let n = oe.len() as f64;
+    let (cu, cv) = oe
+        .iter()
+        .fold((0.0, 0.0), |(u, v), e| (u + e.u0 / n, v + e.v0 / n));
+    oe.iter().all(|e| {
+        let l = e.line;
+        if face.iter().any(|f| f.line == l) {
+            return true;
+        }
+        let norm = l.a.hypot(l.b);
+        if !(norm > 0.0 && norm.is_finite()) {
+            return false;
+        }
+        let side = (l.a * cu + l.b * cv + l.c).signum();
+        side != 0.0
+            && points
+                .clone()
+                .all(|(u, v)| (l.a * u + l.b * v + l.c) * side / norm >= margin)
+    })
 }
 
 /// Drops each shadow polygon on a face that another shadow on the same face
@@ -812,39 +996,16 @@ fn drop_covered_shadows(
         return;
     }
     found[from..].sort_by_key(|&(g, s)| (g, s.caster));
-    // Whether `inner` lies inside `outer` with `margin` to spare, not
-    // counting the sides of `outer` along the face's own edges (both are
-    // on the face: `inner` is inside those).
     let inside = |face: &[Edge2], outer: &ShadowPoly, inner: &ShadowPoly| -> bool {
-        if inner.umin < outer.umin
-            || inner.umax > outer.umax
-            || inner.vmin < outer.vmin
-            || inner.vmax > outer.vmax
-        {
-            return false;
-        }
-        let oe = &edges[outer.edges[0] as usize..outer.edges[1] as usize];
         let ie = &edges[inner.edges[0] as usize..inner.edges[1] as usize];
-        // The outer polygon's centre: inside it, as it is convex.
-        let n = oe.len() as f64;
-        let (cu, cv) = oe
-            .iter()
-            .fold((0.0, 0.0), |(u, v), e| (u + e.u0 / n, v + e.v0 / n));
-        oe.iter().all(|e| {
-            let l = e.line;
-            if face.iter().any(|f| f.line == l) {
-                return true;
-            }
-            let norm = l.a.hypot(l.b);
-            if !(norm > 0.0 && norm.is_finite()) {
-                return false;
-            }
-            let side = (l.a * cu + l.b * cv + l.c).signum();
-            side != 0.0
-                && ie
-                    .iter()
-                    .all(|q| (l.a * q.u0 + l.b * q.v0 + l.c) * side / norm >= margin)
-        })
+        covers(
+            face,
+            outer,
+            edges,
+            [inner.umin, inner.umax, inner.vmin, inner.vmax],
+            ie.iter().map(|q| (q.u0, q.v0)),
+            margin,
+        )
     };
     let mut keep = vec![true; found.len() - from];
     let mut start = from;
