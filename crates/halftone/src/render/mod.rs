@@ -674,8 +674,11 @@ struct LightWork {
     found: Vec<FoundShadow>,
     /// The run's pairs in the order they are done.
     order: Vec<(u32, u32)>,
-    /// Scratch of the covered-before-clipping test.
+    /// Scratch of the covered-before-clipping test, and for each of the
+    /// receiver's faces the place (in the run's shadows) of the shadow
+    /// that last covered one there.
     uv: Vec<(f64, f64)>,
+    last_cover: Vec<u32>,
     /// The run's kept shadow edges, laid out again.
     kept_edges: Vec<Edge2>,
 }
@@ -691,6 +694,7 @@ impl LightWork {
             found: Vec::new(),
             order: Vec::new(),
             uv: Vec::with_capacity(4),
+            last_cover: Vec::new(),
             kept_edges: Vec::new(),
         }
     }
@@ -719,6 +723,7 @@ impl LightPass<'_> {
         face_edges: &[Edge2],
         edges: &[Edge2],
         uv: &mut Vec<(f64, f64)>,
+        last: &mut u32,
     ) -> bool {
         let cb = &self.boxes[caster as usize];
         let nearer = |s: &ShadowPoly| self.boxes[s.caster as usize].d[1] < cb.d[0];
@@ -768,11 +773,34 @@ impl LightPass<'_> {
         ];
         let vf = &self.faces[g as usize];
         let face = &face_edges[vf.edges[0] as usize..vf.edges[1] as usize];
-        earlier.iter().any(|(h, s)| {
-            *h == g
-                && nearer(s)
-                && covers(face, s, edges, bb, uv.iter().copied(), 2.0 * self.margin)
-        })
+        // The lines are unit normals already (to rounding, which the
+        // doubled margin absorbs many times over): no careful `hypot`.
+        let covered_by = |s: &ShadowPoly| {
+            nearer(s)
+                && covers(
+                    face,
+                    s,
+                    edges,
+                    bb,
+                    uv.iter().copied(),
+                    2.0 * self.margin,
+                    |a, b| (a * a + b * b).sqrt(),
+                )
+        };
+        // The shadow that covered the last one on this face first: one
+        // near caster's shadow usually covers many.
+        if let Some(&(h, s)) = earlier.get(*last as usize) {
+            if h == g && covered_by(&s) {
+                return true;
+            }
+        }
+        match earlier.iter().position(|(h, s)| *h == g && covered_by(s)) {
+            Some(i) => {
+                *last = i as u32;
+                true
+            }
+            None => false,
+        }
     }
 
     /// The shadows of run `run` (one receiver's pairs) on the receiver's
@@ -797,6 +825,9 @@ impl LightPass<'_> {
         w.face_boxes.clear();
         w.face_boxes
             .resize((receiver_faces[1] - receiver_faces[0]) as usize, None);
+        w.last_cover.clear();
+        w.last_cover
+            .resize((receiver_faces[1] - receiver_faces[0]) as usize, u32::MAX);
         // Scanning only, the casters nearest the receiver go first, and a
         // shadow that one of theirs already covers is not clipped at all
         // (`covered_before_clipping`): what `drop_covered_shadows` would
@@ -814,12 +845,6 @@ impl LightPass<'_> {
         }
         for &(caster, receiver) in &order {
             let c = &polys[caster as usize];
-            let cos = &mut w.cos;
-            let sv = w.volumes[caster as usize].get_or_insert_with(|| {
-                cos.clear();
-                cos.extend(c.faces.iter().map(|f| f.plane.normal.dot(l)));
-                light::shadow_volume(c, cos, l)
-            });
             let p = &polys[receiver as usize];
             let range = self.face_range[receiver as usize];
             for g in range[0]..range[1] {
@@ -838,9 +863,8 @@ impl LightPass<'_> {
                 if !light::may_shadow(&self.boxes[caster as usize], fb) {
                     continue;
                 }
-                if light::misses_volume(sv, &p.vertices, &f.vertices) {
-                    continue;
-                }
+                // Before the caster's shadow volume is even built: a
+                // caster whose shadows are all covered never needs one.
                 if skip_covered
                     && self.covered_before_clipping(
                         caster,
@@ -850,8 +874,18 @@ impl LightPass<'_> {
                         face_edges.unwrap_or(&edges[..]),
                         &edges[..],
                         &mut w.uv,
+                        &mut w.last_cover[(g - range[0]) as usize],
                     )
                 {
+                    continue;
+                }
+                let cos = &mut w.cos;
+                let sv = w.volumes[caster as usize].get_or_insert_with(|| {
+                    cos.clear();
+                    cos.extend(c.faces.iter().map(|f| f.plane.normal.dot(l)));
+                    light::shadow_volume(c, cos, l)
+                });
+                if light::misses_volume(sv, &p.vertices, &f.vertices) {
                     continue;
                 }
                 clip::polygon(
@@ -939,6 +973,7 @@ fn covers(
     bb: [f64; 4],
     points: impl Iterator<Item = (f64, f64)> + Clone,
     margin: f64,
+    norm: impl Fn(f64, f64) -> f64,
 ) -> bool {
     if bb[0] < outer.umin - margin
         || bb[1] > outer.umax + margin
@@ -958,7 +993,7 @@ fn covers(
         if face.iter().any(|f| f.line == l) {
             return true;
         }
-        let norm = l.a.hypot(l.b);
+        let norm = norm(l.a, l.b);
         if !(norm > 0.0 && norm.is_finite()) {
             return false;
         }
@@ -1005,6 +1040,7 @@ fn drop_covered_shadows(
             [inner.umin, inner.umax, inner.vmin, inner.vmax],
             ie.iter().map(|q| (q.u0, q.v0)),
             margin,
+            f64::hypot,
         )
     };
     let mut keep = vec![true; found.len() - from];
