@@ -11,8 +11,7 @@
 
 mod common;
 
-use common::random_scene;
-use halftone::geom::Vec3;
+use common::{low_sun, random_scene};
 use halftone::render::Renderer;
 use halftone::{Frame, Model, ScanPlan, View};
 use std::collections::HashMap;
@@ -21,22 +20,6 @@ fn model(path: &str, frame: Frame) -> Model {
     let path = format!("{}/../../fixtures/{path}", env!("CARGO_MANIFEST_DIR"));
     let scene = halftone::parse_file(std::path::Path::new(&path)).unwrap();
     halftone::resolve(&scene, &halftone::ResolveOptions { frame, tones: 20 }).unwrap()
-}
-
-/// The model with its light `elevation` degrees above the horizon, same
-/// azimuth.
-fn grazing(m: &Model, elevation: f64) -> Model {
-    let l = m.light;
-    let h = l.x.hypot(l.y);
-    let (x, y) = if h > 0.0 {
-        (l.x / h, l.y / h)
-    } else {
-        (1.0, 0.0)
-    };
-    let e = elevation.to_radians();
-    let mut g = m.clone();
-    g.light = Vec3::new(x * e.cos(), y * e.cos(), e.sin());
-    g
 }
 
 /// Returns how many shadow polygons were dropped.
@@ -121,7 +104,7 @@ fn fixtures_and_the_grazing_forest_draw_the_same() {
     for name in ["fig7a", "fig7b", "fig7c", "fig7d", "fig7e", "fig7f"] {
         let m = model(&format!("paper/{name}.scene"), Frame::PLOTTER);
         dropped += same_picture(&m, Frame::PLOTTER, name);
-        dropped += same_picture(&grazing(&m, 6.0), Frame::PLOTTER, name);
+        dropped += same_picture(&low_sun(&m, 6.0), Frame::PLOTTER, name);
     }
     let m = model("scale/forest-grazing-1k.scene", Frame::PRINTER);
     let forest = same_picture(&m, Frame::PRINTER, "forest-grazing-1k");
@@ -137,7 +120,7 @@ fn random_scenes_draw_the_same() {
         let m = random_scene(seed);
         for frame in [Frame::PRINTER, Frame::PLOTTER] {
             dropped += same_picture(&m, frame, &format!("scene {seed}"));
-            dropped += same_picture(&grazing(&m, 4.0), frame, &format!("scene {seed}, grazing"));
+            dropped += same_picture(&low_sun(&m, 4.0), frame, &format!("scene {seed}, grazing"));
         }
     }
     assert!(dropped > 0, "no random scene exercised the dropping");

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::random_scene;
+use common::{low_sun, random_scene};
 use halftone::render::Renderer;
 use halftone::{Frame, Model, ScanPlan, Spans, View};
 
@@ -89,21 +89,6 @@ fn same_light_pass_on_threads(model: &Model, frame: Frame, what: &str) {
         );
         assert_eq!(bits(&r.scan(&plan)), spans, "{what}: {threads} threads");
     }
-}
-
-/// `m` under a sun `elevation` degrees high, same azimuth.
-fn low_sun(m: &Model, elevation: f64) -> Model {
-    let l = m.light;
-    let h = l.x.hypot(l.y);
-    let (x, y) = if h > 0.0 {
-        (l.x / h, l.y / h)
-    } else {
-        (1.0, 0.0)
-    };
-    let e = elevation.to_radians();
-    let mut g = m.clone();
-    g.light = halftone::geom::Vec3::new(x * e.cos(), y * e.cos(), e.sin());
-    g
 }
 
 #[test]

@@ -154,17 +154,7 @@ impl<'m> Renderer<'m> {
     /// candidate pairs, [`LIGHT_PARALLEL_MIN_PAIRS_PER_RECEIVER`] a
     /// receiver): the same renderer, edge for edge.
     pub fn for_scan_threads(model: &'m Model, view: &View, threads: usize) -> Renderer<'m> {
-        Renderer::build(
-            model,
-            view,
-            true,
-            true,
-            LightThreads {
-                threads,
-                min_pairs: LIGHT_PARALLEL_MIN_PAIRS,
-                min_per_receiver: LIGHT_PARALLEL_MIN_PAIRS_PER_RECEIVER,
-            },
-        )
+        Renderer::build(model, view, true, true, LightThreads::where_heavy(threads))
     }
 
     /// [`Renderer::for_scan_threads`] with the light pass on `threads`
@@ -172,17 +162,7 @@ impl<'m> Renderer<'m> {
     /// same renderer.
     #[doc(hidden)]
     pub fn for_scan_light_threads(model: &'m Model, view: &View, threads: usize) -> Renderer<'m> {
-        Renderer::build(
-            model,
-            view,
-            true,
-            true,
-            LightThreads {
-                threads,
-                min_pairs: 0,
-                min_per_receiver: 0,
-            },
-        )
+        Renderer::build(model, view, true, true, LightThreads::always(threads))
     }
 
     /// [`Renderer::new`] keeping every shadow polygon on a face, also those
@@ -527,7 +507,7 @@ impl<'m> Renderer<'m> {
         let parallel = pairs.len() >= threads.min_pairs
             && pairs.len() >= threads.min_per_receiver * runs.len();
         let threads = threads.threads.clamp(1, runs.len().max(1));
-        let found = if threads > 1 && parallel {
+        let mut found = if threads > 1 && parallel {
             // Contiguous groups of runs with about as many pairs each; each
             // worker's shadow edges are numbered from 0 in its own list,
             // then the lists are appended in order: the same edges in the
@@ -605,7 +585,6 @@ impl<'m> Renderer<'m> {
             }
             w.found
         };
-        let mut found = found;
         found.sort_by_key(|&(g, s)| (g, s.caster));
         let mut k = 0;
         for g in 0..self.faces.len() {
@@ -639,11 +618,26 @@ struct LightThreads {
 }
 
 impl LightThreads {
-    const ONE: LightThreads = LightThreads {
-        threads: 1,
-        min_pairs: 0,
-        min_per_receiver: 0,
-    };
+    const ONE: LightThreads = LightThreads::always(1);
+
+    /// Up to `threads` threads from [`LIGHT_PARALLEL_MIN_PAIRS`] pairs and
+    /// [`LIGHT_PARALLEL_MIN_PAIRS_PER_RECEIVER`] a receiver.
+    const fn where_heavy(threads: usize) -> LightThreads {
+        LightThreads {
+            threads,
+            min_pairs: LIGHT_PARALLEL_MIN_PAIRS,
+            min_per_receiver: LIGHT_PARALLEL_MIN_PAIRS_PER_RECEIVER,
+        }
+    }
+
+    /// `threads` threads whatever the size.
+    const fn always(threads: usize) -> LightThreads {
+        LightThreads {
+            threads,
+            min_pairs: 0,
+            min_per_receiver: 0,
+        }
+    }
 }
 
 /// A shadow polygon found on a face (the face's index in

@@ -16,6 +16,22 @@ pub mod check;
 use check::boundary_distance;
 pub use check::{compact, Rng};
 
+/// `m` with its light `elevation` degrees above the horizon, same
+/// azimuth (a low sun: long shadows, each face shaded by many casters).
+pub fn low_sun(m: &Model, elevation: f64) -> Model {
+    let l = m.light;
+    let h = l.x.hypot(l.y);
+    let (x, y) = if h > 0.0 {
+        (l.x / h, l.y / h)
+    } else {
+        (1.0, 0.0)
+    };
+    let e = elevation.to_radians();
+    let mut g = m.clone();
+    g.light = Vec3::new(x * e.cos(), y * e.cos(), e.sin());
+    g
+}
+
 /// An axis-aligned box.
 pub fn cuboid(name: &str, min: Vec3, max: Vec3) -> Polyhedron {
     let v = |x: bool, y: bool, z: bool| {
