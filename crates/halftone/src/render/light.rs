@@ -302,6 +302,62 @@ fn sweep_pairs(boxes: &[LightBox], wanted: &[bool], pairs: &mut Vec<(u32, u32)>)
     }
 }
 
+/// Puts the pairs `(caster, receiver)` (distinct, receivers below `n`) in
+/// order of receiver, and each receiver's casters in order of `rank`
+/// (distinct ranks; `None`: the caster's own index). In place and in
+/// linear time plus a small sort a receiver: the receivers by counting
+/// (each pair moved once, straight to its receiver's run), a run's casters
+/// by their ranks. The same order as a sort by `(receiver, rank)`, which
+/// cost a grazing forest's light pass a tenth of its time (a million pairs
+/// at 10 000 prisms, each receiver's run sorted again by distance).
+pub(crate) fn group_by_receiver(pairs: &mut [(u32, u32)], n: usize, rank: Option<&[u32]>) {
+    let mut start = vec![0u32; n + 1];
+    for &(_, p) in pairs.iter() {
+        start[p as usize + 1] += 1;
+    }
+    for k in 1..=n {
+        start[k] += start[k - 1];
+    }
+    let mut next = start[..n].to_vec();
+    for b in 0..n {
+        let end = start[b + 1];
+        while next[b] < end {
+            let i = next[b] as usize;
+            let d = pairs[i].1 as usize;
+            if d == b {
+                next[b] += 1;
+            } else {
+                pairs.swap(i, next[d] as usize);
+                next[d] += 1;
+            }
+        }
+    }
+    drop(next);
+    match rank {
+        None => {
+            for b in 0..n {
+                pairs[start[b] as usize..start[b + 1] as usize].sort_unstable_by_key(|q| q.0);
+            }
+        }
+        Some(rank) => {
+            let mut by_rank = vec![0u32; rank.len()];
+            for (c, &r) in rank.iter().enumerate() {
+                by_rank[r as usize] = c as u32;
+            }
+            for b in 0..n {
+                let run = &mut pairs[start[b] as usize..start[b + 1] as usize];
+                for q in run.iter_mut() {
+                    q.0 = rank[q.0 as usize];
+                }
+                run.sort_unstable_by_key(|q| q.0);
+                for q in run.iter_mut() {
+                    q.0 = by_rank[q.0 as usize];
+                }
+            }
+        }
+    }
+}
+
 /// All ordered pairs `(caster, receiver)` whose light boxes allow a shadow,
 /// found with a uniform grid over the plane across the light (no all-pairs
 /// loop: cost ~ n + pairs for boxes of similar size). `wanted(i)` says
@@ -361,8 +417,10 @@ pub(crate) fn candidate_pairs(boxes: &[LightBox], wanted: &[bool]) -> Vec<(u32, 
     }
     let gx = ((w / cell_a).floor() as usize + 1).clamp(1, 4 * n + 1);
     let gy = ((h / cell_b).floor() as usize + 1).clamp(1, 4 * n + 1);
-    let cx = |x: f64| (((x - x0) / cell_a).floor().max(0.0) as usize).min(gx - 1);
-    let cy = |y: f64| (((y - y0) / cell_b).floor().max(0.0) as usize).min(gy - 1);
+    // Truncation is the floor once negatives are 0 (and `floor` is a
+    // library call on baseline x86-64: 3 % of a grazing forest's print).
+    let cx = |x: f64| (((x - x0) / cell_a).max(0.0) as usize).min(gx - 1);
+    let cy = |y: f64| (((y - y0) / cell_b).max(0.0) as usize).min(gy - 1);
     // Compressed cell lists.
     let mut count = vec![0u32; gx * gy + 1];
     for b in boxes {
@@ -412,6 +470,42 @@ pub(crate) fn candidate_pairs(boxes: &[LightBox], wanted: &[bool]) -> Vec<(u32, 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn group_by_receiver_is_a_sort_by_receiver_then_rank() {
+        let mut seed = 11u64;
+        let mut next = |n: u64| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) % n
+        };
+        for round in 0..200 {
+            let n = 1 + next(40) as usize;
+            let mut all: Vec<(u32, u32)> = (0..n as u32)
+                .flat_map(|c| (0..n as u32).map(move |p| (c, p)))
+                .filter(|&(c, p)| c != p)
+                .collect();
+            let mut pairs: Vec<(u32, u32)> = Vec::new();
+            while !all.is_empty() && next(4) != 0 {
+                pairs.push(all.swap_remove(next(all.len() as u64) as usize));
+            }
+            // A rank: a seeded permutation.
+            let mut rank: Vec<u32> = (0..n as u32).collect();
+            for k in (1..n).rev() {
+                rank.swap(k, next(k as u64 + 1) as usize);
+            }
+            let mut want = pairs.clone();
+            want.sort_unstable_by_key(|&(c, p)| (p, c));
+            let mut got = pairs.clone();
+            group_by_receiver(&mut got, n, None);
+            assert_eq!(got, want, "round {round}");
+            want.sort_unstable_by_key(|&(c, p)| (p, rank[c as usize]));
+            let mut got = pairs.clone();
+            group_by_receiver(&mut got, n, Some(&rank));
+            assert_eq!(got, want, "round {round}, ranked");
+        }
+    }
 
     #[test]
     fn hull_drops_inner_and_collinear_points() {

@@ -473,7 +473,24 @@ impl<'m> Renderer<'m> {
             .map(|p| light::light_box(p.vertices.iter().copied(), basis, l))
             .collect();
         let mut pairs = light::candidate_pairs(&boxes, &wanted);
-        pairs.sort_unstable_by_key(|&(c, p)| (p, c));
+        // Scanning only, each receiver's casters nearest the light first
+        // (see `LightPass::run`), else by index.
+        let nearest_first = compact && drop_covered;
+        let rank = nearest_first.then(|| {
+            let mut by_distance: Vec<u32> = (0..polys.len() as u32).collect();
+            by_distance.sort_unstable_by(|&x, &y| {
+                boxes[x as usize].d[0]
+                    .total_cmp(&boxes[y as usize].d[0])
+                    .then(x.cmp(&y))
+            });
+            let mut rank = vec![0u32; polys.len()];
+            for (r, &c) in by_distance.iter().enumerate() {
+                rank[c as usize] = r as u32;
+            }
+            rank
+        });
+        light::group_by_receiver(&mut pairs, polys.len(), rank.as_deref());
+        drop(rank);
         // One run of pairs a receiver (the pairs are sorted by receiver).
         let runs: Vec<&[(u32, u32)]> = pairs.chunk_by(|a, b| a.1 == b.1).collect();
         // Each caster's shadow volume is built when first needed and
@@ -666,8 +683,6 @@ struct LightWork {
     poly3: Vec<PVert>,
     tmp: Vec<PVert>,
     found: Vec<FoundShadow>,
-    /// The run's pairs in the order they are done.
-    order: Vec<(u32, u32)>,
     /// Scratch of the covered-before-clipping test, and for each of the
     /// receiver's faces the place (in the run's shadows) of the shadow
     /// that last covered one there.
@@ -686,7 +701,6 @@ impl LightWork {
             poly3: Vec::with_capacity(16),
             tmp: Vec::with_capacity(16),
             found: Vec::new(),
-            order: Vec::new(),
             uv: Vec::with_capacity(4),
             last_cover: Vec::new(),
             kept_edges: Vec::new(),
@@ -822,22 +836,14 @@ impl LightPass<'_> {
         w.last_cover.clear();
         w.last_cover
             .resize((receiver_faces[1] - receiver_faces[0]) as usize, u32::MAX);
-        // Scanning only, the casters nearest the receiver go first, and a
-        // shadow that one of theirs already covers is not clipped at all
+        // Scanning only, the casters nearest the receiver go first (the
+        // pairs come so: `Renderer::face_shadows`), and a shadow that one
+        // of theirs already covers is not clipped at all
         // (`covered_before_clipping`): what `drop_covered_shadows` would
-        // drop anyway. The kept shadows' edges are laid out in the pairs'
-        // own order at the end, as if done in it.
+        // drop anyway. The kept shadows' edges are laid out in the order
+        // of caster index at the end, as if done in it.
         let skip_covered = self.compact && self.drop_covered;
-        let mut order = std::mem::take(&mut w.order);
-        order.clear();
-        order.extend_from_slice(receiver_pairs);
-        if skip_covered {
-            order.sort_by(|x, y| {
-                let (bx, by) = (&self.boxes[x.0 as usize], &self.boxes[y.0 as usize]);
-                bx.d[0].total_cmp(&by.d[0]).then(x.0.cmp(&y.0))
-            });
-        }
-        for &(caster, receiver) in &order {
+        for &(caster, receiver) in receiver_pairs {
             let c = &polys[caster as usize];
             let p = &polys[receiver as usize];
             let range = self.face_range[receiver as usize];
@@ -926,10 +932,9 @@ impl LightPass<'_> {
                 self.margin,
             );
         }
-        w.order = order;
         if self.compact {
             // This run's shadows' edges are the tail of the edge list: the
-            // kept ones laid out again in the order the pairs come in
+            // kept ones laid out again in the order of the pairs by index
             // (caster, then face), over the dropped ones', so that those
             // never pile up (`Renderer::every_edge_referenced`).
             w.found[found_from..].sort_by_key(|&(g, s)| (s.caster, g));

@@ -385,6 +385,8 @@ pub(super) struct Scan<'r, 'm> {
     shadow_ivs: Vec<Iv>,
     shadow_runs: Vec<Run>,
     ground_parts: Vec<Run>,
+    /// The runs' union on the current line (see [`cover`]).
+    covered: Vec<(f64, f64)>,
     ground_next: usize,
     /// The u range of the ground on the current line.
     ground_range: (f64, f64),
@@ -444,6 +446,7 @@ impl<'r, 'm> Scan<'r, 'm> {
             shadow_ivs: Vec::with_capacity(ng + 8),
             shadow_runs: Vec::with_capacity(2 * ng + 8),
             ground_parts: Vec::with_capacity(2 * ng + 8),
+            covered: Vec::new(),
             ground_next: 0,
             ground_range: (f64::INFINITY, f64::INFINITY),
             face_stamp: vec![u32::MAX; this.faces.len()],
@@ -697,27 +700,29 @@ fn shadow_runs(
     }
 }
 
+/// The union of the runs `runs` (sorted, disjoint) as maximal covered
+/// intervals: runs that touch (one starts where or before the last ended)
+/// are one. `reaches_gap` then costs a binary search, not a walk along
+/// touching runs (on a crowded line, a forest's prisms side by side, that
+/// walk was as long as the line).
+fn cover(runs: &[Run], out: &mut Vec<(f64, f64)>) {
+    out.clear();
+    for r in runs {
+        match out.last_mut() {
+            Some(c) if r.x0 <= c.1 => c.1 = r.x1,
+            _ => out.push((r.x0, r.x1)),
+        }
+    }
+}
+
 /// Whether the open interval `(lo, hi)` (`lo < hi`) reaches outside the
-/// runs `runs` (sorted, disjoint): into a gap between two of them or
-/// beyond the first or the last.
-fn reaches_gap(runs: &[Run], lo: f64, hi: f64) -> bool {
-    // The first run ending after `lo`; the runs before it end at or
+/// covered intervals `covered` (from [`cover`]): into a gap between two
+/// of them or beyond the first or the last.
+fn reaches_gap(covered: &[(f64, f64)], lo: f64, hi: f64) -> bool {
+    // The first interval ending after `lo`; those before it end at or
     // before `lo`.
-    let mut i = runs.partition_point(|r| r.x1 <= lo);
-    if runs.get(i).is_none_or(|r| r.x0 > lo) {
-        return true;
-    }
-    // Run i covers `lo`: follow the runs that touch end to start.
-    loop {
-        let end = runs[i].x1;
-        if end >= hi {
-            return false;
-        }
-        match runs.get(i + 1) {
-            Some(next) if next.x0 <= end => i += 1,
-            _ => return true,
-        }
-    }
+    let i = covered.partition_point(|c| c.1 <= lo);
+    covered.get(i).is_none_or(|c| c.0 > lo || c.1 < hi)
 }
 
 impl Scan<'_, '_> {
@@ -872,9 +877,10 @@ impl Scan<'_, '_> {
                     std::mem::swap(&mut list, &mut self.active_ground);
                 }
             }
-            let runs = &self.runs;
+            cover(&self.runs, &mut self.covered);
+            let covered = &self.covered;
             let shows = |lo: f64, hi: f64| {
-                !(windowed && (hi < wlo || lo > whi)) && reaches_gap(runs, lo, hi)
+                !(windowed && (hi < wlo || lo > whi)) && reaches_gap(covered, lo, hi)
             };
             shadow_runs(
                 r,
@@ -1209,7 +1215,7 @@ mod tests {
     #[test]
     fn reaches_gap_agrees_with_the_union_of_the_runs() {
         // Seeded runs on a grid of 0.5 (so that ends touch and coincide
-        // with the queries' ends), against the merged union.
+        // with the queries' ends), against coverage point by point.
         let mut seed = 7u64;
         let mut next = |n: u64| {
             seed = seed
@@ -1225,18 +1231,18 @@ mod tests {
                 runs.push(run(x, x + w));
                 x += w + next(3) as f64 * 0.5;
             }
-            let mut union: Vec<(f64, f64)> = Vec::new();
-            for r in &runs {
-                match union.last_mut() {
-                    Some(u) if u.1 >= r.x0 => u.1 = r.x1,
-                    _ => union.push((r.x0, r.x1)),
-                }
-            }
             let lo = next(30) as f64 * 0.5 - 1.0;
             let hi = lo + (1 + next(10)) as f64 * 0.5;
-            let covered = union.iter().any(|&(a, b)| a <= lo && b >= hi);
+            // Covered when the middle of every half step inside is in a
+            // run (all ends lie on the half steps).
+            let covered = (0..((hi - lo) / 0.5) as usize).all(|k| {
+                let x = lo + 0.25 + 0.5 * k as f64;
+                runs.iter().any(|r| r.x0 <= x && x <= r.x1)
+            });
+            let mut merged = Vec::new();
+            cover(&runs, &mut merged);
             assert_eq!(
-                reaches_gap(&runs, lo, hi),
+                reaches_gap(&merged, lo, hi),
                 !covered,
                 "{runs:?} ({lo}, {hi})"
             );
