@@ -276,83 +276,23 @@ pub(crate) fn may_shadow(caster: &LightBox, receiver: &LightBox) -> bool {
         && caster.d[1] > receiver.d[0]
 }
 
-/// Up to this many polyhedra, [`candidate_pairs`] sorts and sweeps along
-/// one axis instead of building a grid (cheaper for small scenes).
-const SWEEP_MAX: usize = 64;
+/// Up to this many polyhedra, [`candidate_pairs`] tries every pair instead
+/// of building a grid (cheaper for small scenes).
+const ALL_PAIRS_MAX: usize = 64;
 
-/// [`candidate_pairs`] by sort and sweep along the first axis across the
-/// light: cost ~ n log n + pairs overlapping along that axis.
-fn sweep_pairs(boxes: &[LightBox], wanted: &[bool], pairs: &mut Vec<(u32, u32)>) {
-    let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
-    order.sort_unstable_by(|&i, &j| boxes[i as usize].a[0].total_cmp(&boxes[j as usize].a[0]));
-    for (s, &i) in order.iter().enumerate() {
-        let bi = &boxes[i as usize];
-        for &j in &order[s + 1..] {
-            let bj = &boxes[j as usize];
-            if bj.a[0] > bi.a[1] {
-                break;
-            }
-            if wanted[j as usize] && may_shadow(bi, bj) {
-                pairs.push((i, j));
-            }
-            if wanted[i as usize] && may_shadow(bj, bi) {
-                pairs.push((j, i));
-            }
-        }
-    }
-}
-
-/// Puts the pairs `(caster, receiver)` (distinct, receivers below `n`) in
-/// order of receiver, and each receiver's casters in order of `rank`
-/// (distinct ranks; `None`: the caster's own index). In place and in
-/// linear time plus a small sort a receiver: the receivers by counting
-/// (each pair moved once, straight to its receiver's run), a run's casters
-/// by their ranks. The same order as a sort by `(receiver, rank)`, which
-/// cost a grazing forest's light pass a tenth of its time (a million pairs
-/// at 10 000 prisms, each receiver's run sorted again by distance).
-pub(crate) fn group_by_receiver(pairs: &mut [(u32, u32)], n: usize, rank: Option<&[u32]>) {
-    let mut start = vec![0u32; n + 1];
-    for &(_, p) in pairs.iter() {
-        start[p as usize + 1] += 1;
-    }
-    for k in 1..=n {
-        start[k] += start[k - 1];
-    }
-    let mut next = start[..n].to_vec();
-    for b in 0..n {
-        let end = start[b + 1];
-        while next[b] < end {
-            let i = next[b] as usize;
-            let d = pairs[i].1 as usize;
-            if d == b {
-                next[b] += 1;
-            } else {
-                pairs.swap(i, next[d] as usize);
-                next[d] += 1;
-            }
-        }
-    }
-    drop(next);
+/// Puts each receiver's casters (`run`, one receiver's pairs) in order of
+/// `rank` (distinct ranks, `by_rank` its inverse; `None`: the casters' own
+/// indices).
+fn order_casters(run: &mut [(u32, u32)], rank: Option<(&[u32], &[u32])>) {
     match rank {
-        None => {
-            for b in 0..n {
-                pairs[start[b] as usize..start[b + 1] as usize].sort_unstable_by_key(|q| q.0);
+        None => run.sort_unstable_by_key(|q| q.0),
+        Some((rank, by_rank)) => {
+            for q in run.iter_mut() {
+                q.0 = rank[q.0 as usize];
             }
-        }
-        Some(rank) => {
-            let mut by_rank = vec![0u32; rank.len()];
-            for (c, &r) in rank.iter().enumerate() {
-                by_rank[r as usize] = c as u32;
-            }
-            for b in 0..n {
-                let run = &mut pairs[start[b] as usize..start[b + 1] as usize];
-                for q in run.iter_mut() {
-                    q.0 = rank[q.0 as usize];
-                }
-                run.sort_unstable_by_key(|q| q.0);
-                for q in run.iter_mut() {
-                    q.0 = by_rank[q.0 as usize];
-                }
+            run.sort_unstable_by_key(|q| q.0);
+            for q in run.iter_mut() {
+                q.0 = by_rank[q.0 as usize];
             }
         }
     }
@@ -362,15 +302,47 @@ pub(crate) fn group_by_receiver(pairs: &mut [(u32, u32)], n: usize, rank: Option
 /// found with a uniform grid over the plane across the light (no all-pairs
 /// loop: cost ~ n + pairs for boxes of similar size). `wanted(i)` says
 /// whether polyhedron `i` needs its received shadows.
-pub(crate) fn candidate_pairs(boxes: &[LightBox], wanted: &[bool]) -> Vec<(u32, u32)> {
+///
+/// The pairs come grouped by receiver (in index order), each receiver's
+/// casters in order of `rank` (distinct ranks, one a polyhedron; `None`:
+/// of index). Each receiver's casters are found from its own cells, so
+/// that no sort of all the pairs is needed (a million and more for a
+/// forest under a low sun, or a million boxes: sorting them, or moving
+/// them in place to their receivers, cost a tenth of the whole print).
+pub(crate) fn candidate_pairs(
+    boxes: &[LightBox],
+    wanted: &[bool],
+    rank: Option<&[u32]>,
+) -> Vec<(u32, u32)> {
     let n = boxes.len();
     // Usually a few pairs per polyhedron.
     let mut pairs = Vec::with_capacity(4 * n);
     if n < 2 {
         return pairs;
     }
-    if n <= SWEEP_MAX {
-        sweep_pairs(boxes, wanted, &mut pairs);
+    let by_rank = rank.map(|rank| {
+        let mut by_rank = vec![0u32; rank.len()];
+        for (c, &r) in rank.iter().enumerate() {
+            by_rank[r as usize] = c as u32;
+        }
+        by_rank
+    });
+    let rank = rank.zip(by_rank.as_deref());
+    if n <= ALL_PAIRS_MAX {
+        for (j, bj) in boxes.iter().enumerate() {
+            if !wanted[j] {
+                continue;
+            }
+            let start = pairs.len();
+            for (i, bi) in boxes.iter().enumerate() {
+                if i != j && may_shadow(bi, bj) {
+                    pairs.push((i as u32, j as u32));
+                }
+            }
+            if rank.is_some() {
+                order_casters(&mut pairs[start..], rank);
+            }
+        }
         return pairs;
     }
     let (mut x0, mut x1, mut y0, mut y1) = (
@@ -444,25 +416,32 @@ pub(crate) fn candidate_pairs(boxes: &[LightBox], wanted: &[bool]) -> Vec<(u32, 
             }
         }
     }
-    for c in 0..gx * gy {
-        let list = &items[count[c] as usize..count[c + 1] as usize];
-        for (s, &i) in list.iter().enumerate() {
-            for &j in &list[s + 1..] {
-                let (bi, bj) = (&boxes[i as usize], &boxes[j as usize]);
-                // Report a pair once: in the cell of its overlap's corner.
-                let ox = bi.a[0].max(bj.a[0]);
-                let oy = bi.b[0].max(bj.b[0]);
-                if cy(oy) * gx + cx(ox) != c {
-                    continue;
-                }
-                if wanted[j as usize] && may_shadow(bi, bj) {
-                    pairs.push((i, j));
-                }
-                if wanted[i as usize] && may_shadow(bj, bi) {
-                    pairs.push((j, i));
+    drop(fill);
+    // Each wanted receiver against the boxes in its cells: a pair is
+    // reported once, in the cell of its overlap's corner (a cell both
+    // boxes are in, when they overlap).
+    for (j, bj) in boxes.iter().enumerate() {
+        if !wanted[j] {
+            continue;
+        }
+        let start = pairs.len();
+        for cj in cy(bj.b[0])..=cy(bj.b[1]) {
+            for ci in cx(bj.a[0])..=cx(bj.a[1]) {
+                let c = cj * gx + ci;
+                for &i in &items[count[c] as usize..count[c + 1] as usize] {
+                    let bi = &boxes[i as usize];
+                    if i as usize == j || !may_shadow(bi, bj) {
+                        continue;
+                    }
+                    let ox = bi.a[0].max(bj.a[0]);
+                    let oy = bi.b[0].max(bj.b[0]);
+                    if cy(oy) * gx + cx(ox) == c {
+                        pairs.push((i, j as u32));
+                    }
                 }
             }
         }
+        order_casters(&mut pairs[start..], rank);
     }
     pairs
 }
@@ -470,42 +449,6 @@ pub(crate) fn candidate_pairs(boxes: &[LightBox], wanted: &[bool]) -> Vec<(u32, 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn group_by_receiver_is_a_sort_by_receiver_then_rank() {
-        let mut seed = 11u64;
-        let mut next = |n: u64| {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 33) % n
-        };
-        for round in 0..200 {
-            let n = 1 + next(40) as usize;
-            let mut all: Vec<(u32, u32)> = (0..n as u32)
-                .flat_map(|c| (0..n as u32).map(move |p| (c, p)))
-                .filter(|&(c, p)| c != p)
-                .collect();
-            let mut pairs: Vec<(u32, u32)> = Vec::new();
-            while !all.is_empty() && next(4) != 0 {
-                pairs.push(all.swap_remove(next(all.len() as u64) as usize));
-            }
-            // A rank: a seeded permutation.
-            let mut rank: Vec<u32> = (0..n as u32).collect();
-            for k in (1..n).rev() {
-                rank.swap(k, next(k as u64 + 1) as usize);
-            }
-            let mut want = pairs.clone();
-            want.sort_unstable_by_key(|&(c, p)| (p, c));
-            let mut got = pairs.clone();
-            group_by_receiver(&mut got, n, None);
-            assert_eq!(got, want, "round {round}");
-            want.sort_unstable_by_key(|&(c, p)| (p, rank[c as usize]));
-            let mut got = pairs.clone();
-            group_by_receiver(&mut got, n, Some(&rank));
-            assert_eq!(got, want, "round {round}, ranked");
-        }
-    }
 
     #[test]
     fn hull_drops_inner_and_collinear_points() {
@@ -535,8 +478,14 @@ mod tests {
         // Square-ish boxes, then thin ones far taller than wide (thin
         // prisms under a low sun), then flat ones: the grid's cells follow
         // the boxes' mean size on each axis.
-        for (wide, tall) in [(1.0, 1.0), (0.02, 3.0), (4.0, 0.01)] {
-            let boxes: Vec<LightBox> = (0..300)
+        // 300 boxes take the grid, 40 the all-pairs loop.
+        for (count, wide, tall) in [
+            (300, 1.0, 1.0),
+            (300, 0.02, 3.0),
+            (300, 4.0, 0.01),
+            (40, 1.0, 1.0),
+        ] {
+            let boxes: Vec<LightBox> = (0..count)
                 .map(|_| {
                     let (x, y, d) = (rnd() * 50.0, rnd() * 50.0, rnd() * 10.0);
                     let s = rnd() * rnd() * 8.0;
@@ -552,22 +501,30 @@ mod tests {
     }
 
     fn same_pairs(boxes: &[LightBox]) {
-        let wanted = vec![true; boxes.len()];
-        let mut got = candidate_pairs(boxes, &wanted);
-        got.sort();
-        let mut swept = Vec::new();
-        sweep_pairs(boxes, &wanted, &mut swept);
-        swept.sort();
-        assert_eq!(got, swept);
+        // Every third box receives nothing.
+        let wanted: Vec<bool> = (0..boxes.len()).map(|k| k % 3 != 2).collect();
         let mut want = Vec::new();
         for i in 0..boxes.len() {
             for j in 0..boxes.len() {
-                if i != j && may_shadow(&boxes[i], &boxes[j]) {
+                if i != j && wanted[j] && may_shadow(&boxes[i], &boxes[j]) {
                     want.push((i as u32, j as u32));
                 }
             }
         }
-        want.sort();
-        assert_eq!(got, want);
+        // By receiver, then caster index.
+        want.sort_by_key(|&(c, p)| (p, c));
+        assert_eq!(candidate_pairs(boxes, &wanted, None), want);
+        // By receiver, then a rank: a seeded permutation.
+        let n = boxes.len();
+        let mut rank: Vec<u32> = (0..n as u32).collect();
+        let mut seed = n as u64;
+        for k in (1..n).rev() {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            rank.swap(k, ((seed >> 33) % (k as u64 + 1)) as usize);
+        }
+        want.sort_by_key(|&(c, p)| (p, rank[c as usize]));
+        assert_eq!(candidate_pairs(boxes, &wanted, Some(&rank)), want);
     }
 }

@@ -472,7 +472,6 @@ impl<'m> Renderer<'m> {
             .iter()
             .map(|p| light::light_box(p.vertices.iter().copied(), basis, l))
             .collect();
-        let mut pairs = light::candidate_pairs(&boxes, &wanted);
         // Scanning only, each receiver's casters nearest the light first
         // (see `LightPass::run`), else by index.
         let nearest_first = compact && drop_covered;
@@ -489,9 +488,9 @@ impl<'m> Renderer<'m> {
             }
             rank
         });
-        light::group_by_receiver(&mut pairs, polys.len(), rank.as_deref());
+        let pairs = light::candidate_pairs(&boxes, &wanted, rank.as_deref());
         drop(rank);
-        // One run of pairs a receiver (the pairs are sorted by receiver).
+        // One run of pairs a receiver (the pairs come grouped by receiver).
         let runs: Vec<&[(u32, u32)]> = pairs.chunk_by(|a, b| a.1 == b.1).collect();
         // Each caster's shadow volume is built when first needed and
         // dropped after the last receiver that needs it (`last_use`: the
