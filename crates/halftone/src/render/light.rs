@@ -298,150 +298,201 @@ fn order_casters(run: &mut [(u32, u32)], rank: Option<(&[u32], &[u32])>) {
     }
 }
 
-/// All ordered pairs `(caster, receiver)` whose light boxes allow a shadow,
-/// found with a uniform grid over the plane across the light (no all-pairs
-/// loop: cost ~ n + pairs for boxes of similar size). `wanted(i)` says
-/// whether polyhedron `i` needs its received shadows.
+/// The boxes across the light in a uniform grid, to find the pairs of
+/// polyhedra whose light boxes allow a shadow receiver by receiver (no
+/// all-pairs loop: cost ~ n + pairs for boxes of similar size).
 ///
-/// The pairs come grouped by receiver (in index order), each receiver's
-/// casters in order of `rank` (distinct ranks, one a polyhedron; `None`:
-/// of index). Each receiver's casters are found from its own cells, so
-/// that no sort of all the pairs is needed (a million and more for a
-/// forest under a low sun, or a million boxes: sorting them, or moving
-/// them in place to their receivers, cost a tenth of the whole print).
-pub(crate) fn candidate_pairs(
-    boxes: &[LightBox],
-    wanted: &[bool],
-    rank: Option<&[u32]>,
-) -> Vec<(u32, u32)> {
-    let n = boxes.len();
-    // Usually a few pairs per polyhedron.
-    let mut pairs = Vec::with_capacity(4 * n);
-    if n < 2 {
-        return pairs;
-    }
-    let by_rank = rank.map(|rank| {
-        let mut by_rank = vec![0u32; rank.len()];
-        for (c, &r) in rank.iter().enumerate() {
-            by_rank[r as usize] = c as u32;
-        }
-        by_rank
-    });
-    let rank = rank.zip(by_rank.as_deref());
-    if n <= ALL_PAIRS_MAX {
-        for (j, bj) in boxes.iter().enumerate() {
-            if !wanted[j] {
-                continue;
+/// Each receiver's casters are found from its own cells, so that the
+/// pairs come grouped by receiver with no sort of all of them (a million
+/// and more for a forest under a low sun, or a million boxes: sorting
+/// them, or moving them in place to their receivers, cost a tenth of the
+/// whole print), and ranges of receivers can go to different threads.
+pub(crate) struct PairGrid<'b> {
+    boxes: &'b [LightBox],
+    /// The casters' ranks (distinct) and their inverse, if ranked.
+    rank: Option<(&'b [u32], Vec<u32>)>,
+    x0: f64,
+    y0: f64,
+    cell_a: f64,
+    cell_b: f64,
+    gx: usize,
+    gy: usize,
+    /// Compressed cell lists: cell `c`'s boxes are
+    /// `items[count[c]..count[c + 1]]`.
+    count: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl<'b> PairGrid<'b> {
+    /// The grid of `boxes`; each receiver's casters will come in order of
+    /// `rank` (distinct ranks, one a polyhedron; `None`: of index).
+    pub(crate) fn new(boxes: &'b [LightBox], rank: Option<&'b [u32]>) -> PairGrid<'b> {
+        let n = boxes.len().max(1);
+        let rank = rank.map(|rank| {
+            let mut by_rank = vec![0u32; rank.len()];
+            for (c, &r) in rank.iter().enumerate() {
+                by_rank[r as usize] = c as u32;
             }
-            let start = pairs.len();
-            for (i, bi) in boxes.iter().enumerate() {
-                if i != j && may_shadow(bi, bj) {
-                    pairs.push((i as u32, j as u32));
+            (rank, by_rank)
+        });
+        let mut g = PairGrid {
+            boxes,
+            rank,
+            x0: 0.0,
+            y0: 0.0,
+            cell_a: 1.0,
+            cell_b: 1.0,
+            gx: 1,
+            gy: 1,
+            count: Vec::new(),
+            items: Vec::new(),
+        };
+        // Few boxes: one cell, every pair tried.
+        if boxes.len() > ALL_PAIRS_MAX {
+            let (mut x0, mut x1, mut y0, mut y1) = (
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            );
+            let (mut mean_a, mut mean_b) = (0.0, 0.0);
+            for b in boxes {
+                x0 = x0.min(b.a[0]);
+                x1 = x1.max(b.a[1]);
+                y0 = y0.min(b.b[0]);
+                y1 = y1.max(b.b[1]);
+                mean_a += b.a[1] - b.a[0];
+                mean_b += b.b[1] - b.b[0];
+            }
+            mean_a /= n as f64;
+            mean_b /= n as f64;
+            let (w, h) = ((x1 - x0).max(0.0), (y1 - y0).max(0.0));
+            // Cells the boxes' mean size along each axis (thin prisms
+            // under a low sun have light boxes far taller than wide:
+            // square cells as tall would hold every prism of a wide strip,
+            // and their pairs), made larger alike when that would make
+            // more than about 4 n cells.
+            let by_count = (w * h / (4.0 * n as f64)).sqrt();
+            let fallback = if by_count > 0.0 && by_count.is_finite() {
+                by_count
+            } else {
+                w.max(h).max(1.0)
+            };
+            let sane = |c: f64| {
+                if c > 0.0 && c.is_finite() {
+                    c
+                } else {
+                    fallback
+                }
+            };
+            let (mut cell_a, mut cell_b) = (sane(mean_a), sane(mean_b));
+            let cells = (w / cell_a + 1.0) * (h / cell_b + 1.0);
+            if cells > 4.0 * n as f64 {
+                let f = (cells / (4.0 * n as f64)).sqrt();
+                cell_a *= f;
+                cell_b *= f;
+            }
+            g.x0 = x0;
+            g.y0 = y0;
+            g.cell_a = cell_a;
+            g.cell_b = cell_b;
+            g.gx = ((w / cell_a).floor() as usize + 1).clamp(1, 4 * n + 1);
+            g.gy = ((h / cell_b).floor() as usize + 1).clamp(1, 4 * n + 1);
+        }
+        let cells = g.gx * g.gy;
+        let mut count = vec![0u32; cells + 1];
+        for b in boxes {
+            let ([i0, i1], [j0, j1]) = g.cells(b);
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    count[j * g.gx + i + 1] += 1;
                 }
             }
-            if rank.is_some() {
-                order_casters(&mut pairs[start..], rank);
+        }
+        for k in 1..count.len() {
+            count[k] += count[k - 1];
+        }
+        let mut fill = count.clone();
+        let mut items = vec![0u32; count[cells] as usize];
+        for (k, b) in boxes.iter().enumerate() {
+            let ([i0, i1], [j0, j1]) = g.cells(b);
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    let c = j * g.gx + i;
+                    items[fill[c] as usize] = k as u32;
+                    fill[c] += 1;
+                }
             }
         }
-        return pairs;
+        g.count = count;
+        g.items = items;
+        g
     }
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    let (mut mean_a, mut mean_b) = (0.0, 0.0);
-    for b in boxes {
-        x0 = x0.min(b.a[0]);
-        x1 = x1.max(b.a[1]);
-        y0 = y0.min(b.b[0]);
-        y1 = y1.max(b.b[1]);
-        mean_a += b.a[1] - b.a[0];
-        mean_b += b.b[1] - b.b[0];
+
+    /// The column of `x`, the row of `y`. Truncation is the floor once
+    /// negatives are 0 (and `floor` is a library call on baseline x86-64:
+    /// 3 % of a grazing forest's print).
+    #[inline]
+    fn cell(&self, x: f64, y: f64) -> (usize, usize) {
+        (
+            (((x - self.x0) / self.cell_a).max(0.0) as usize).min(self.gx - 1),
+            (((y - self.y0) / self.cell_b).max(0.0) as usize).min(self.gy - 1),
+        )
     }
-    mean_a /= n as f64;
-    mean_b /= n as f64;
-    let (w, h) = ((x1 - x0).max(0.0), (y1 - y0).max(0.0));
-    // Cells the boxes' mean size along each axis (thin prisms under a
-    // low sun have light boxes far taller than wide: square cells as tall
-    // would hold every prism of a wide strip, and their pairs), made larger
-    // alike when that would make more than about 4 n cells.
-    let by_count = (w * h / (4.0 * n as f64)).sqrt();
-    let fallback = if by_count > 0.0 && by_count.is_finite() {
-        by_count
-    } else {
-        w.max(h).max(1.0)
-    };
-    let sane = |c: f64| {
-        if c > 0.0 && c.is_finite() {
-            c
-        } else {
-            fallback
-        }
-    };
-    let (mut cell_a, mut cell_b) = (sane(mean_a), sane(mean_b));
-    let cells = (w / cell_a + 1.0) * (h / cell_b + 1.0);
-    if cells > 4.0 * n as f64 {
-        let f = (cells / (4.0 * n as f64)).sqrt();
-        cell_a *= f;
-        cell_b *= f;
+
+    /// The columns and rows a box covers.
+    #[inline]
+    fn cells(&self, b: &LightBox) -> ([usize; 2], [usize; 2]) {
+        let (i0, j0) = self.cell(b.a[0], b.b[0]);
+        let (i1, j1) = self.cell(b.a[1], b.b[1]);
+        ([i0, i1], [j0, j1])
     }
-    let gx = ((w / cell_a).floor() as usize + 1).clamp(1, 4 * n + 1);
-    let gy = ((h / cell_b).floor() as usize + 1).clamp(1, 4 * n + 1);
-    // Truncation is the floor once negatives are 0 (and `floor` is a
-    // library call on baseline x86-64: 3 % of a grazing forest's print).
-    let cx = |x: f64| (((x - x0) / cell_a).max(0.0) as usize).min(gx - 1);
-    let cy = |y: f64| (((y - y0) / cell_b).max(0.0) as usize).min(gy - 1);
-    // Compressed cell lists.
-    let mut count = vec![0u32; gx * gy + 1];
-    for b in boxes {
-        for j in cy(b.b[0])..=cy(b.b[1]) {
-            for i in cx(b.a[0])..=cx(b.a[1]) {
-                count[j * gx + i + 1] += 1;
-            }
-        }
-    }
-    for k in 1..count.len() {
-        count[k] += count[k - 1];
-    }
-    let mut fill = count.clone();
-    let mut items = vec![0u32; count[gx * gy] as usize];
-    for (k, b) in boxes.iter().enumerate() {
-        for j in cy(b.b[0])..=cy(b.b[1]) {
-            for i in cx(b.a[0])..=cx(b.a[1]) {
-                let c = j * gx + i;
-                items[fill[c] as usize] = k as u32;
-                fill[c] += 1;
-            }
-        }
-    }
-    drop(fill);
-    // Each wanted receiver against the boxes in its cells: a pair is
-    // reported once, in the cell of its overlap's corner (a cell both
-    // boxes are in, when they overlap).
-    for (j, bj) in boxes.iter().enumerate() {
-        if !wanted[j] {
-            continue;
-        }
+
+    /// Appends the pairs `(caster, j)` whose light boxes allow a shadow on
+    /// polyhedron `j`, its casters in order (see [`PairGrid::new`]). A
+    /// pair is found once, in the cell of its overlap's corner (a cell
+    /// both boxes are in, when they overlap).
+    pub(crate) fn receiver_pairs(&self, j: usize, pairs: &mut Vec<(u32, u32)>) {
+        let bj = &self.boxes[j];
         let start = pairs.len();
-        for cj in cy(bj.b[0])..=cy(bj.b[1]) {
-            for ci in cx(bj.a[0])..=cx(bj.a[1]) {
-                let c = cj * gx + ci;
-                for &i in &items[count[c] as usize..count[c + 1] as usize] {
-                    let bi = &boxes[i as usize];
+        let ([i0, i1], [j0, j1]) = self.cells(bj);
+        for cj in j0..=j1 {
+            for ci in i0..=i1 {
+                let c = cj * self.gx + ci;
+                for &i in &self.items[self.count[c] as usize..self.count[c + 1] as usize] {
+                    let bi = &self.boxes[i as usize];
                     if i as usize == j || !may_shadow(bi, bj) {
                         continue;
                     }
-                    let ox = bi.a[0].max(bj.a[0]);
-                    let oy = bi.b[0].max(bj.b[0]);
-                    if cy(oy) * gx + cx(ox) == c {
+                    let (oi, oj) = self.cell(bi.a[0].max(bj.a[0]), bi.b[0].max(bj.b[0]));
+                    if oj * self.gx + oi == c {
                         pairs.push((i, j as u32));
                     }
                 }
             }
         }
-        order_casters(&mut pairs[start..], rank);
+        order_casters(
+            &mut pairs[start..],
+            self.rank.as_ref().map(|(r, b)| (*r, b.as_slice())),
+        );
+    }
+}
+
+/// All ordered pairs `(caster, receiver)` whose light boxes allow a shadow
+/// on a receiver `j` with `wanted[j]`, as the light pass finds them:
+/// grouped by receiver (in index order), each receiver's casters in order
+/// of `rank` (see [`PairGrid::new`]).
+#[cfg(test)]
+pub(crate) fn candidate_pairs(
+    boxes: &[LightBox],
+    wanted: &[bool],
+    rank: Option<&[u32]>,
+) -> Vec<(u32, u32)> {
+    let grid = PairGrid::new(boxes, rank);
+    // Usually a few pairs per polyhedron.
+    let mut pairs = Vec::with_capacity(4 * boxes.len());
+    for j in (0..boxes.len()).filter(|&j| wanted[j]) {
+        grid.receiver_pairs(j, &mut pairs);
     }
     pairs
 }

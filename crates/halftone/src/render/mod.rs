@@ -488,10 +488,54 @@ impl<'m> Renderer<'m> {
             }
             rank
         });
-        let pairs = light::candidate_pairs(&boxes, &wanted, rank.as_deref());
+        // The pairs, receiver by receiver: on up to `threads` threads for
+        // a large scene, each finding those of a contiguous range of the
+        // receivers (so that their lists, one after the other, are the
+        // serial list).
+        let grid = light::PairGrid::new(&boxes, rank.as_deref());
+        let receivers: Vec<u32> = (0..polys.len() as u32)
+            .filter(|&j| wanted[j as usize])
+            .collect();
+        let pair_threads = if polys.len() >= threads.min_polyhedra_for_pairs {
+            threads.threads.clamp(1, receivers.len().max(1))
+        } else {
+            1
+        };
+        let find = |range: &[u32]| {
+            // Usually a few pairs per polyhedron.
+            let mut pairs = Vec::with_capacity(4 * range.len());
+            for &j in range {
+                grid.receiver_pairs(j as usize, &mut pairs);
+            }
+            pairs
+        };
+        let chunks: Vec<Vec<(u32, u32)>> = if pair_threads > 1 {
+            let per = receivers.len().div_ceil(pair_threads);
+            std::thread::scope(|scope| {
+                let handles: Vec<_> = receivers
+                    .chunks(per)
+                    .map(|range| {
+                        let find = &find;
+                        scope.spawn(move || find(range))
+                    })
+                    .collect();
+                handles
+                    .into_iter()
+                    .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+                    .collect()
+            })
+        } else {
+            vec![find(&receivers)]
+        };
+        drop(grid);
         drop(rank);
+        drop(receivers);
+        let pair_count: usize = chunks.iter().map(Vec::len).sum();
         // One run of pairs a receiver (the pairs come grouped by receiver).
-        let runs: Vec<&[(u32, u32)]> = pairs.chunk_by(|a, b| a.1 == b.1).collect();
+        let runs: Vec<&[(u32, u32)]> = chunks
+            .iter()
+            .flat_map(|pairs| pairs.chunk_by(|a, b| a.1 == b.1))
+            .collect();
         // Each caster's shadow volume is built when first needed and
         // dropped after the last receiver that needs it (`last_use`: the
         // index of that receiver's run, among a worker's runs), so that the
@@ -520,8 +564,8 @@ impl<'m> Renderer<'m> {
             drop_covered,
             compact,
         };
-        let parallel = pairs.len() >= threads.min_pairs
-            && pairs.len() >= threads.min_per_receiver * runs.len();
+        let parallel =
+            pair_count >= threads.min_pairs && pair_count >= threads.min_per_receiver * runs.len();
         let threads = threads.threads.clamp(1, runs.len().max(1));
         let mut found = if threads > 1 && parallel {
             // Contiguous groups of runs with about as many pairs each; each
@@ -529,7 +573,7 @@ impl<'m> Renderer<'m> {
             // then the lists are appended in order: the same edges in the
             // same order as one thread makes them.
             let mut groups: Vec<std::ops::Range<usize>> = Vec::with_capacity(threads);
-            let per = pairs.len().div_ceil(threads);
+            let per = pair_count.div_ceil(threads);
             let (mut from, mut count) = (0, 0);
             for (i, r) in runs.iter().enumerate() {
                 count += r.len();
@@ -573,7 +617,7 @@ impl<'m> Renderer<'m> {
             // The pairs are done with: freed before the parts are copied,
             // so that they and the copies are not all there at once.
             drop(runs);
-            drop(pairs);
+            drop(chunks);
             let mut found = Vec::with_capacity(parts.iter().map(|p| p.1.len()).sum());
             self.edges
                 .reserve(parts.iter().map(|p| p.0.len()).sum::<usize>());
@@ -625,12 +669,20 @@ pub const LIGHT_PARALLEL_MIN_PAIRS: usize = 100_000;
 /// See [`LIGHT_PARALLEL_MIN_PAIRS`].
 pub const LIGHT_PARALLEL_MIN_PAIRS_PER_RECEIVER: usize = 16;
 
+/// From this many polyhedra the light pass finds its candidate pairs on
+/// all the threads it may take, whatever their number (each thread the
+/// pairs of a range of receivers, kept where they are: nothing to copy).
+/// Below, starting a thread costs more than the search.
+pub const PAIRS_PARALLEL_MIN_POLYHEDRA: usize = 4096;
+
 /// How many threads the light pass may take, and from what size.
 #[derive(Clone, Copy, Debug)]
 struct LightThreads {
     threads: usize,
     min_pairs: usize,
     min_per_receiver: usize,
+    /// From how many polyhedra the candidate pairs are found on `threads`.
+    min_polyhedra_for_pairs: usize,
 }
 
 impl LightThreads {
@@ -643,6 +695,7 @@ impl LightThreads {
             threads,
             min_pairs: LIGHT_PARALLEL_MIN_PAIRS,
             min_per_receiver: LIGHT_PARALLEL_MIN_PAIRS_PER_RECEIVER,
+            min_polyhedra_for_pairs: PAIRS_PARALLEL_MIN_POLYHEDRA,
         }
     }
 
@@ -652,6 +705,7 @@ impl LightThreads {
             threads,
             min_pairs: 0,
             min_per_receiver: 0,
+            min_polyhedra_for_pairs: 0,
         }
     }
 }
