@@ -568,60 +568,75 @@ impl<'m> Renderer<'m> {
             pair_count >= threads.min_pairs && pair_count >= threads.min_per_receiver * runs.len();
         let threads = threads.threads.clamp(1, runs.len().max(1));
         let mut found = if threads > 1 && parallel {
-            // Contiguous groups of runs with about as many pairs each; each
-            // worker's shadow edges are numbered from 0 in its own list,
-            // then the lists are appended in order: the same edges in the
-            // same order as one thread makes them.
-            let mut groups: Vec<std::ops::Range<usize>> = Vec::with_capacity(threads);
-            let per = pair_count.div_ceil(threads);
+            // Contiguous groups of runs with about as many pairs each, four
+            // a thread, taken by the threads in turn as they finish one
+            // (the pairs of a grazing light's far receivers cost more than
+            // the near ones'). Each group's shadow edges are numbered from 0
+            // in its own list, then the lists are appended in the groups'
+            // order: the same edges in the same order as one thread makes.
+            let group_count = (4 * threads).min(runs.len());
+            let mut groups: Vec<std::ops::Range<usize>> = Vec::with_capacity(group_count);
+            let per = pair_count.div_ceil(group_count);
             let (mut from, mut count) = (0, 0);
             for (i, r) in runs.iter().enumerate() {
                 count += r.len();
-                if count >= per * (groups.len() + 1) && groups.len() + 1 < threads {
+                if count >= per * (groups.len() + 1) && groups.len() + 1 < group_count {
                     groups.push(from..i + 1);
                     from = i + 1;
                 }
             }
             groups.push(from..runs.len());
             let face_edges: &[Edge2] = &self.edges;
-            let parts: Vec<(Vec<Edge2>, Vec<FoundShadow>)> = std::thread::scope(|scope| {
-                let handles: Vec<_> = groups
-                    .iter()
-                    .map(|g| {
-                        let (pass, runs, g, last_use) = (&pass, &runs, g.clone(), &last_use);
-                        scope.spawn(move || {
-                            let mut w = LightWork::new(pass.model.polyhedra.len());
-                            // A caster the next worker needs too is dropped
-                            // here after this worker's last use of it.
-                            let last_use = last_use(g.clone());
-                            let mut edges = Vec::new();
-                            for run in g {
-                                pass.run(
-                                    run,
-                                    runs[run],
-                                    &last_use,
-                                    &mut w,
-                                    &mut edges,
-                                    Some(face_edges),
-                                );
-                            }
-                            (edges, w.found)
+            let next = std::sync::atomic::AtomicUsize::new(0);
+            let mut parts: Vec<(usize, Vec<Edge2>, Vec<FoundShadow>)> =
+                std::thread::scope(|scope| {
+                    let handles: Vec<_> = (0..threads)
+                        .map(|_| {
+                            let (pass, runs, groups, last_use, next) =
+                                (&pass, &runs, &groups, &last_use, &next);
+                            scope.spawn(move || {
+                                let mut w = LightWork::new(pass.model.polyhedra.len());
+                                let mut done = Vec::new();
+                                loop {
+                                    let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                                    let Some(g) = groups.get(k) else {
+                                        break;
+                                    };
+                                    // A caster the next group needs too is
+                                    // dropped here after this group's last use
+                                    // of it (so none is left at the end).
+                                    let last_use = last_use(g.clone());
+                                    let mut edges = Vec::new();
+                                    for run in g.clone() {
+                                        pass.run(
+                                            run,
+                                            runs[run],
+                                            &last_use,
+                                            &mut w,
+                                            &mut edges,
+                                            Some(face_edges),
+                                        );
+                                    }
+                                    done.push((k, edges, std::mem::take(&mut w.found)));
+                                }
+                                done
+                            })
                         })
-                    })
-                    .collect();
-                handles
-                    .into_iter()
-                    .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-                    .collect()
-            });
+                        .collect();
+                    handles
+                        .into_iter()
+                        .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+                        .collect()
+                });
+            parts.sort_unstable_by_key(|p| p.0);
             // The pairs are done with: freed before the parts are copied,
             // so that they and the copies are not all there at once.
             drop(runs);
             drop(chunks);
-            let mut found = Vec::with_capacity(parts.iter().map(|p| p.1.len()).sum());
+            let mut found = Vec::with_capacity(parts.iter().map(|p| p.2.len()).sum());
             self.edges
-                .reserve(parts.iter().map(|p| p.0.len()).sum::<usize>());
-            for (edges, part) in parts {
+                .reserve(parts.iter().map(|p| p.1.len()).sum::<usize>());
+            for (_, edges, part) in parts {
                 let base = self.edges.len() as u32;
                 self.edges.extend_from_slice(&edges);
                 found.extend(part.into_iter().map(|(g, mut s)| {
