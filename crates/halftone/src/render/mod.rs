@@ -748,6 +748,9 @@ struct LightWork {
     volumes: Vec<Option<light::ShadowVolume>>,
     cos: Vec<f64>,
     face_boxes: Vec<Option<light::LightBox>>,
+    /// For each of the receiver's faces, once needed, the map from light
+    /// space to the frame through its plane (`None`: facing away).
+    face_maps: Vec<Option<Option<FaceMap>>>,
     poly3: Vec<PVert>,
     tmp: Vec<PVert>,
     found: Vec<FoundShadow>,
@@ -760,12 +763,64 @@ struct LightWork {
     kept_edges: Vec<Edge2>,
 }
 
+/// The map from light space (the coordinates across the light of
+/// `light::light_basis`) through a face's plane, along the light, to the
+/// frame's homogeneous coordinates: affine, `h0 + a ha + b hb`, so that a
+/// point costs six products (the covered-before-clipping test puts four
+/// on a face for every pair that may shadow it).
+#[derive(Clone, Copy, Debug)]
+struct FaceMap {
+    h0: [f64; 3],
+    ha: [f64; 3],
+    hb: [f64; 3],
+}
+
+impl FaceMap {
+    /// The map through the plane of face `f`, if it faces the light
+    /// (`n . l > 0`).
+    fn new(
+        view: &View,
+        (e1, e2): (Vec3, Vec3),
+        l: Vec3,
+        f: &crate::model::Face,
+    ) -> Option<FaceMap> {
+        let (n, off) = (f.plane.normal, f.plane.offset);
+        let nl = n.dot(l);
+        if nl.is_nan() || nl <= 0.0 {
+            return None;
+        }
+        // The point `a e1 + b e2` moved along the light onto the plane
+        // `n . q = off`: `q0 + a qa + b qb`.
+        let qa = e1 - l * (n.dot(e1) / nl);
+        let qb = e2 - l * (n.dot(e2) / nl);
+        let q0 = l * (off / nl);
+        let m = &view.projection;
+        let lin = |q: Vec3| {
+            let r = |k: usize| m[k][0] * q.x + m[k][1] * q.y + m[k][2] * q.z;
+            [r(0), r(1), r(2)]
+        };
+        Some(FaceMap {
+            h0: view.project_h(q0),
+            ha: lin(qa),
+            hb: lin(qb),
+        })
+    }
+
+    /// The homogeneous frame position of light-space point `(a, b)`.
+    #[inline]
+    fn at(&self, a: f64, b: f64) -> [f64; 3] {
+        let k = |i: usize| self.h0[i] + a * self.ha[i] + b * self.hb[i];
+        [k(0), k(1), k(2)]
+    }
+}
+
 impl LightWork {
     fn new(polyhedra: usize) -> LightWork {
         LightWork {
             volumes: vec![None; polyhedra],
             cos: Vec::new(),
             face_boxes: Vec::new(),
+            face_maps: Vec::new(),
             poly3: Vec::with_capacity(16),
             tmp: Vec::with_capacity(16),
             found: Vec::new(),
@@ -794,7 +849,7 @@ impl LightPass<'_> {
         &self,
         caster: u32,
         g: u32,
-        f: &crate::model::Face,
+        map: Option<&FaceMap>,
         earlier: &[FoundShadow],
         face_edges: &[Edge2],
         edges: &[Edge2],
@@ -810,16 +865,13 @@ impl LightPass<'_> {
         // along the light: a parallelogram there that holds the shadow
         // (and more, off the face: the sides along the face's own edges are
         // not tested, and the rest holds for the part on the face).
-        let (e1, e2) = self.basis;
-        let l = self.model.light;
+        let Some(map) = map else {
+            return false;
+        };
         let slack = 1e-9
             * (cb.a[1] - cb.a[0])
                 .max(cb.b[1] - cb.b[0])
                 .max(f64::MIN_POSITIVE);
-        let nl = f.plane.normal.dot(l);
-        if nl.is_nan() || nl <= 0.0 {
-            return false;
-        }
         uv.clear();
         for (x, y) in [(0, 0), (1, 0), (1, 1), (0, 1)] {
             let ax = if x == 0 {
@@ -832,13 +884,11 @@ impl LightPass<'_> {
             } else {
                 cb.b[1] + slack
             };
-            let c = e1 * ax + e2 * by;
-            let q = c + l * ((f.plane.offset - f.plane.normal.dot(c)) / nl);
-            let w = project::depth(self.view, q);
-            if !q.is_finite() || w.is_nan() || w < self.w_near {
+            let h = map.at(ax, by);
+            if !h.iter().all(|c| c.is_finite()) || h[2] < self.w_near {
                 return false;
             }
-            uv.push(project::project(self.view, q));
+            uv.push(project::from_h(h));
         }
         // No box to compare: the parallelogram reaches off the face.
         let bb = [
@@ -901,6 +951,9 @@ impl LightPass<'_> {
         w.face_boxes.clear();
         w.face_boxes
             .resize((receiver_faces[1] - receiver_faces[0]) as usize, None);
+        w.face_maps.clear();
+        w.face_maps
+            .resize((receiver_faces[1] - receiver_faces[0]) as usize, None);
         w.last_cover.clear();
         w.last_cover
             .resize((receiver_faces[1] - receiver_faces[0]) as usize, u32::MAX);
@@ -937,7 +990,9 @@ impl LightPass<'_> {
                     && self.covered_before_clipping(
                         caster,
                         g,
-                        f,
+                        w.face_maps[(g - range[0]) as usize]
+                            .get_or_insert_with(|| FaceMap::new(self.view, self.basis, l, f))
+                            .as_ref(),
                         &w.found[found_from..],
                         face_edges.unwrap_or(&edges[..]),
                         &edges[..],
