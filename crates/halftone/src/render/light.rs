@@ -317,8 +317,8 @@ pub(crate) struct PairGrid<'b> {
     cell_b: f64,
     gx: usize,
     gy: usize,
-    /// Compressed cell lists: cell `c`'s boxes are
-    /// `items[count[c]..count[c + 1]]`.
+    /// Compressed cell lists, each in four parts: part `k` of cell `c` is
+    /// `items[count[4 c + k]..count[4 c + k + 1]]`.
     count: Vec<u32>,
     items: Vec<u32>,
 }
@@ -399,13 +399,22 @@ impl<'b> PairGrid<'b> {
             g.gx = ((w / cell_a).floor() as usize + 1).clamp(1, 4 * n + 1);
             g.gy = ((h / cell_b).floor() as usize + 1).clamp(1, 4 * n + 1);
         }
+        // Each cell's boxes in four parts (see `receiver_pairs`): those
+        // that begin in the cell's column but not its row, in both, in its
+        // row but not its column, in neither.
+        let part = |i: usize, j: usize, i0: usize, j0: usize| match (i == i0, j == j0) {
+            (true, false) => 0,
+            (true, true) => 1,
+            (false, true) => 2,
+            (false, false) => 3,
+        };
         let cells = g.gx * g.gy;
-        let mut count = vec![0u32; cells + 1];
+        let mut count = vec![0u32; 4 * cells + 1];
         for b in boxes {
             let ([i0, i1], [j0, j1]) = g.cells(b);
             for j in j0..=j1 {
                 for i in i0..=i1 {
-                    count[j * g.gx + i + 1] += 1;
+                    count[4 * (j * g.gx + i) + part(i, j, i0, j0) + 1] += 1;
                 }
             }
         }
@@ -413,14 +422,14 @@ impl<'b> PairGrid<'b> {
             count[k] += count[k - 1];
         }
         let mut fill = count.clone();
-        let mut items = vec![0u32; count[cells] as usize];
+        let mut items = vec![0u32; count[4 * cells] as usize];
         for (k, b) in boxes.iter().enumerate() {
             let ([i0, i1], [j0, j1]) = g.cells(b);
             for j in j0..=j1 {
                 for i in i0..=i1 {
-                    let c = j * g.gx + i;
-                    items[fill[c] as usize] = k as u32;
-                    fill[c] += 1;
+                    let slot = 4 * (j * g.gx + i) + part(i, j, i0, j0);
+                    items[fill[slot] as usize] = k as u32;
+                    fill[slot] += 1;
                 }
             }
         }
@@ -449,23 +458,32 @@ impl<'b> PairGrid<'b> {
     }
 
     /// Appends the pairs `(caster, j)` whose light boxes allow a shadow on
-    /// polyhedron `j`, its casters in order (see [`PairGrid::new`]). A
-    /// pair is found once, in the cell of its overlap's corner (a cell
-    /// both boxes are in, when they overlap).
+    /// polyhedron `j`, its casters in order (see [`PairGrid::new`]).
+    ///
+    /// A pair is found once, in the cell of its overlap's corner (a cell
+    /// both boxes are in, when they overlap), without computing it: in
+    /// `j`'s first column the corner's column is the cell's for every box
+    /// there, in a later one only for a box that begins in it (its start
+    /// is the corner's); rows alike. So `j`'s first cell tries all its
+    /// boxes, a cell further along a row those that begin in its column,
+    /// and so on: the parts the cell lists are kept in.
     pub(crate) fn receiver_pairs(&self, j: usize, pairs: &mut Vec<(u32, u32)>) {
         let bj = &self.boxes[j];
         let start = pairs.len();
         let ([i0, i1], [j0, j1]) = self.cells(bj);
         for cj in j0..=j1 {
             for ci in i0..=i1 {
-                let c = cj * self.gx + ci;
-                for &i in &self.items[self.count[c] as usize..self.count[c + 1] as usize] {
-                    let bi = &self.boxes[i as usize];
-                    if i as usize == j || !may_shadow(bi, bj) {
-                        continue;
-                    }
-                    let (oi, oj) = self.cell(bi.a[0].max(bj.a[0]), bi.b[0].max(bj.b[0]));
-                    if oj * self.gx + oi == c {
+                let c = 4 * (cj * self.gx + ci);
+                // The parts: [begins in the column only, in both, in the
+                // row only, in neither].
+                let (lo, hi) = match (ci > i0, cj > j0) {
+                    (false, false) => (c, c + 4),
+                    (true, false) => (c, c + 2),
+                    (false, true) => (c + 1, c + 3),
+                    (true, true) => (c + 1, c + 2),
+                };
+                for &i in &self.items[self.count[lo] as usize..self.count[hi] as usize] {
+                    if i as usize != j && may_shadow(&self.boxes[i as usize], bj) {
                         pairs.push((i, j as u32));
                     }
                 }
