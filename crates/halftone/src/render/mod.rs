@@ -759,6 +759,9 @@ struct LightWork {
     /// that last covered one there.
     uv: Vec<(f64, f64)>,
     last_cover: Vec<u32>,
+    /// For each of the run's shadows so far, which of its first 64 sides
+    /// lie along its face's own edges (bit `k`: side `k`).
+    along: Vec<u64>,
     /// The run's kept shadow edges, laid out again.
     kept_edges: Vec<Edge2>,
 }
@@ -826,6 +829,7 @@ impl LightWork {
             found: Vec::new(),
             uv: Vec::with_capacity(4),
             last_cover: Vec::new(),
+            along: Vec::new(),
             kept_edges: Vec::new(),
         }
     }
@@ -851,6 +855,7 @@ impl LightPass<'_> {
         g: u32,
         map: Option<&FaceMap>,
         earlier: &[FoundShadow],
+        along: &[u64],
         face_edges: &[Edge2],
         edges: &[Edge2],
         uv: &mut Vec<(f64, f64)>,
@@ -901,10 +906,13 @@ impl LightPass<'_> {
         let face = &face_edges[vf.edges[0] as usize..vf.edges[1] as usize];
         // The lines are unit normals already (to rounding, which the
         // doubled margin absorbs many times over): no careful `hypot`.
-        let covered_by = |s: &ShadowPoly| {
+        let covered_by = |i: usize, s: &ShadowPoly| {
             nearer(s)
                 && covers(
-                    face,
+                    |k, l| match along.get(i) {
+                        Some(&mask) if k < 64 => mask >> k & 1 == 1,
+                        _ => face.iter().any(|f| f.line == *l),
+                    },
                     s,
                     edges,
                     bb,
@@ -916,11 +924,15 @@ impl LightPass<'_> {
         // The shadow that covered the last one on this face first: one
         // near caster's shadow usually covers many.
         if let Some(&(h, s)) = earlier.get(*last as usize) {
-            if h == g && covered_by(&s) {
+            if h == g && covered_by(*last as usize, &s) {
                 return true;
             }
         }
-        match earlier.iter().position(|(h, s)| *h == g && covered_by(s)) {
+        match earlier
+            .iter()
+            .enumerate()
+            .position(|(i, (h, s))| *h == g && covered_by(i, s))
+        {
             Some(i) => {
                 *last = i as u32;
                 true
@@ -951,6 +963,7 @@ impl LightPass<'_> {
         w.face_boxes.clear();
         w.face_boxes
             .resize((receiver_faces[1] - receiver_faces[0]) as usize, None);
+        w.along.clear();
         w.face_maps.clear();
         w.face_maps
             .resize((receiver_faces[1] - receiver_faces[0]) as usize, None);
@@ -994,6 +1007,7 @@ impl LightPass<'_> {
                             .get_or_insert_with(|| FaceMap::new(self.view, self.basis, l, f))
                             .as_ref(),
                         &w.found[found_from..],
+                        &w.along,
                         face_edges.unwrap_or(&edges[..]),
                         &edges[..],
                         &mut w.uv,
@@ -1028,17 +1042,32 @@ impl LightPass<'_> {
                 let e0 = edges.len() as u32;
                 match project::project_polygon(self.view, self.w_near, &w.poly3, &mut w.tmp, edges)
                 {
-                    Some(bb) => w.found.push((
-                        g,
-                        ShadowPoly {
-                            caster,
-                            edges: [e0, edges.len() as u32],
-                            umin: bb[0],
-                            umax: bb[1],
-                            vmin: bb[2],
-                            vmax: bb[3],
-                        },
-                    )),
+                    Some(bb) => {
+                        if skip_covered {
+                            // Which of its sides lie along the face's own
+                            // edges, for the covered test of later casters.
+                            let fe = face_edges.unwrap_or(&edges[..]);
+                            let face = &fe[vf.edges[0] as usize..vf.edges[1] as usize];
+                            let mut mask = 0u64;
+                            for (k, e) in edges[e0 as usize..].iter().take(64).enumerate() {
+                                if face.iter().any(|f| f.line == e.line) {
+                                    mask |= 1 << k;
+                                }
+                            }
+                            w.along.push(mask);
+                        }
+                        w.found.push((
+                            g,
+                            ShadowPoly {
+                                caster,
+                                edges: [e0, edges.len() as u32],
+                                umin: bb[0],
+                                umax: bb[1],
+                                vmin: bb[2],
+                                vmax: bb[3],
+                            },
+                        ));
+                    }
                     None => edges.truncate(e0 as usize),
                 }
             }
@@ -1084,12 +1113,13 @@ impl LightPass<'_> {
 /// Whether the convex frame polygon with vertices `points` (and bounding
 /// box `bb`, `[umin, umax, vmin, vmax]`) lies inside the shadow polygon
 /// `outer` (edges in `edges`) with `margin` to spare, not counting the
-/// sides of `outer` along the face's own edges `face` (both are on the
-/// face: the inner polygon is inside those). The boxes are compared with
+/// sides of `outer` along the face's own edges (`along_face(k, line)`:
+/// whether side `k` is one; both are on the face: the inner polygon is
+/// inside those). The boxes are compared with
 /// `margin` of slack: a quick rejection only, which rounding along the
 /// face's edges must not decide.
 fn covers(
-    face: &[Edge2],
+    along_face: impl Fn(usize, &Line2) -> bool,
     outer: &ShadowPoly,
     edges: &[Edge2],
     bb: [f64; 4],
@@ -1107,12 +1137,11 @@ fn covers(
     let oe = &edges[outer.edges[0] as usize..outer.edges[1] as usize];
     // The outer polygon's centre: inside it, as it is convex.
     let n = oe.len() as f64;
-    let (cu, cv) = oe
-        .iter()
-        .fold((0.0, 0.0), |(u, v), e| (u + e.u0 / n, v + e.v0 / n));
-    oe.iter().all(|e| {
+    let (su, sv) = oe.iter().fold((0.0, 0.0), |(u, v), e| (u + e.u0, v + e.v0));
+    let (cu, cv) = (su / n, sv / n);
+    oe.iter().enumerate().all(|(k, e)| {
         let l = e.line;
-        if face.iter().any(|f| f.line == l) {
+        if along_face(k, &l) {
             return true;
         }
         let norm = norm(l.a, l.b);
@@ -1120,10 +1149,11 @@ fn covers(
             return false;
         }
         let side = (l.a * cu + l.b * cv + l.c).signum();
+        let need = margin * norm;
         side != 0.0
             && points
                 .clone()
-                .all(|(u, v)| (l.a * u + l.b * v + l.c) * side / norm >= margin)
+                .all(|(u, v)| (l.a * u + l.b * v + l.c) * side >= need)
     })
 }
 
@@ -1156,7 +1186,7 @@ fn drop_covered_shadows(
     let inside = |face: &[Edge2], outer: &ShadowPoly, inner: &ShadowPoly| -> bool {
         let ie = &edges[inner.edges[0] as usize..inner.edges[1] as usize];
         covers(
-            face,
+            |_, l| face.iter().any(|f| f.line == *l),
             outer,
             edges,
             [inner.umin, inner.umax, inner.vmin, inner.vmax],
