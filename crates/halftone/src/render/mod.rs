@@ -747,7 +747,9 @@ struct LightPass<'a> {
 struct LightWork {
     volumes: Vec<Option<light::ShadowVolume>>,
     cos: Vec<f64>,
-    face_boxes: Vec<Option<light::LightBox>>,
+    /// The receiver's lit faces (index in `Renderer::faces`) and their
+    /// light boxes.
+    lit: Vec<(u32, light::LightBox)>,
     /// For each of the receiver's faces, once needed, the map from light
     /// space to the frame through its plane (`None`: facing away).
     face_maps: Vec<Option<Option<FaceMap>>>,
@@ -822,7 +824,7 @@ impl LightWork {
         LightWork {
             volumes: vec![None; polyhedra],
             cos: Vec::new(),
-            face_boxes: Vec::new(),
+            lit: Vec::new(),
             face_maps: Vec::new(),
             poly3: Vec::with_capacity(16),
             tmp: Vec::with_capacity(16),
@@ -959,10 +961,21 @@ impl LightPass<'_> {
         let found_from = w.found.len();
         let edges_from = edges.len();
         let receiver_faces = self.face_range[receiver_pairs[0].1 as usize];
-        // Light boxes of the receiver's faces, computed when first needed.
-        w.face_boxes.clear();
-        w.face_boxes
-            .resize((receiver_faces[1] - receiver_faces[0]) as usize, None);
+        // The receiver's lit faces, with their light boxes.
+        let p = &polys[receiver_pairs[0].1 as usize];
+        w.lit.clear();
+        for g in receiver_faces[0]..receiver_faces[1] {
+            let vf = &self.faces[g as usize];
+            if matches!(vf.light, Light::Lit { .. }) {
+                let f = &p.faces[vf.face as usize];
+                let fb = light::light_box(
+                    f.vertices.iter().map(|&i| p.vertices[i as usize]),
+                    self.basis,
+                    l,
+                );
+                w.lit.push((g, fb));
+            }
+        }
         w.along.clear();
         w.face_maps.clear();
         w.face_maps
@@ -977,26 +990,17 @@ impl LightPass<'_> {
         // drop anyway. The kept shadows' edges are laid out in the order
         // of caster index at the end, as if done in it.
         let skip_covered = self.compact && self.drop_covered;
-        for &(caster, receiver) in receiver_pairs {
+        let range = receiver_faces;
+        for &(caster, _) in receiver_pairs {
             let c = &polys[caster as usize];
-            let p = &polys[receiver as usize];
-            let range = self.face_range[receiver as usize];
-            for g in range[0]..range[1] {
+            let cb = &self.boxes[caster as usize];
+            for k in 0..w.lit.len() {
+                let (g, fb) = w.lit[k];
+                if !light::may_shadow(cb, &fb) {
+                    continue;
+                }
                 let vf = self.faces[g as usize];
-                if !matches!(vf.light, Light::Lit { .. }) {
-                    continue;
-                }
                 let f = &p.faces[vf.face as usize];
-                let fb = w.face_boxes[(g - range[0]) as usize].get_or_insert_with(|| {
-                    light::light_box(
-                        f.vertices.iter().map(|&i| p.vertices[i as usize]),
-                        self.basis,
-                        l,
-                    )
-                });
-                if !light::may_shadow(&self.boxes[caster as usize], fb) {
-                    continue;
-                }
                 // Before the caster's shadow volume is even built: a
                 // caster whose shadows are all covered never needs one.
                 if skip_covered
