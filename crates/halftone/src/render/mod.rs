@@ -761,9 +761,11 @@ struct LightWork {
     /// that last covered one there.
     uv: Vec<(f64, f64)>,
     last_cover: Vec<u32>,
-    /// For each of the run's shadows so far, which of its first 64 sides
-    /// lie along its face's own edges (bit `k`: side `k`).
-    along: Vec<u64>,
+    /// For each of the run's shadows so far, its sides as a coverer (see
+    /// [`inward_sides`]): `cover_range[i]` indexes `cover_lines`, or is
+    /// `None` where it cannot cover.
+    cover_range: Vec<Option<[u32; 2]>>,
+    cover_lines: Vec<[f64; 3]>,
     /// The run's kept shadow edges, laid out again.
     kept_edges: Vec<Edge2>,
 }
@@ -831,7 +833,8 @@ impl LightWork {
             found: Vec::new(),
             uv: Vec::with_capacity(4),
             last_cover: Vec::new(),
-            along: Vec::new(),
+            cover_range: Vec::new(),
+            cover_lines: Vec::new(),
             kept_edges: Vec::new(),
         }
     }
@@ -857,9 +860,8 @@ impl LightPass<'_> {
         g: u32,
         map: Option<&FaceMap>,
         earlier: &[FoundShadow],
-        along: &[u64],
-        face_edges: &[Edge2],
-        edges: &[Edge2],
+        cover_range: &[Option<[u32; 2]>],
+        cover_lines: &[[f64; 3]],
         uv: &mut Vec<(f64, f64)>,
         last: &mut u32,
     ) -> bool {
@@ -897,31 +899,18 @@ impl LightPass<'_> {
             }
             uv.push(project::from_h(h));
         }
-        // No box to compare: the parallelogram reaches off the face.
-        let bb = [
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        ];
-        let vf = &self.faces[g as usize];
-        let face = &face_edges[vf.edges[0] as usize..vf.edges[1] as usize];
-        // The lines are unit normals already (to rounding, which the
-        // doubled margin absorbs many times over): no careful `hypot`.
+        // The corners inside every side of the shadow not along the face's
+        // own edges, with twice the margin (the parallelogram reaches off
+        // the face: no box to compare). The lines are unit normals already
+        // (to rounding, which the doubled margin absorbs many times over).
+        let m2 = 2.0 * self.margin;
         let covered_by = |i: usize, s: &ShadowPoly| {
             nearer(s)
-                && covers(
-                    |k, l| match along.get(i) {
-                        Some(&mask) if k < 64 => mask >> k & 1 == 1,
-                        _ => face.iter().any(|f| f.line == *l),
-                    },
-                    s,
-                    edges,
-                    bb,
-                    uv.iter().copied(),
-                    2.0 * self.margin,
-                    |a, b| (a * a + b * b).sqrt(),
-                )
+                && cover_range.get(i).copied().flatten().is_some_and(|[a, b]| {
+                    cover_lines[a as usize..b as usize]
+                        .iter()
+                        .all(|l| uv.iter().all(|&(u, v)| l[0] * u + l[1] * v + l[2] >= m2))
+                })
         };
         // The shadow that covered the last one on this face first: one
         // near caster's shadow usually covers many.
@@ -976,7 +965,8 @@ impl LightPass<'_> {
                 w.lit.push((g, fb));
             }
         }
-        w.along.clear();
+        w.cover_range.clear();
+        w.cover_lines.clear();
         w.face_maps.clear();
         w.face_maps
             .resize((receiver_faces[1] - receiver_faces[0]) as usize, None);
@@ -1011,9 +1001,8 @@ impl LightPass<'_> {
                             .get_or_insert_with(|| FaceMap::new(self.view, self.basis, l, f))
                             .as_ref(),
                         &w.found[found_from..],
-                        &w.along,
-                        face_edges.unwrap_or(&edges[..]),
-                        &edges[..],
+                        &w.cover_range,
+                        &w.cover_lines,
                         &mut w.uv,
                         &mut w.last_cover[(g - range[0]) as usize],
                     )
@@ -1048,17 +1037,18 @@ impl LightPass<'_> {
                 {
                     Some(bb) => {
                         if skip_covered {
-                            // Which of its sides lie along the face's own
-                            // edges, for the covered test of later casters.
+                            // Its sides as a coverer, for the covered test
+                            // of later casters.
                             let fe = face_edges.unwrap_or(&edges[..]);
                             let face = &fe[vf.edges[0] as usize..vf.edges[1] as usize];
-                            let mut mask = 0u64;
-                            for (k, e) in edges[e0 as usize..].iter().take(64).enumerate() {
-                                if face.iter().any(|f| f.line == e.line) {
-                                    mask |= 1 << k;
-                                }
+                            let from = w.cover_lines.len() as u32;
+                            let range =
+                                inward_sides(face, &edges[e0 as usize..], &mut w.cover_lines)
+                                    .then(|| [from, w.cover_lines.len() as u32]);
+                            if range.is_none() {
+                                w.cover_lines.truncate(from as usize);
                             }
-                            w.along.push(mask);
+                            w.cover_range.push(range);
                         }
                         w.found.push((
                             g,
@@ -1112,6 +1102,37 @@ impl LightPass<'_> {
             }
         }
     }
+}
+
+/// The sides of the shadow polygon `outer` (its edges), as a coverer in
+/// [`LightPass::covered_before_clipping`]: each side not along the face's
+/// own edges `face` as a unit line `[a, b, c]` positive inside, appended
+/// to `lines`; `false` (it covers nothing) where a side's line is
+/// degenerate or the polygon's centre lies on it. What [`covers`] computes
+/// for every test, once.
+fn inward_sides(face: &[Edge2], outer: &[Edge2], lines: &mut Vec<[f64; 3]>) -> bool {
+    let n = outer.len() as f64;
+    let (su, sv) = outer
+        .iter()
+        .fold((0.0, 0.0), |(u, v), e| (u + e.u0, v + e.v0));
+    let (cu, cv) = (su / n, sv / n);
+    for e in outer {
+        let l = e.line;
+        if face.iter().any(|f| f.line == l) {
+            continue;
+        }
+        let norm = (l.a * l.a + l.b * l.b).sqrt();
+        if !(norm > 0.0 && norm.is_finite()) {
+            return false;
+        }
+        let side = (l.a * cu + l.b * cv + l.c).signum();
+        if side == 0.0 || side.is_nan() {
+            return false;
+        }
+        let k = side / norm;
+        lines.push([l.a * k, l.b * k, l.c * k]);
+    }
+    true
 }
 
 /// Whether the convex frame polygon with vertices `points` (and bounding
