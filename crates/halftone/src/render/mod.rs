@@ -1042,9 +1042,8 @@ impl LightPass<'_> {
                             let fe = face_edges.unwrap_or(&edges[..]);
                             let face = &fe[vf.edges[0] as usize..vf.edges[1] as usize];
                             let from = w.cover_lines.len() as u32;
-                            let range =
-                                inward_sides(face, &edges[e0 as usize..], &mut w.cover_lines)
-                                    .then(|| [from, w.cover_lines.len() as u32]);
+                            let ok = inward_sides(face, &edges[e0 as usize..], &mut w.cover_lines);
+                            let range = ok.then_some([from, w.cover_lines.len() as u32]);
                             if range.is_none() {
                                 w.cover_lines.truncate(from as usize);
                             }
