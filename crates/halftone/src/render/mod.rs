@@ -1137,13 +1137,12 @@ fn inward_sides(face: &[Edge2], outer: &[Edge2], lines: &mut Vec<[f64; 3]>) -> b
 /// Whether the convex frame polygon with vertices `points` (and bounding
 /// box `bb`, `[umin, umax, vmin, vmax]`) lies inside the shadow polygon
 /// `outer` (edges in `edges`) with `margin` to spare, not counting the
-/// sides of `outer` along the face's own edges (`along_face(k, line)`:
-/// whether side `k` is one; both are on the face: the inner polygon is
-/// inside those). The boxes are compared with
+/// sides of `outer` along the face's own edges `face` (both are on the
+/// face: the inner polygon is inside those). The boxes are compared with
 /// `margin` of slack: a quick rejection only, which rounding along the
 /// face's edges must not decide.
 fn covers(
-    along_face: impl Fn(usize, &Line2) -> bool,
+    face: &[Edge2],
     outer: &ShadowPoly,
     edges: &[Edge2],
     bb: [f64; 4],
@@ -1163,9 +1162,9 @@ fn covers(
     let n = oe.len() as f64;
     let (su, sv) = oe.iter().fold((0.0, 0.0), |(u, v), e| (u + e.u0, v + e.v0));
     let (cu, cv) = (su / n, sv / n);
-    oe.iter().enumerate().all(|(k, e)| {
+    oe.iter().all(|e| {
         let l = e.line;
-        if along_face(k, &l) {
+        if face.iter().any(|f| f.line == l) {
             return true;
         }
         let norm = norm(l.a, l.b);
@@ -1210,7 +1209,7 @@ fn drop_covered_shadows(
     let inside = |face: &[Edge2], outer: &ShadowPoly, inner: &ShadowPoly| -> bool {
         let ie = &edges[inner.edges[0] as usize..inner.edges[1] as usize];
         covers(
-            |_, l| face.iter().any(|f| f.line == *l),
+            face,
             outer,
             edges,
             [inner.umin, inner.umax, inner.vmin, inner.vmax],
