@@ -80,42 +80,42 @@ pub(crate) fn face_triple(p: &Polyhedron, f: &Face) -> [Vec3; 3] {
     [v(0), v(n / 3), v((2 * n) / 3)]
 }
 
+#[inline]
 fn aabb_test(a: &Polyhedron, b: &Polyhedron, src: Source) -> Option<Sep> {
     let axes = |p: Vec3| [p.x, p.y, p.z];
     let (amin, amax, bmin, bmax) = (axes(a.min), axes(a.max), axes(b.min), axes(b.max));
+    // Where the rays come from, axis by axis: a point's coordinate, or a
+    // direction's sign as a point below (towards +), above (towards -) or
+    // neither (NaN: along the gap, either will do) any separating gap.
+    let from = match src {
+        Source::Point(e) => axes(e),
+        Source::Direction(l) => axes(l).map(|c| {
+            if c > 0.0 {
+                f64::NEG_INFINITY
+            } else if c < 0.0 {
+                f64::INFINITY
+            } else {
+                f64::NAN
+            }
+        }),
+    };
     let mut either = false;
     for k in 0..3 {
         // (low, high): low's max <= high's min along axis k.
-        let pair = if amax[k] <= bmin[k] {
-            Some((Sep::AFirst, Sep::BFirst, amax[k], bmin[k]))
+        let (low_first, high_first, lo, hi) = if amax[k] <= bmin[k] {
+            (Sep::AFirst, Sep::BFirst, amax[k], bmin[k])
         } else if bmax[k] <= amin[k] {
-            Some((Sep::BFirst, Sep::AFirst, bmax[k], amin[k]))
+            (Sep::BFirst, Sep::AFirst, bmax[k], amin[k])
         } else {
-            None
-        };
-        let Some((low_first, high_first, lo, hi)) = pair else {
             continue;
         };
-        match src {
-            Source::Point(e) => {
-                let e = axes(e)[k];
-                if e < lo {
-                    return Some(low_first);
-                } else if e > hi {
-                    return Some(high_first);
-                }
-                either = true;
-            }
-            Source::Direction(l) => {
-                let l = axes(l)[k];
-                if l > 0.0 {
-                    return Some(low_first);
-                } else if l < 0.0 {
-                    return Some(high_first);
-                }
-                either = true;
-            }
+        let e = from[k];
+        if e < lo {
+            return Some(low_first);
+        } else if e > hi {
+            return Some(high_first);
         }
+        either = true;
     }
     either.then_some(Sep::Either)
 }
@@ -261,6 +261,29 @@ mod tests {
             ],
         )
         .unwrap()
+    }
+
+    #[test]
+    fn box_test_follows_the_direction_sign_on_the_separating_axis() {
+        // Separated along x only (a below b), overlapping in y and z.
+        let a = cube("a", Vec3::new(0.0, 0.0, 0.0), 1.0);
+        let b = cube("b", Vec3::new(2.0, 0.5, 0.5), 1.0);
+        let dir = |x: f64, y: f64, z: f64| aabb_test(&a, &b, Source::Direction(Vec3::new(x, y, z)));
+        // Towards +x from anywhere: a ray meets a first; towards -x, b.
+        assert_eq!(dir(1.0, 0.2, 0.0), Some(Sep::AFirst));
+        assert_eq!(dir(-1e-300, 5.0, 5.0), Some(Sep::BFirst));
+        // Along the gap (no x component, of either sign, or NaN): either.
+        assert_eq!(dir(0.0, 1.0, 0.0), Some(Sep::Either));
+        assert_eq!(dir(-0.0, 0.0, 1.0), Some(Sep::Either));
+        assert_eq!(dir(f64::NAN, 1.0, 0.0), Some(Sep::Either));
+        // From points: below the gap, above it, in it.
+        let pt = |x: f64| aabb_test(&a, &b, Source::Point(Vec3::new(x, 9.0, 9.0)));
+        assert_eq!(pt(-3.0), Some(Sep::AFirst));
+        assert_eq!(pt(7.0), Some(Sep::BFirst));
+        assert_eq!(pt(1.5), Some(Sep::Either));
+        // Overlapping boxes: no answer from the boxes.
+        let c = cube("c", Vec3::new(0.5, 0.5, 0.5), 1.0);
+        assert_eq!(aabb_test(&a, &c, Source::Direction(Vec3::X)), None);
     }
 
     fn tetra(name: &str, pts: [Vec3; 4]) -> Polyhedron {
