@@ -756,10 +756,8 @@ struct LightWork {
     poly3: Vec<PVert>,
     tmp: Vec<PVert>,
     found: Vec<FoundShadow>,
-    /// Scratch of the covered-before-clipping test, and for each of the
-    /// receiver's faces the place (in the run's shadows) of the shadow
-    /// that last covered one there.
-    uv: Vec<(f64, f64)>,
+    /// For each of the receiver's faces the place (in the run's shadows)
+    /// of the shadow that last covered one there.
     last_cover: Vec<u32>,
     /// For each of the run's shadows so far, its sides as a coverer (see
     /// [`inward_sides`]): `cover_range[i]` indexes `cover_lines`, or is
@@ -772,9 +770,9 @@ struct LightWork {
 
 /// The map from light space (the coordinates across the light of
 /// `light::light_basis`) through a face's plane, along the light, to the
-/// frame's homogeneous coordinates: affine, `h0 + a ha + b hb`, so that a
-/// point costs six products (the covered-before-clipping test puts four
-/// on a face for every pair that may shadow it).
+/// frame's homogeneous coordinates: affine, `h0 + a ha + b hb`, so that
+/// the covered-before-clipping test can read a side of a shadow on the
+/// face as an affine function of light space ([`inward_sides`]).
 #[derive(Clone, Copy, Debug)]
 struct FaceMap {
     h0: [f64; 3],
@@ -812,13 +810,6 @@ impl FaceMap {
             hb: lin(qb),
         })
     }
-
-    /// The homogeneous frame position of light-space point `(a, b)`.
-    #[inline]
-    fn at(&self, a: f64, b: f64) -> [f64; 3] {
-        let k = |i: usize| self.h0[i] + a * self.ha[i] + b * self.hb[i];
-        [k(0), k(1), k(2)]
-    }
 }
 
 impl LightWork {
@@ -831,7 +822,6 @@ impl LightWork {
             poly3: Vec::with_capacity(16),
             tmp: Vec::with_capacity(16),
             found: Vec::new(),
-            uv: Vec::with_capacity(4),
             last_cover: Vec::new(),
             cover_range: Vec::new(),
             cover_lines: Vec::new(),
@@ -862,7 +852,6 @@ impl LightPass<'_> {
         earlier: &[FoundShadow],
         cover_range: &[Option<[u32; 2]>],
         cover_lines: &[[f64; 3]],
-        uv: &mut Vec<(f64, f64)>,
         last: &mut u32,
     ) -> bool {
         let cb = &self.boxes[caster as usize];
@@ -873,7 +862,11 @@ impl LightPass<'_> {
         // The caster's light box across the light, put on the face's plane
         // along the light: a parallelogram there that holds the shadow
         // (and more, off the face: the sides along the face's own edges are
-        // not tested, and the rest holds for the part on the face).
+        // not tested, and the rest holds for the part on the face). Its
+        // corners are inside a side of the shadow with twice the margin
+        // where that side's affine function ([`inward_sides`]) is not
+        // negative at all four corners of the box, which is where its
+        // lowest value over the box is: no corner is projected.
         let Some(map) = map else {
             return false;
         };
@@ -881,35 +874,27 @@ impl LightPass<'_> {
             * (cb.a[1] - cb.a[0])
                 .max(cb.b[1] - cb.b[0])
                 .max(f64::MIN_POSITIVE);
-        uv.clear();
-        for (x, y) in [(0, 0), (1, 0), (1, 1), (0, 1)] {
-            let ax = if x == 0 {
-                cb.a[0] - slack
-            } else {
-                cb.a[1] + slack
-            };
-            let by = if y == 0 {
-                cb.b[0] - slack
-            } else {
-                cb.b[1] + slack
-            };
-            let h = map.at(ax, by);
-            if !h.iter().all(|c| c.is_finite()) || h[2] < self.w_near {
-                return false;
-            }
-            uv.push(project::from_h(h));
+        let (a0, a1, b0, b1) = (
+            cb.a[0] - slack,
+            cb.a[1] + slack,
+            cb.b[0] - slack,
+            cb.b[1] + slack,
+        );
+        if ![a0, a1, b0, b1].iter().all(|x| x.is_finite()) {
+            return false;
         }
-        // The corners inside every side of the shadow not along the face's
-        // own edges, with twice the margin (the parallelogram reaches off
-        // the face: no box to compare). The lines are unit normals already
-        // (to rounding, which the doubled margin absorbs many times over).
-        let m2 = 2.0 * self.margin;
+        let lowest = |c: &[f64; 3]| c[0] + (c[1] * a0).min(c[1] * a1) + (c[2] * b0).min(c[2] * b1);
+        // Every corner in front of the near plane (`w >= w_near`).
+        let w = [map.h0[2], map.ha[2], map.hb[2]];
+        if !(w.iter().all(|x| x.is_finite()) && lowest(&w) >= self.w_near) {
+            return false;
+        }
         let covered_by = |i: usize, s: &ShadowPoly| {
             nearer(s)
                 && cover_range.get(i).copied().flatten().is_some_and(|[a, b]| {
                     cover_lines[a as usize..b as usize]
                         .iter()
-                        .all(|l| uv.iter().all(|&(u, v)| l[0] * u + l[1] * v + l[2] >= m2))
+                        .all(|c| lowest(c) >= 0.0)
                 })
         };
         // The shadow that covered the last one on this face first: one
@@ -1003,7 +988,6 @@ impl LightPass<'_> {
                         &w.found[found_from..],
                         &w.cover_range,
                         &w.cover_lines,
-                        &mut w.uv,
                         &mut w.last_cover[(g - range[0]) as usize],
                     )
                 {
@@ -1042,7 +1026,16 @@ impl LightPass<'_> {
                             let fe = face_edges.unwrap_or(&edges[..]);
                             let face = &fe[vf.edges[0] as usize..vf.edges[1] as usize];
                             let from = w.cover_lines.len() as u32;
-                            let ok = inward_sides(face, &edges[e0 as usize..], &mut w.cover_lines);
+                            let map = w.face_maps[(g - range[0]) as usize].flatten();
+                            let ok = map.is_some_and(|map| {
+                                inward_sides(
+                                    face,
+                                    &edges[e0 as usize..],
+                                    &map,
+                                    2.0 * self.margin,
+                                    &mut w.cover_lines,
+                                )
+                            });
                             let range = ok.then_some([from, w.cover_lines.len() as u32]);
                             if range.is_none() {
                                 w.cover_lines.truncate(from as usize);
@@ -1103,13 +1096,22 @@ impl LightPass<'_> {
     }
 }
 
-/// The sides of the shadow polygon `outer` (its edges), as a coverer in
-/// [`LightPass::covered_before_clipping`]: each side not along the face's
-/// own edges `face` as a unit line `[a, b, c]` positive inside, appended
-/// to `lines`; `false` (it covers nothing) where a side's line is
-/// degenerate or the polygon's centre lies on it. What [`covers`] computes
-/// for every test, once.
-fn inward_sides(face: &[Edge2], outer: &[Edge2], lines: &mut Vec<[f64; 3]>) -> bool {
+/// The sides of the shadow polygon `outer` (its edges) on a face, as a
+/// coverer in [`LightPass::covered_before_clipping`]: for each side not
+/// along the face's own edges `face`, the affine function of light-space
+/// `(a, b)` (through the face's `map`) that is the homogeneous frame point's
+/// distance inside that side less `margin`, times its `w`:
+/// `[c0, ca, cb]`, `c0 + ca a + cb b >= 0` where the point is inside with
+/// the margin (`w > 0`). Appended to `lines`; `false` (it covers nothing)
+/// where a side's line is degenerate, the polygon's centre lies on it, or
+/// a coefficient is not finite.
+fn inward_sides(
+    face: &[Edge2],
+    outer: &[Edge2],
+    map: &FaceMap,
+    margin: f64,
+    lines: &mut Vec<[f64; 3]>,
+) -> bool {
     let n = outer.len() as f64;
     let (su, sv) = outer
         .iter()
@@ -1129,7 +1131,13 @@ fn inward_sides(face: &[Edge2], outer: &[Edge2], lines: &mut Vec<[f64; 3]>) -> b
             return false;
         }
         let k = side / norm;
-        lines.push([l.a * k, l.b * k, l.c * k]);
+        let (a, b, c) = (l.a * k, l.b * k, l.c * k - margin);
+        let at = |h: &[f64; 3]| a * h[0] + b * h[1] + c * h[2];
+        let coef = [at(&map.h0), at(&map.ha), at(&map.hb)];
+        if !coef.iter().all(|x| x.is_finite()) {
+            return false;
+        }
+        lines.push(coef);
     }
     true
 }
