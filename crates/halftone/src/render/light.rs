@@ -280,19 +280,19 @@ pub(crate) fn may_shadow(caster: &LightBox, receiver: &LightBox) -> bool {
 /// of building a grid (cheaper for small scenes).
 const ALL_PAIRS_MAX: usize = 64;
 
-/// Puts each receiver's casters (`run`, one receiver's pairs) in order of
-/// `rank` (distinct ranks, `by_rank` its inverse; `None`: the casters' own
-/// indices).
-fn order_casters(run: &mut [(u32, u32)], rank: Option<(&[u32], &[u32])>) {
+/// Puts one receiver's casters in order of `rank` (distinct ranks,
+/// `by_rank` its inverse; `None`: of their own indices): plain integers
+/// sorted (a run of pairs sorted by a key cost four times as much).
+fn order_casters(casters: &mut [u32], rank: Option<(&[u32], &[u32])>) {
     match rank {
-        None => run.sort_unstable_by_key(|q| q.0),
+        None => casters.sort_unstable(),
         Some((rank, by_rank)) => {
-            for q in run.iter_mut() {
-                q.0 = rank[q.0 as usize];
+            for c in casters.iter_mut() {
+                *c = rank[*c as usize];
             }
-            run.sort_unstable_by_key(|q| q.0);
-            for q in run.iter_mut() {
-                q.0 = by_rank[q.0 as usize];
+            casters.sort_unstable();
+            for c in casters.iter_mut() {
+                *c = by_rank[*c as usize];
             }
         }
     }
@@ -467,9 +467,14 @@ impl<'b> PairGrid<'b> {
     /// is the corner's); rows alike. So `j`'s first cell tries all its
     /// boxes, a cell further along a row those that begin in its column,
     /// and so on: the parts the cell lists are kept in.
-    pub(crate) fn receiver_pairs(&self, j: usize, pairs: &mut Vec<(u32, u32)>) {
+    pub(crate) fn receiver_pairs(
+        &self,
+        j: usize,
+        pairs: &mut Vec<(u32, u32)>,
+        casters: &mut Vec<u32>,
+    ) {
         let bj = &self.boxes[j];
-        let start = pairs.len();
+        casters.clear();
         let ([i0, i1], [j0, j1]) = self.cells(bj);
         for cj in j0..=j1 {
             for ci in i0..=i1 {
@@ -484,15 +489,13 @@ impl<'b> PairGrid<'b> {
                 };
                 for &i in &self.items[self.count[lo] as usize..self.count[hi] as usize] {
                     if i as usize != j && may_shadow(&self.boxes[i as usize], bj) {
-                        pairs.push((i, j as u32));
+                        casters.push(i);
                     }
                 }
             }
         }
-        order_casters(
-            &mut pairs[start..],
-            self.rank.as_ref().map(|(r, b)| (*r, b.as_slice())),
-        );
+        order_casters(casters, self.rank.as_ref().map(|(r, b)| (*r, b.as_slice())));
+        pairs.extend(casters.iter().map(|&i| (i, j as u32)));
     }
 }
 
@@ -510,7 +513,7 @@ pub(crate) fn candidate_pairs(
     // Usually a few pairs per polyhedron.
     let mut pairs = Vec::with_capacity(4 * boxes.len());
     for j in (0..boxes.len()).filter(|&j| wanted[j]) {
-        grid.receiver_pairs(j, &mut pairs);
+        grid.receiver_pairs(j, &mut pairs, &mut Vec::new());
     }
     pairs
 }

@@ -504,8 +504,9 @@ impl<'m> Renderer<'m> {
         let find = |range: &[u32]| {
             // Usually a few pairs per polyhedron.
             let mut pairs = Vec::with_capacity(4 * range.len());
+            let mut casters = Vec::new();
             for &j in range {
-                grid.receiver_pairs(j as usize, &mut pairs);
+                grid.receiver_pairs(j as usize, &mut pairs, &mut casters);
             }
             pairs
         };
