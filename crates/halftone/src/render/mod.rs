@@ -150,9 +150,11 @@ impl<'m> Renderer<'m> {
     }
 
     /// [`Renderer::for_scan`] with the light pass on up to `threads`
-    /// threads where it is heavy (at least [`LIGHT_PARALLEL_MIN_PAIRS`]
-    /// candidate pairs, [`LIGHT_PARALLEL_MIN_PAIRS_PER_RECEIVER`] a
-    /// receiver): the same renderer, edge for edge.
+    /// threads where it is heavy: its candidate pairs from
+    /// [`PAIRS_PARALLEL_MIN_POLYHEDRA`] polyhedra, its shadows from
+    /// [`LIGHT_PARALLEL_MIN_PAIRS`] candidate pairs and
+    /// [`LIGHT_PARALLEL_MIN_PAIRS_PER_RECEIVER`] a receiver. The same
+    /// renderer, edge for edge.
     pub fn for_scan_threads(model: &'m Model, view: &View, threads: usize) -> Renderer<'m> {
         Renderer::build(model, view, true, true, LightThreads::where_heavy(threads))
     }
