@@ -762,13 +762,24 @@ struct LightWork {
     /// For each of the receiver's faces the place (in the run's shadows)
     /// of the shadow that last covered one there.
     last_cover: Vec<u32>,
-    /// For each of the run's shadows so far, its sides as a coverer (see
-    /// [`inward_sides`]): `cover_range[i]` indexes `cover_lines`, or is
-    /// `None` where it cannot cover.
-    cover_range: Vec<Option<[u32; 2]>>,
+    /// Each of the run's shadows so far as a coverer (in the order of
+    /// `found`), its sides in `cover_lines`.
+    coverers: Vec<Coverer>,
     cover_lines: Vec<[f64; 3]>,
     /// The run's kept shadow edges, laid out again.
     kept_edges: Vec<Edge2>,
+}
+
+/// A shadow found in a receiver's run, as [`LightPass::covered_before_clipping`]
+/// reads it: its face, the far end of its caster's light box along the
+/// light (`d[1]`: the caster lies wholly nearer the face than a caster
+/// whose box begins beyond it), and its sides in the work's
+/// `cover_lines` (`None`: it covers nothing).
+#[derive(Clone, Copy, Debug)]
+struct Coverer {
+    face: u32,
+    far: f64,
+    sides: Option<[u32; 2]>,
 }
 
 /// The map from light space (the coordinates across the light of
@@ -826,7 +837,7 @@ impl LightWork {
             tmp: Vec::with_capacity(16),
             found: Vec::new(),
             last_cover: Vec::new(),
-            cover_range: Vec::new(),
+            coverers: Vec::new(),
             cover_lines: Vec::new(),
             kept_edges: Vec::new(),
         }
@@ -852,14 +863,13 @@ impl LightPass<'_> {
         caster: u32,
         g: u32,
         map: Option<&FaceMap>,
-        earlier: &[FoundShadow],
-        cover_range: &[Option<[u32; 2]>],
+        earlier: &[Coverer],
         cover_lines: &[[f64; 3]],
         last: &mut u32,
     ) -> bool {
         let cb = &self.boxes[caster as usize];
-        let nearer = |s: &ShadowPoly| self.boxes[s.caster as usize].d[1] < cb.d[0];
-        if !earlier.iter().any(|(h, s)| *h == g && nearer(s)) {
+        let near = cb.d[0];
+        if !earlier.iter().any(|c| c.face == g && c.far < near) {
             return false;
         }
         // The caster's light box across the light, put on the face's plane
@@ -892,26 +902,21 @@ impl LightPass<'_> {
         if !(w.iter().all(|x| x.is_finite()) && lowest(&w) >= self.w_near) {
             return false;
         }
-        let covered_by = |i: usize, s: &ShadowPoly| {
-            nearer(s)
-                && cover_range.get(i).copied().flatten().is_some_and(|[a, b]| {
+        let covered_by = |c: &Coverer| {
+            c.face == g
+                && c.far < near
+                && c.sides.is_some_and(|[a, b]| {
                     cover_lines[a as usize..b as usize]
                         .iter()
-                        .all(|c| lowest(c) >= 0.0)
+                        .all(|l| lowest(l) >= 0.0)
                 })
         };
         // The shadow that covered the last one on this face first: one
         // near caster's shadow usually covers many.
-        if let Some(&(h, s)) = earlier.get(*last as usize) {
-            if h == g && covered_by(*last as usize, &s) {
-                return true;
-            }
+        if earlier.get(*last as usize).is_some_and(covered_by) {
+            return true;
         }
-        match earlier
-            .iter()
-            .enumerate()
-            .position(|(i, (h, s))| *h == g && covered_by(i, s))
-        {
+        match earlier.iter().position(covered_by) {
             Some(i) => {
                 *last = i as u32;
                 true
@@ -953,7 +958,7 @@ impl LightPass<'_> {
                 w.lit.push((g, fb));
             }
         }
-        w.cover_range.clear();
+        w.coverers.clear();
         w.cover_lines.clear();
         w.face_maps.clear();
         w.face_maps
@@ -988,8 +993,7 @@ impl LightPass<'_> {
                         w.face_maps[(g - range[0]) as usize]
                             .get_or_insert_with(|| FaceMap::new(self.view, self.basis, l, f))
                             .as_ref(),
-                        &w.found[found_from..],
-                        &w.cover_range,
+                        &w.coverers,
                         &w.cover_lines,
                         &mut w.last_cover[(g - range[0]) as usize],
                     )
@@ -1039,11 +1043,15 @@ impl LightPass<'_> {
                                     &mut w.cover_lines,
                                 )
                             });
-                            let range = ok.then_some([from, w.cover_lines.len() as u32]);
-                            if range.is_none() {
+                            let sides = ok.then_some([from, w.cover_lines.len() as u32]);
+                            if sides.is_none() {
                                 w.cover_lines.truncate(from as usize);
                             }
-                            w.cover_range.push(range);
+                            w.coverers.push(Coverer {
+                                face: g,
+                                far: self.boxes[caster as usize].d[1],
+                                sides,
+                            });
                         }
                         w.found.push((
                             g,
