@@ -750,24 +750,29 @@ struct LightPass<'a> {
 struct LightWork {
     volumes: Vec<Option<light::ShadowVolume>>,
     cos: Vec<f64>,
-    /// The receiver's lit faces (index in `Renderer::faces`) and their
-    /// light boxes.
-    lit: Vec<(u32, light::LightBox)>,
-    /// For each of the receiver's faces, once needed, the map from light
-    /// space to the frame through its plane (`None`: facing away).
-    face_maps: Vec<Option<Option<FaceMap>>>,
+    /// The receiver's lit faces.
+    lit: Vec<LitFace>,
     poly3: Vec<PVert>,
     tmp: Vec<PVert>,
     found: Vec<FoundShadow>,
-    /// For each of the receiver's faces the place (in the run's shadows)
-    /// of the shadow that last covered one there.
-    last_cover: Vec<u32>,
     /// Each of the run's shadows so far as a coverer (in the order of
     /// `found`), its sides in `cover_lines`.
     coverers: Vec<Coverer>,
     cover_lines: Vec<[f64; 3]>,
     /// The run's kept shadow edges, laid out again.
     kept_edges: Vec<Edge2>,
+}
+
+/// A lit face of the receiver of a run: its index in `Renderer::faces`,
+/// its light box, when scanning its map from light space
+/// ([`FaceMap`], `None`: facing away or not scanning), and the place (in
+/// the run's shadows) of the shadow that last covered one there.
+#[derive(Clone, Copy, Debug)]
+struct LitFace {
+    g: u32,
+    bounds: light::LightBox,
+    map: Option<FaceMap>,
+    last_cover: u32,
 }
 
 /// A shadow found in a receiver's run, as [`LightPass::covered_before_clipping`]
@@ -832,11 +837,9 @@ impl LightWork {
             volumes: vec![None; polyhedra],
             cos: Vec::new(),
             lit: Vec::new(),
-            face_maps: Vec::new(),
             poly3: Vec::with_capacity(16),
             tmp: Vec::with_capacity(16),
             found: Vec::new(),
-            last_cover: Vec::new(),
             coverers: Vec::new(),
             cover_lines: Vec::new(),
             kept_edges: Vec::new(),
@@ -943,29 +946,6 @@ impl LightPass<'_> {
         let found_from = w.found.len();
         let edges_from = edges.len();
         let receiver_faces = self.face_range[receiver_pairs[0].1 as usize];
-        // The receiver's lit faces, with their light boxes.
-        let p = &polys[receiver_pairs[0].1 as usize];
-        w.lit.clear();
-        for g in receiver_faces[0]..receiver_faces[1] {
-            let vf = &self.faces[g as usize];
-            if matches!(vf.light, Light::Lit { .. }) {
-                let f = &p.faces[vf.face as usize];
-                let fb = light::light_box(
-                    f.vertices.iter().map(|&i| p.vertices[i as usize]),
-                    self.basis,
-                    l,
-                );
-                w.lit.push((g, fb));
-            }
-        }
-        w.coverers.clear();
-        w.cover_lines.clear();
-        w.face_maps.clear();
-        w.face_maps
-            .resize((receiver_faces[1] - receiver_faces[0]) as usize, None);
-        w.last_cover.clear();
-        w.last_cover
-            .resize((receiver_faces[1] - receiver_faces[0]) as usize, u32::MAX);
         // Scanning only, the casters nearest the receiver go first (the
         // pairs come so: `Renderer::face_shadows`), and a shadow that one
         // of theirs already covers is not clipped at all
@@ -973,13 +953,35 @@ impl LightPass<'_> {
         // drop anyway. The kept shadows' edges are laid out in the order
         // of caster index at the end, as if done in it.
         let skip_covered = self.compact && self.drop_covered;
-        let range = receiver_faces;
+        // The receiver's lit faces, with their light boxes (and maps).
+        let p = &polys[receiver_pairs[0].1 as usize];
+        w.lit.clear();
+        for g in receiver_faces[0]..receiver_faces[1] {
+            let vf = &self.faces[g as usize];
+            if matches!(vf.light, Light::Lit { .. }) {
+                let f = &p.faces[vf.face as usize];
+                w.lit.push(LitFace {
+                    g,
+                    bounds: light::light_box(
+                        f.vertices.iter().map(|&i| p.vertices[i as usize]),
+                        self.basis,
+                        l,
+                    ),
+                    map: skip_covered
+                        .then(|| FaceMap::new(self.view, self.basis, l, f))
+                        .flatten(),
+                    last_cover: u32::MAX,
+                });
+            }
+        }
+        w.coverers.clear();
+        w.cover_lines.clear();
         for &(caster, _) in receiver_pairs {
             let c = &polys[caster as usize];
             let cb = &self.boxes[caster as usize];
             for k in 0..w.lit.len() {
-                let (g, fb) = w.lit[k];
-                if !light::may_shadow(cb, &fb) {
+                let LitFace { g, bounds, map, .. } = w.lit[k];
+                if !light::may_shadow(cb, &bounds) {
                     continue;
                 }
                 let vf = self.faces[g as usize];
@@ -990,12 +992,10 @@ impl LightPass<'_> {
                     && self.covered_before_clipping(
                         caster,
                         g,
-                        w.face_maps[(g - range[0]) as usize]
-                            .get_or_insert_with(|| FaceMap::new(self.view, self.basis, l, f))
-                            .as_ref(),
+                        map.as_ref(),
                         &w.coverers,
                         &w.cover_lines,
-                        &mut w.last_cover[(g - range[0]) as usize],
+                        &mut w.lit[k].last_cover,
                     )
                 {
                     continue;
@@ -1033,7 +1033,6 @@ impl LightPass<'_> {
                             let fe = face_edges.unwrap_or(&edges[..]);
                             let face = &fe[vf.edges[0] as usize..vf.edges[1] as usize];
                             let from = w.cover_lines.len() as u32;
-                            let map = w.face_maps[(g - range[0]) as usize].flatten();
                             let ok = map.is_some_and(|map| {
                                 inward_sides(
                                     face,
@@ -1049,7 +1048,7 @@ impl LightPass<'_> {
                             }
                             w.coverers.push(Coverer {
                                 face: g,
-                                far: self.boxes[caster as usize].d[1],
+                                far: cb.d[1],
                                 sides,
                             });
                         }
