@@ -276,8 +276,8 @@ pub(crate) fn may_shadow(caster: &LightBox, receiver: &LightBox) -> bool {
         && caster.d[1] > receiver.d[0]
 }
 
-/// Up to this many polyhedra, [`candidate_pairs`] tries every pair instead
-/// of building a grid (cheaper for small scenes).
+/// Up to this many polyhedra, [`PairGrid`] is one cell: every pair is
+/// tried (cheaper for small scenes than building a grid).
 const ALL_PAIRS_MAX: usize = 64;
 
 /// Puts one receiver's casters in order of `rank` (distinct ranks,
@@ -309,8 +309,9 @@ fn order_casters(casters: &mut [u32], rank: Option<(&[u32], &[u32])>) {
 /// whole print), and ranges of receivers can go to different threads.
 pub(crate) struct PairGrid<'b> {
     boxes: &'b [LightBox],
-    /// The casters' ranks (distinct) and their inverse, if ranked.
-    rank: Option<(&'b [u32], Vec<u32>)>,
+    /// The casters' ranks and their order (`by_rank[rank[c]] == c`), if
+    /// ranked.
+    rank: Option<(Vec<u32>, Vec<u32>)>,
     x0: f64,
     y0: f64,
     cell_a: f64,
@@ -324,14 +325,14 @@ pub(crate) struct PairGrid<'b> {
 }
 
 impl<'b> PairGrid<'b> {
-    /// The grid of `boxes`; each receiver's casters will come in order of
-    /// `rank` (distinct ranks, one a polyhedron; `None`: of index).
-    pub(crate) fn new(boxes: &'b [LightBox], rank: Option<&'b [u32]>) -> PairGrid<'b> {
+    /// The grid of `boxes`; each receiver's casters will come in the order
+    /// `by_rank` (every polyhedron once; `None`: of index).
+    pub(crate) fn new(boxes: &'b [LightBox], by_rank: Option<Vec<u32>>) -> PairGrid<'b> {
         let n = boxes.len().max(1);
-        let rank = rank.map(|rank| {
-            let mut by_rank = vec![0u32; rank.len()];
-            for (c, &r) in rank.iter().enumerate() {
-                by_rank[r as usize] = c as u32;
+        let rank = by_rank.map(|by_rank| {
+            let mut rank = vec![0u32; by_rank.len()];
+            for (r, &c) in by_rank.iter().enumerate() {
+                rank[c as usize] = r as u32;
             }
             (rank, by_rank)
         });
@@ -494,22 +495,27 @@ impl<'b> PairGrid<'b> {
                 }
             }
         }
-        order_casters(casters, self.rank.as_ref().map(|(r, b)| (*r, b.as_slice())));
+        order_casters(
+            casters,
+            self.rank
+                .as_ref()
+                .map(|(r, b)| (r.as_slice(), b.as_slice())),
+        );
         pairs.extend(casters.iter().map(|&i| (i, j as u32)));
     }
 }
 
 /// All ordered pairs `(caster, receiver)` whose light boxes allow a shadow
 /// on a receiver `j` with `wanted[j]`, as the light pass finds them:
-/// grouped by receiver (in index order), each receiver's casters in order
-/// of `rank` (see [`PairGrid::new`]).
+/// grouped by receiver (in index order), each receiver's casters in the
+/// order `by_rank` (see [`PairGrid::new`]).
 #[cfg(test)]
 pub(crate) fn candidate_pairs(
     boxes: &[LightBox],
     wanted: &[bool],
-    rank: Option<&[u32]>,
+    by_rank: Option<Vec<u32>>,
 ) -> Vec<(u32, u32)> {
-    let grid = PairGrid::new(boxes, rank);
+    let grid = PairGrid::new(boxes, by_rank);
     // Usually a few pairs per polyhedron.
     let mut pairs = Vec::with_capacity(4 * boxes.len());
     for j in (0..boxes.len()).filter(|&j| wanted[j]) {
@@ -586,17 +592,17 @@ mod tests {
         // By receiver, then caster index.
         want.sort_by_key(|&(c, p)| (p, c));
         assert_eq!(candidate_pairs(boxes, &wanted, None), want);
-        // By receiver, then a rank: a seeded permutation.
+        // By receiver, then an order of the casters: a seeded permutation.
         let n = boxes.len();
-        let mut rank: Vec<u32> = (0..n as u32).collect();
+        let mut order: Vec<u32> = (0..n as u32).collect();
         let mut seed = n as u64;
         for k in (1..n).rev() {
             seed = seed
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
-            rank.swap(k, ((seed >> 33) % (k as u64 + 1)) as usize);
+            order.swap(k, ((seed >> 33) % (k as u64 + 1)) as usize);
         }
-        want.sort_by_key(|&(c, p)| (p, rank[c as usize]));
-        assert_eq!(candidate_pairs(boxes, &wanted, Some(&rank)), want);
+        want.sort_by_key(|&(c, p)| (p, order.iter().position(|&x| x == c)));
+        assert_eq!(candidate_pairs(boxes, &wanted, Some(order)), want);
     }
 }

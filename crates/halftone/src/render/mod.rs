@@ -474,27 +474,24 @@ impl<'m> Renderer<'m> {
             .iter()
             .map(|p| light::light_box(p.vertices.iter().copied(), basis, l))
             .collect();
-        // Scanning only, each receiver's casters nearest the light first
-        // (see `LightPass::run`), else by index.
+        // Scanning only, each receiver's casters nearest the receiver
+        // first (by the low end of their light boxes along the light: see
+        // `LightPass::run`), else by index.
         let nearest_first = compact && drop_covered;
-        let rank = nearest_first.then(|| {
+        let by_distance = nearest_first.then(|| {
             let mut by_distance: Vec<u32> = (0..polys.len() as u32).collect();
             by_distance.sort_unstable_by(|&x, &y| {
                 boxes[x as usize].d[0]
                     .total_cmp(&boxes[y as usize].d[0])
                     .then(x.cmp(&y))
             });
-            let mut rank = vec![0u32; polys.len()];
-            for (r, &c) in by_distance.iter().enumerate() {
-                rank[c as usize] = r as u32;
-            }
-            rank
+            by_distance
         });
         // The pairs, receiver by receiver: on up to `threads` threads for
         // a large scene, each finding those of a contiguous range of the
         // receivers (so that their lists, one after the other, are the
         // serial list).
-        let grid = light::PairGrid::new(&boxes, rank.as_deref());
+        let grid = light::PairGrid::new(&boxes, by_distance);
         let receivers: Vec<u32> = (0..polys.len() as u32)
             .filter(|&j| wanted[j as usize])
             .collect();
@@ -531,7 +528,6 @@ impl<'m> Renderer<'m> {
             vec![find(&receivers)]
         };
         drop(grid);
-        drop(rank);
         drop(receivers);
         let pair_count: usize = chunks.iter().map(Vec::len).sum();
         // One run of pairs a receiver (the pairs come grouped by receiver).
