@@ -519,10 +519,7 @@ impl<'m> Renderer<'m> {
                         scope.spawn(move || find(range))
                     })
                     .collect();
-                handles
-                    .into_iter()
-                    .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-                    .collect()
+                handles.into_iter().map(joined).collect()
             })
         } else {
             vec![find(&receivers)]
@@ -622,10 +619,7 @@ impl<'m> Renderer<'m> {
                             })
                         })
                         .collect();
-                    handles
-                        .into_iter()
-                        .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-                        .collect()
+                    handles.into_iter().flat_map(joined).collect()
                 });
             parts.sort_unstable_by_key(|p| p.0);
             // The pairs are done with: freed before the parts are copied,
@@ -670,6 +664,11 @@ impl<'m> Renderer<'m> {
         }
         self.shadows = found.into_iter().map(|(_, s)| s).collect();
     }
+}
+
+/// A scoped thread's result, its panic passed on as it was.
+pub(super) fn joined<T>(h: std::thread::ScopedJoinHandle<'_, T>) -> T {
+    h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
 }
 
 /// The light pass on more than one thread only from this many candidate
@@ -1102,6 +1101,16 @@ impl LightPass<'_> {
     }
 }
 
+/// The mean of a convex frame polygon's vertices (its edges' starts):
+/// inside it, to tell each side's inner half-plane.
+fn centre(edges: &[Edge2]) -> (f64, f64) {
+    let n = edges.len() as f64;
+    let (su, sv) = edges
+        .iter()
+        .fold((0.0, 0.0), |(u, v), e| (u + e.u0, v + e.v0));
+    (su / n, sv / n)
+}
+
 /// The sides of the shadow polygon `outer` (its edges) on a face, as a
 /// coverer in [`LightPass::covered_before_clipping`]: for each side not
 /// along the face's own edges `face`, the affine function of light-space
@@ -1118,11 +1127,7 @@ fn inward_sides(
     margin: f64,
     lines: &mut Vec<[f64; 3]>,
 ) -> bool {
-    let n = outer.len() as f64;
-    let (su, sv) = outer
-        .iter()
-        .fold((0.0, 0.0), |(u, v), e| (u + e.u0, v + e.v0));
-    let (cu, cv) = (su / n, sv / n);
+    let (cu, cv) = centre(outer);
     for e in outer {
         let l = e.line;
         if face.iter().any(|f| f.line == l) {
@@ -1172,10 +1177,7 @@ fn covers(
         return false;
     }
     let oe = &edges[outer.edges[0] as usize..outer.edges[1] as usize];
-    // The outer polygon's centre: inside it, as it is convex.
-    let n = oe.len() as f64;
-    let (su, sv) = oe.iter().fold((0.0, 0.0), |(u, v), e| (u + e.u0, v + e.v0));
-    let (cu, cv) = (su / n, sv / n);
+    let (cu, cv) = centre(oe);
     oe.iter().all(|e| {
         let l = e.line;
         if face.iter().any(|f| f.line == l) {

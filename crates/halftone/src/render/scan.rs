@@ -583,10 +583,7 @@ impl Renderer<'_> {
                         scope.spawn(move || scan_part(part, c * chunk))
                     })
                     .collect();
-                handles
-                    .into_iter()
-                    .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-                    .collect()
+                handles.into_iter().map(super::joined).collect()
             })
         };
         let total: usize = parts.iter().map(|p| p.0.len()).sum();
