@@ -183,7 +183,8 @@ pub enum Sign {
 }
 
 impl Sign {
-    fn of(x: f64) -> Sign {
+    /// The sign of `x`; `Zero` for a zero of either sign and for NaN.
+    pub(crate) fn of(x: f64) -> Sign {
         if x > 0.0 {
             Sign::Positive
         } else if x < 0.0 {

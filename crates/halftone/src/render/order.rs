@@ -89,14 +89,10 @@ fn aabb_test(a: &Polyhedron, b: &Polyhedron, src: Source) -> Option<Sep> {
     // neither (NaN: along the gap, either will do) any separating gap.
     let from = match src {
         Source::Point(e) => axes(e),
-        Source::Direction(l) => axes(l).map(|c| {
-            if c > 0.0 {
-                f64::NEG_INFINITY
-            } else if c < 0.0 {
-                f64::INFINITY
-            } else {
-                f64::NAN
-            }
+        Source::Direction(l) => axes(l).map(|c| match Sign::of(c) {
+            Sign::Positive => f64::NEG_INFINITY,
+            Sign::Negative => f64::INFINITY,
+            Sign::Zero => f64::NAN,
         }),
     };
     let mut either = false;
@@ -138,16 +134,11 @@ fn face_test(a: &Polyhedron, b: &Polyhedron, src: Source) -> Option<Sep> {
                 Sign::Positive => Sep::BFirst,
                 Sign::Zero => Sep::Either,
             },
-            Source::Direction(l) => {
-                let c = f.plane.normal.dot(l);
-                if c > 0.0 {
-                    Sep::AFirst
-                } else if c < 0.0 {
-                    Sep::BFirst
-                } else {
-                    Sep::Either
-                }
-            }
+            Source::Direction(l) => match Sign::of(f.plane.normal.dot(l)) {
+                Sign::Positive => Sep::AFirst,
+                Sign::Negative => Sep::BFirst,
+                Sign::Zero => Sep::Either,
+            },
         });
     }
     None
