@@ -80,3 +80,40 @@ fn random_scenes_match_the_reference_cell_for_cell() {
         compare(&model, Frame::PRINTER, 20, &format!("seed {seed}"));
     }
 }
+
+/// The exact mesh of the 1 k forest (`fixtures/scale/forest-1k.scene`)
+/// against the ray caster's stratified average over the cells where the
+/// sweep once missed a ground shadow's edge: a shadow edge that crossed
+/// into a region from beside it was checked only while the region's sides
+/// spanned it, and the four cells came out up to 0.021 too light. The
+/// average's error over 48 x 48 samples of a cell is well under 5e-3.
+#[test]
+fn forest_cells_agree_with_the_ray_caster() {
+    let path = format!(
+        "{}/../../fixtures/scale/forest-1k.scene",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let scene = halftone::parse_file(std::path::Path::new(&path)).unwrap();
+    let frame = Frame::PRINTER;
+    let model = halftone::resolve(&scene, &ResolveOptions { frame, tones: 20 }).unwrap();
+    let view = View::new(&model.camera, frame);
+    let mesh = lineprinter::darkness_mesh_trapezoids(&halftone::render_trapezoids(&model, &view));
+    let n = 48;
+    for i in [9527usize, 9528, 9529, 9663] {
+        let (col, row) = (i % mesh.columns as usize, i / mesh.columns as usize);
+        let mut sum = 0.0;
+        for j in 0..n {
+            for k in 0..n {
+                let u = col as f64 + (k as f64 + 0.5) / n as f64;
+                let v = row as f64 + (j as f64 + 0.5) / n as f64;
+                sum += halftone::raycast::sample(&model, &view, u, v).darkness;
+            }
+        }
+        let want = sum / (n * n) as f64;
+        let got = mesh.cells[i];
+        assert!(
+            (got - want).abs() < 5e-3,
+            "cell ({col}, {row}): exact {got}, ray caster {want}"
+        );
+    }
+}

@@ -198,6 +198,12 @@ pub(super) struct Sweep<'r, 'm> {
     /// The finished regions.
     pub(super) pieces: Vec<Piece>,
     extra: usize,
+    /// The `u` extent of the regions the last rescan changed (its window
+    /// and a neighbour each side), on its middle line.
+    scanned: (f64, f64),
+    /// The `v` of the crossings of ground shadow edges with the frame's
+    /// sides, in order.
+    frame_cuts: Vec<f64>,
 }
 
 impl<'r, 'm> Sweep<'r, 'm> {
@@ -321,7 +327,36 @@ impl<'r, 'm> Sweep<'r, 'm> {
             watchers: vec![Vec::new(); r.edges.len() + 1],
             pieces: Vec::with_capacity(ends.len()),
             extra: 0,
+            scanned: (0.0, w),
+            frame_cuts: Vec::new(),
         };
+        // The ground's shadow edges that cross the frame's sides (which
+        // never change) there: queued once, so that a band ends where one
+        // comes in or goes out.
+        if s.ground_lit {
+            for (k, o) in s.owner.iter().enumerate() {
+                if !matches!(o, Owner::Ground(_)) {
+                    continue;
+                }
+                let f = s.forms[k];
+                let (a, b) = s.range[k];
+                for (side, u) in [(NO_EDGE, 0.0), (RIGHT, w)] {
+                    if !(f.lo < u && f.hi > u && f.slope != 0.0) {
+                        continue;
+                    }
+                    let v = (u - f.at0) / f.slope;
+                    if v > a.max(0.0) && v < b.min(h) && s.queued.insert((k as u32, side)) {
+                        s.frame_cuts.push(v);
+                        s.queue.push(Reverse(Pending {
+                            v,
+                            e: k as u32,
+                            side,
+                        }));
+                    }
+                }
+            }
+        }
+        s.frame_cuts.sort_unstable_by(f64::total_cmp);
         // Edges crossing the first band start at its top.
         for (k, &(a, b)) in s.range.iter().enumerate() {
             if a <= 0.0 && b > 0.0 {
@@ -538,24 +573,8 @@ impl<'r, 'm> Sweep<'r, 'm> {
             }
         };
         match (c.face, c.surface) {
-            (NO_FACE, Surface::Ground) => {
-                // The ground's shadows whose `u` range meets (lo, hi) on
-                // the line, from the scan's grid.
-                if !self.ground_lit {
-                    return;
-                }
-                let mut list = std::mem::take(&mut self.ground_list);
-                if let Some(grid) = self.scan.ground_grid.as_mut() {
-                    grid.query(lo, hi, v, &mut list);
-                }
-                for &gi in &list {
-                    let s = &r.ground_shadows[gi as usize];
-                    if v >= s.vmin && v <= s.vmax && s.umax >= lo && s.umin <= hi {
-                        edges_at(s.edges, &mut self.content);
-                    }
-                }
-                self.ground_list = list;
-            }
+            // The ground's shadows: their edges in the window are all
+            // checked (`Sweep::ground_edges`).
             (NO_FACE, _) => {}
             (g, _) => {
                 let f = &r.faces[g as usize];
@@ -567,6 +586,39 @@ impl<'r, 'm> Sweep<'r, 'm> {
                 }
             }
         }
+    }
+
+    /// The edges of the ground's shadows that lie in `(lo, hi)` on the
+    /// line `v`, into `bracket`: after a rescan of that window, each is
+    /// checked against the sides around it, whatever region it lies in
+    /// (lit ground, ground in another shadow, behind a face). Those outside
+    /// the frame come in across its sides at queued crossings
+    /// ([`Sweep::new`]).
+    fn ground_edges(&mut self, v: f64, (lo, hi): (f64, f64)) {
+        if !self.ground_lit {
+            return;
+        }
+        let r = self.r;
+        let (lo, hi) = (lo - self.tol, hi + self.tol);
+        let mut list = std::mem::take(&mut self.ground_list);
+        if let Some(grid) = self.scan.ground_grid.as_mut() {
+            grid.query(lo, hi, v, &mut list);
+        }
+        for &gi in &list {
+            let s = &r.ground_shadows[gi as usize];
+            if v < s.vmin || v > s.vmax || s.umax < lo || s.umin > hi {
+                continue;
+            }
+            let es = &r.edges[s.edges[0] as usize..s.edges[1] as usize];
+            if let Some((x0, i0, x1, i1)) = interval(es, v) {
+                for (x, i) in [(x0, i0), (x1, i1)] {
+                    if x >= lo && x <= hi {
+                        self.bracket.push(s.edges[0] + i as u32);
+                    }
+                }
+            }
+        }
+        self.ground_list = list;
     }
 
     /// The checks of the regions `lo..hi` (new in the band from `top`,
@@ -973,6 +1025,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
         }
         self.cells.splice(a..b, new.iter().copied());
         self.window = new;
+        self.scanned = (self.u(self.side(a), m), self.u(self.side(a + len), m));
         (a, a + len, m)
     }
 
@@ -1010,6 +1063,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
     fn rebuild(&mut self, top: f64, mut bottom: f64, window: (f64, f64), full: bool) {
         loop {
             let (a, b, m) = self.rescan(top, bottom, window, full);
+            self.ground_edges(m, self.scanned);
             // The edges that waited on a side that is gone look again
             // (kept through a retry: checking them again does no harm).
             self.orphans();
@@ -1159,6 +1213,13 @@ impl<'r, 'm> Sweep<'r, 'm> {
                     _ => merged.push((lo, hi)),
                 }
             }
+            // The band ends at the next vertex, or where a ground shadow's
+            // edge crosses a frame side before it.
+            let fc = self.frame_cuts.partition_point(|&v| v <= bottom + self.tol);
+            let band_bottom = match self.frame_cuts.get(fc) {
+                Some(&v) if v < band_bottom => v,
+                _ => band_bottom,
+            };
             let m = bottom + (band_bottom - bottom) / 2.0;
             if merged.is_empty() {
                 self.check_new(0, 0, bottom, m);
