@@ -132,6 +132,10 @@ pub(super) struct Cell {
     pub(super) darkness: f64,
     pub(super) face: u32,
     pub(super) born: f64,
+    /// The left side's linear form `u = slope v + at0` (kept here: the
+    /// binary searches over the regions read nothing else).
+    slope: f64,
+    at0: f64,
 }
 
 /// A finished region: from `top` to `bottom` between the sides `left` and
@@ -475,10 +479,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
     fn locate(&self, u: f64, v: f64) -> usize {
         // The linear forms: one multiply-add a side (positions within
         // rounding of the edges' own, enough to find a region).
-        self.cells[1..].partition_point(|c| {
-            let f = self.form(c.edge);
-            f.slope * v + f.at0 <= u
-        })
+        self.cells[1..].partition_point(|c| c.slope * v + c.at0 <= u)
     }
 
     /// The index of side `e` on the line `v`, if it is a side.
@@ -952,17 +953,21 @@ impl<'r, 'm> Sweep<'r, 'm> {
             if sp.x1 - sp.x0 <= self.tol && !(self.window.is_empty() && i + 1 == spans) {
                 continue;
             }
+            let edge = if i == 0 {
+                left_side
+            } else {
+                self.scan.out_edges[i]
+            };
+            let f = self.form(edge);
             let c = Cell {
-                edge: if i == 0 {
-                    left_side
-                } else {
-                    self.scan.out_edges[i]
-                },
+                edge,
                 surface: sp.surface,
                 light: sp.light,
                 darkness: sp.darkness,
                 face: self.scan.out_faces[i],
                 born: top,
+                slope: f.slope,
+                at0: f.at0,
             };
             self.push_window(c);
         }
@@ -973,6 +978,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
         if a == 0 {
             if let Some(c) = self.window.first_mut() {
                 c.edge = NO_EDGE;
+                (c.slope, c.at0) = (0.0, 0.0);
             }
         }
         // Regions that go on unchanged (same left side, surface, light and
