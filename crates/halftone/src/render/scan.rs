@@ -552,26 +552,37 @@ impl Renderer<'_> {
     /// the lines in `threads` runs (fewer if there are fewer lines), each
     /// on its own thread, whatever the scene. For tests and benchmarks.
     pub fn scan_split(&self, plan: &ScanPlan, threads: usize) -> Spans {
+        /// The size of the pieces a part after the first hands over.
+        const PART_PIECE: usize = 1 << 15;
         let mut order: Vec<usize> = (0..plan.lines.len()).collect();
         let sorted = plan.lines.windows(2).all(|w| w[0] < w[1]);
         if !sorted {
             order.sort_by(|&a, &b| plan.lines[a].total_cmp(&plan.lines[b]));
         }
         let threads = threads.clamp(1, order.len().max(1));
-        // Each part: its spans and, per line of the part, its range there.
-        let scan_part = |part: &[usize], first: usize| -> (Vec<Span>, Vec<[usize; 2]>) {
+        // Each part: its spans (in pieces of about `chunk` spans, whole
+        // lines each) and, per line of the part, its range there.
+        type Part = (Vec<Vec<Span>>, Vec<[usize; 2]>);
+        let scan_part = |part: &[usize], first: usize, chunk: usize| -> Part {
             let mut s = Scan::new(self, part.len(), false);
             let mut ranges = Vec::with_capacity(part.len());
+            let (mut pieces, mut base) = (Vec::new(), 0);
             for (n, &i) in part.iter().enumerate() {
                 s.stamp = (first + n) as u32;
-                let start = s.out.len();
+                let start = base + s.out.len();
                 s.line(plan.lines[i]);
-                ranges.push([start, s.out.len()]);
+                ranges.push([start, base + s.out.len()]);
+                if s.out.len() >= chunk {
+                    base += s.out.len();
+                    let next = Vec::with_capacity(chunk + chunk / 4);
+                    pieces.push(std::mem::replace(&mut s.out, next));
+                }
             }
-            (s.out, ranges)
+            pieces.push(s.out);
+            (pieces, ranges)
         };
-        let parts: Vec<(Vec<Span>, Vec<[usize; 2]>)> = if threads <= 1 {
-            vec![scan_part(&order, 0)]
+        let parts: Vec<Part> = if threads <= 1 {
+            vec![scan_part(&order, 0, usize::MAX)]
         } else {
             let chunk = order.len().div_ceil(threads);
             std::thread::scope(|scope| {
@@ -580,13 +591,23 @@ impl Renderer<'_> {
                     .enumerate()
                     .map(|(c, part)| {
                         let scan_part = &scan_part;
-                        scope.spawn(move || scan_part(part, c * chunk))
+                        // The first part's spans become the result; the
+                        // others are copied after it in pieces, each freed
+                        // as it goes, so that they and the result are not
+                        // all there at once (32 MB on the 40 k grazing
+                        // forest). Unsorted lines are gathered whole.
+                        let pieces = if c == 0 || !sorted {
+                            usize::MAX
+                        } else {
+                            PART_PIECE
+                        };
+                        scope.spawn(move || scan_part(part, c * chunk, pieces))
                     })
                     .collect();
                 handles.into_iter().map(super::joined).collect()
             })
         };
-        let total: usize = parts.iter().map(|p| p.0.len()).sum();
+        let total: usize = parts.iter().flat_map(|p| &p.0).map(Vec::len).sum();
         let mut spans = Spans {
             width: self.view.frame.width,
             height: self.view.frame.height,
@@ -599,14 +620,20 @@ impl Renderer<'_> {
             // spans become the result and the others are appended, each
             // freed as it goes (no second copy of the first).
             let mut parts = parts.into_iter();
-            let (out, ranges) = parts.next().unwrap_or_default();
-            spans.spans = out;
+            let (pieces, ranges) = parts.next().unwrap_or_default();
+            let mut pieces = pieces.into_iter();
+            spans.spans = pieces.next().unwrap_or_default();
             spans.spans.reserve(total - spans.spans.len());
+            for piece in pieces {
+                spans.spans.extend_from_slice(&piece);
+            }
             spans.starts.extend(ranges.iter().map(|r| r[0]));
-            for (out, ranges) in parts {
+            for (pieces, ranges) in parts {
                 let base = spans.spans.len();
                 spans.starts.extend(ranges.iter().map(|r| base + r[0]));
-                spans.spans.extend_from_slice(&out);
+                for piece in pieces {
+                    spans.spans.extend_from_slice(&piece);
+                }
             }
             spans.starts.push(spans.spans.len());
         } else {
@@ -622,7 +649,7 @@ impl Renderer<'_> {
             spans.spans.reserve(total);
             spans.starts.push(0);
             for &(p, r) in &at {
-                spans.spans.extend_from_slice(&parts[p].0[r[0]..r[1]]);
+                spans.spans.extend_from_slice(&parts[p].0[0][r[0]..r[1]]);
                 spans.starts.push(spans.spans.len());
             }
         }
