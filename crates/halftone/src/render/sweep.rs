@@ -492,7 +492,14 @@ impl<'r, 'm> Sweep<'r, 'm> {
             _ => {}
         }
         let x = self.u(e, v);
-        let mut k = 1 + self.cells[1..].partition_point(|c| self.u(c.edge, v) < x - self.tol);
+        // Found by the regions' own forms (within rounding of the edges'
+        // positions, well inside the tolerance), from where the edges'
+        // positions reach `x` less the tolerance.
+        let mut k =
+            1 + self.cells[1..].partition_point(|c| c.slope * v + c.at0 < x - 2.0 * self.tol);
+        while k < n && self.u(self.cells[k].edge, v) < x - self.tol {
+            k += 1;
+        }
         while k < n && self.u(self.cells[k].edge, v) <= x + self.tol {
             if self.cells[k].edge == e {
                 return Some(k);
