@@ -367,6 +367,12 @@ impl<'r, 'm> Sweep<'r, 'm> {
                 s.ev_edges.push(k as u32);
             }
         }
+        // Per edge (the horizon last): the last event that took it, so
+        // that each is an event's owner once (a level edge has both ends
+        // in one event). A grid seen along its rows has hundreds of
+        // vertices at one `v`: a search of the event's owners was
+        // quadratic there.
+        let mut taken = vec![u32::MAX; s.range.len() + 1];
         for (v, k, starts) in ends {
             let last = *s.events.last().expect("the first event");
             if v > last + tol {
@@ -374,13 +380,14 @@ impl<'r, 'm> Sweep<'r, 'm> {
                 s.ev_start.push(s.ev_owners.len());
                 s.edge_start.push(s.ev_edges.len());
             }
-            let o = if k == HORIZON_END {
-                Owner::Horizon
+            let (o, slot) = if k == HORIZON_END {
+                (Owner::Horizon, s.range.len())
             } else {
-                s.owner[k as usize]
+                (s.owner[k as usize], k as usize)
             };
-            let i = s.ev_start[s.ev_start.len() - 1];
-            if !s.ev_owners[i..].contains(&(o, k)) {
+            let event = s.events.len() as u32;
+            if taken[slot] != event {
+                taken[slot] = event;
                 s.ev_owners.push((o, k));
             }
             if starts {
