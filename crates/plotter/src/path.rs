@@ -360,7 +360,12 @@ fn greedy_refs(polys: &[&Polyline], start: Point2) -> Vec<(usize, bool)> {
                     let bucket = &mut grid[r * cols + c];
                     bucket.retain(|(i, _)| !used[*i]);
                     for &(i, k) in bucket.iter() {
-                        let d = dist(at, ends[i][k as usize]);
+                        // `sqrt` of the squares: `hypot`'s care for
+                        // overflow was 6 % of a big plot, and plot
+                        // coordinates are millimetres.
+                        let e = ends[i][k as usize];
+                        let (du, dv) = (at.u - e.u, at.v - e.v);
+                        let d = (du * du + dv * dv).sqrt();
                         if best.is_none_or(|(b, bi, bk)| d < b || (d == b && (i, k) < (bi, bk))) {
                             best = Some((d, i, k));
                         }
