@@ -376,183 +376,183 @@ fn reverse(order: &mut [(usize, bool)], pos: &mut [usize], lo: usize, hi: usize)
 /// For each endpoint id (2 i + k), the ids of the [`NEIGHBOURS`] nearest
 /// ends of other polylines, nearest first (by squared distance, ties by id).
 ///
-/// The ends are binned in a uniform grid of about two a cell (one flat
-/// array, by counting sort); each end's search visits the rings of cells
-/// around its own, one ring's perimeter at a time, keeping the k nearest
-/// so far by squared distance, and stops when the k-th is nearer than
-/// every cell not yet visited (the distance from the end to the edge of
-/// the visited square, sides at the grid's border not counted).
+/// The ends go in a k-d tree (each node's box and least id kept; split at
+/// the median of the wider side, by coordinate then id, so that a heap of
+/// coincident ends is split by id). Each end's search keeps the k nearest
+/// so far and goes down the nearer child first; it skips a node whose box
+/// is farther than the k-th, or as far with a least id past the k-th's
+/// (the order is by distance, then id). A uniform grid had been used: the
+/// ends of a plot pile up where its lines do (a grid of boxes seen along
+/// its rows, near the horizon: thousands in a cell at 100 k boxes, and the
+/// search was quadratic there, 85 % of a 207 s plot).
 fn neighbours(ends: &[[Point2; 2]]) -> Near {
     let pts: Vec<Point2> = ends.iter().flatten().copied().collect();
     let m = pts.len();
-    let (mut lo, mut hi) = (pts[0], pts[0]);
-    for p in &pts {
-        lo = Point2::new(lo.u.min(p.u), lo.v.min(p.v));
-        hi = Point2::new(hi.u.max(p.u), hi.v.max(p.v));
-    }
-    // About two points a cell if they were spread evenly; but plotted ends
-    // lie along the picture's lines, so the cells are then made smaller
-    // until the cells that hold any hold about three (a few rounds at
-    // most, and never more than 16 cells a point).
-    let (wu, wv) = (hi.u - lo.u, hi.v - lo.v);
-    let mut side = ((wu * wv).max(0.0) / (m as f64 / 2.0))
-        .sqrt()
-        .max(wu.max(wv) / 2048.0)
-        .max(1e-9);
-    let dims = |side: f64| {
-        (
-            ((wu / side) as usize + 1).min(2048),
-            ((wv / side) as usize + 1).min(2048),
-        )
-    };
-    let mut seen: Vec<u32> = Vec::new();
-    for _ in 0..3 {
-        let (cols, rows) = dims(side);
-        seen.clear();
-        seen.extend(pts.iter().map(|p| {
-            let c = (((p.u - lo.u) / side) as usize).min(cols - 1);
-            let r = (((p.v - lo.v) / side) as usize).min(rows - 1);
-            (r * cols + c) as u32
-        }));
-        seen.sort_unstable();
-        seen.dedup();
-        let per_cell = m as f64 / seen.len() as f64;
-        if per_cell <= 4.0 {
-            break;
-        }
-        let smaller = side * (3.0 / per_cell).max(0.25);
-        let (c, r) = dims(smaller);
-        if smaller < 1e-9 || c * r > 16 * m + 1024 {
-            break;
-        }
-        side = smaller;
-    }
-    let (cols, rows) = dims(side);
-    let cell = |p: Point2| {
-        (
-            (((p.u - lo.u) / side) as usize).min(cols - 1),
-            (((p.v - lo.v) / side) as usize).min(rows - 1),
-        )
-    };
-    // Counting sort of the ids by cell: cell c holds ids[first[c]..first[c + 1]].
-    let mut first = vec![0u32; cols * rows + 1];
-    let cells: Vec<u32> = pts
-        .iter()
-        .map(|&p| {
-            let (c, r) = cell(p);
-            (r * cols + c) as u32
-        })
-        .collect();
-    for &c in &cells {
-        first[c as usize + 1] += 1;
-    }
-    for c in 0..cols * rows {
-        first[c + 1] += first[c];
-    }
-    let mut fill = first.clone();
-    let mut ids = vec![0u32; m];
-    for (id, &c) in cells.iter().enumerate() {
-        ids[fill[c as usize] as usize] = id as u32;
-        fill[c as usize] += 1;
-    }
     let k = NEIGHBOURS.min(m.saturating_sub(2));
     let mut near = Near {
         k,
         ids: Vec::with_capacity(m * k),
     };
-    // The k nearest so far, sorted by (squared distance, id): a fixed
-    // buffer, each newcomer moved down from the end to its place.
+    let tree = KdTree::new(&pts);
     let mut found = [(0.0f64, 0u32); NEIGHBOURS];
+    let mut stack: Vec<u32> = Vec::new();
     for (id, &p) in pts.iter().enumerate() {
-        let mut len = 0usize;
-        let (c0, r0) = cell(p);
-        let (pu, pv) = ((p.u - lo.u) / side, (p.v - lo.v) / side);
-        let visit = |c: usize, r: usize, found: &mut [(f64, u32); NEIGHBOURS], len: &mut usize| {
-            let cell = r * cols + c;
-            for &q in &ids[first[cell] as usize..first[cell + 1] as usize] {
-                if q as usize / 2 == id / 2 {
-                    continue;
-                }
-                let (du, dv) = (p.u - pts[q as usize].u, p.v - pts[q as usize].v);
-                let d2 = du * du + dv * dv;
-                let less = |y: &(f64, u32)| d2 < y.0 || (d2 == y.0 && q < y.1);
-                let mut at = if *len < k {
-                    *len += 1;
-                    *len - 1
-                } else if less(&found[k - 1]) {
-                    k - 1
-                } else {
-                    continue;
-                };
-                while at > 0 && less(&found[at - 1]) {
-                    found[at] = found[at - 1];
-                    at -= 1;
-                }
-                found[at] = (d2, q);
-            }
+        let len = if k == 0 {
+            0
+        } else {
+            tree.nearest(&pts, p, id, k, &mut found, &mut stack)
         };
-        for ring in 0..=cols.max(rows) {
-            if k == 0 {
-                break;
-            }
-            if ring > 0 && len == k {
-                // Rings 0..ring have been visited: every point nearer than
-                // `cover` is in.
-                let r = ring as f64 - 1.0;
-                let mut cover = f64::INFINITY;
-                if c0 >= ring {
-                    cover = cover.min(pu - (c0 as f64 - r));
-                }
-                if c0 + ring < cols {
-                    cover = cover.min(c0 as f64 + r + 1.0 - pu);
-                }
-                if r0 >= ring {
-                    cover = cover.min(pv - (r0 as f64 - r));
-                }
-                if r0 + ring < rows {
-                    cover = cover.min(r0 as f64 + r + 1.0 - pv);
-                }
-                let cover = cover.max(0.0) * side;
-                if found[k - 1].0 < cover * cover {
-                    break;
-                }
-            }
-            if ring > c0 && ring > r0 && c0 + ring >= cols && r0 + ring >= rows {
-                break;
-            }
-            if ring == 0 {
-                visit(c0, r0, &mut found, &mut len);
-                continue;
-            }
-            // The ring's perimeter, each cell once: the rows at r0 -
-            // ring and r0 + ring whole, then the columns at c0 - ring and
-            // c0 + ring between them.
-            let (cl, ch) = (c0.saturating_sub(ring), (c0 + ring).min(cols - 1));
-            if r0 >= ring {
-                for c in cl..=ch {
-                    visit(c, r0 - ring, &mut found, &mut len);
-                }
-            }
-            if r0 + ring < rows {
-                for c in cl..=ch {
-                    visit(c, r0 + ring, &mut found, &mut len);
-                }
-            }
-            let (rl, rh) = (r0.saturating_sub(ring - 1), (r0 + ring - 1).min(rows - 1));
-            for r in rl..=rh {
-                if c0 >= ring {
-                    visit(c0 - ring, r, &mut found, &mut len);
-                }
-                if c0 + ring < cols {
-                    visit(c0 + ring, r, &mut found, &mut len);
-                }
-            }
-        }
         // Fewer than k only if there are fewer other ends (then all).
         near.ids.extend(found[..len].iter().map(|f| f.1));
         near.ids.extend(std::iter::repeat_n(u32::MAX, k - len));
     }
     near
+}
+
+/// Ends a leaf of the [`KdTree`] holds at most.
+const LEAF: usize = 8;
+
+/// A node of the [`KdTree`]: the ends `ids[lo..hi]`, their box and least
+/// id, and its children (none for a leaf).
+#[derive(Clone, Copy)]
+struct KdNode {
+    lo: u32,
+    hi: u32,
+    min: Point2,
+    max: Point2,
+    least: u32,
+    children: Option<(u32, u32)>,
+}
+
+/// A k-d tree over the ends (see [`neighbours`]).
+struct KdTree {
+    ids: Vec<u32>,
+    nodes: Vec<KdNode>,
+}
+
+impl KdTree {
+    fn new(pts: &[Point2]) -> KdTree {
+        let mut t = KdTree {
+            ids: (0..pts.len() as u32).collect(),
+            nodes: Vec::with_capacity(2 * pts.len() / LEAF + 1),
+        };
+        if !pts.is_empty() {
+            t.build(pts, 0, pts.len());
+        }
+        t
+    }
+
+    /// Builds the node of `ids[lo..hi]` (and below it); returns its index.
+    fn build(&mut self, pts: &[Point2], lo: usize, hi: usize) -> u32 {
+        let ids = &mut self.ids[lo..hi];
+        let (mut min, mut max) = (pts[ids[0] as usize], pts[ids[0] as usize]);
+        let mut least = u32::MAX;
+        for &q in ids.iter() {
+            let p = pts[q as usize];
+            min = Point2::new(min.u.min(p.u), min.v.min(p.v));
+            max = Point2::new(max.u.max(p.u), max.v.max(p.v));
+            least = least.min(q);
+        }
+        let at = self.nodes.len();
+        self.nodes.push(KdNode {
+            lo: lo as u32,
+            hi: hi as u32,
+            min,
+            max,
+            least,
+            children: None,
+        });
+        if hi - lo > LEAF {
+            let along_u = max.u - min.u >= max.v - min.v;
+            let key = |q: &u32| {
+                let p = pts[*q as usize];
+                (if along_u { p.u } else { p.v }, *q)
+            };
+            let mid = (hi - lo) / 2;
+            ids.select_nth_unstable_by(mid, |a, b| {
+                let (ka, kb) = (key(a), key(b));
+                ka.0.total_cmp(&kb.0).then(ka.1.cmp(&kb.1))
+            });
+            let left = self.build(pts, lo, lo + mid);
+            let right = self.build(pts, lo + mid, hi);
+            self.nodes[at].children = Some((left, right));
+        }
+        at as u32
+    }
+
+    /// The squared distance from `p` to node `n`'s box.
+    fn box_d2(n: &KdNode, p: Point2) -> f64 {
+        let du = (n.min.u - p.u).max(p.u - n.max.u).max(0.0);
+        let dv = (n.min.v - p.v).max(p.v - n.max.v).max(0.0);
+        du * du + dv * dv
+    }
+
+    /// The `k` nearest ends to end `id` (at `p`) of other polylines, by
+    /// (squared distance, id), into `found`; returns how many there are.
+    fn nearest(
+        &self,
+        pts: &[Point2],
+        p: Point2,
+        id: usize,
+        k: usize,
+        found: &mut [(f64, u32); NEIGHBOURS],
+        stack: &mut Vec<u32>,
+    ) -> usize {
+        let mut len = 0usize;
+        // Whether a node at squared distance `d2` with least id `least`
+        // can hold an end that comes before the k-th found.
+        let open = |d2: f64, least: u32, len: usize, found: &[(f64, u32); NEIGHBOURS]| {
+            len < k || d2 < found[k - 1].0 || (d2 == found[k - 1].0 && least < found[k - 1].1)
+        };
+        stack.clear();
+        stack.push(0);
+        while let Some(n) = stack.pop() {
+            let node = &self.nodes[n as usize];
+            if !open(Self::box_d2(node, p), node.least, len, found) {
+                continue;
+            }
+            match node.children {
+                Some((a, b)) => {
+                    // The nearer child on top, visited first.
+                    let (da, db) = (
+                        Self::box_d2(&self.nodes[a as usize], p),
+                        Self::box_d2(&self.nodes[b as usize], p),
+                    );
+                    if da <= db {
+                        stack.push(b);
+                        stack.push(a);
+                    } else {
+                        stack.push(a);
+                        stack.push(b);
+                    }
+                }
+                None => {
+                    for &q in &self.ids[node.lo as usize..node.hi as usize] {
+                        if q as usize / 2 == id / 2 {
+                            continue;
+                        }
+                        let (du, dv) = (p.u - pts[q as usize].u, p.v - pts[q as usize].v);
+                        let d2 = du * du + dv * dv;
+                        let less = |y: &(f64, u32)| d2 < y.0 || (d2 == y.0 && q < y.1);
+                        let mut at = if len < k {
+                            len += 1;
+                            len - 1
+                        } else if less(&found[k - 1]) {
+                            k - 1
+                        } else {
+                            continue;
+                        };
+                        while at > 0 && less(&found[at - 1]) {
+                            found[at] = found[at - 1];
+                            at -= 1;
+                        }
+                        found[at] = (d2, q);
+                    }
+                }
+            }
+        }
+        len
+    }
 }
 
 /// The neighbour lists of [`neighbours`]: `k` ids an end, nearest first
