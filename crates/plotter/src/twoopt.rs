@@ -747,6 +747,16 @@ mod tests {
             .collect();
         clusters.push([Point2::new(-5e3, 7e3), Point2::new(-5e3, 7e3)]);
         check_neighbours(&clusters);
+        // A heap of ends at one point beside a thin strip of them (a grid
+        // of boxes seen along its rows, near the horizon): ties by id.
+        let mut heap: Vec<[Point2; 2]> = (0..150)
+            .map(|_| [Point2::new(7.0, 7.0), Point2::new(7.0, 7.0)])
+            .collect();
+        heap.extend((0..150).map(|i| {
+            let u = i as f64 * 1e-3;
+            [Point2::new(u, 7.0), Point2::new(u, 7.0 + 1e-9)]
+        }));
+        check_neighbours(&heap);
         // Fewer ends than a full list, and the smallest case.
         check_neighbours(&scattered(5, 4));
         check_neighbours(&scattered(2, 5));
