@@ -360,12 +360,9 @@ fn greedy_refs(polys: &[&Polyline], start: Point2) -> Vec<(usize, bool)> {
                     let bucket = &mut grid[r * cols + c];
                     bucket.retain(|(i, _)| !used[*i]);
                     for &(i, k) in bucket.iter() {
-                        // `sqrt` of the squares: `hypot`'s care for
-                        // overflow was 6 % of a big plot, and plot
-                        // coordinates are millimetres.
-                        let e = ends[i][k as usize];
-                        let (du, dv) = (at.u - e.u, at.v - e.v);
-                        let d = (du * du + dv * dv).sqrt();
+                        // `sqrt` of the squares, as 2-opt's: `hypot`'s
+                        // care for overflow was 6 % of a big plot.
+                        let d = crate::twoopt::dist(at, ends[i][k as usize]);
                         if best.is_none_or(|(b, bi, bk)| d < b || (d == b && (i, k) < (bi, bk))) {
                             best = Some((d, i, k));
                         }

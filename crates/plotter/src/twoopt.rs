@@ -40,7 +40,7 @@ const GAIN_EPS: f64 = 1e-9;
 
 /// Distance (`sqrt` of the squares: `hypot`'s care for overflow costs
 /// a third of the ordering, and plot coordinates are millimetres).
-fn dist(a: Point2, b: Point2) -> f64 {
+pub(crate) fn dist(a: Point2, b: Point2) -> f64 {
     let (du, dv) = (a.u - b.u, a.v - b.v);
     (du * du + dv * dv).sqrt()
 }
