@@ -202,9 +202,6 @@ pub(super) struct Sweep<'r, 'm> {
     /// The finished regions.
     pub(super) pieces: Vec<Piece>,
     extra: usize,
-    /// The `u` extent of the regions the last rescan changed (its window
-    /// and a neighbour each side), on its middle line.
-    scanned: (f64, f64),
     /// The `v` of the crossings of ground shadow edges with the frame's
     /// sides, in order.
     frame_cuts: Vec<f64>,
@@ -331,7 +328,6 @@ impl<'r, 'm> Sweep<'r, 'm> {
             watchers: vec![Vec::new(); r.edges.len() + 1],
             pieces: Vec::with_capacity(ends.len()),
             extra: 0,
-            scanned: (0.0, w),
             frame_cuts: Vec::new(),
         };
         // The ground's shadow edges that cross the frame's sides (which
@@ -1045,7 +1041,6 @@ impl<'r, 'm> Sweep<'r, 'm> {
         }
         self.cells.splice(a..b, new.iter().copied());
         self.window = new;
-        self.scanned = (self.u(self.side(a), m), self.u(self.side(a + len), m));
         (a, a + len, m)
     }
 
@@ -1083,7 +1078,10 @@ impl<'r, 'm> Sweep<'r, 'm> {
     fn rebuild(&mut self, top: f64, mut bottom: f64, window: (f64, f64), full: bool) {
         loop {
             let (a, b, m) = self.rescan(top, bottom, window, full);
-            self.ground_edges(m, self.scanned);
+            // Where the rescan changed the regions (its window and a
+            // neighbour each side).
+            let changed = (self.u(self.side(a), m), self.u(self.side(b), m));
+            self.ground_edges(m, changed);
             // The edges that waited on a side that is gone look again
             // (kept through a retry: checking them again does no harm).
             self.orphans();
