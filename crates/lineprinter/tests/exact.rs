@@ -58,16 +58,20 @@ fn compare(model: &Model, frame: Frame, tones: u32, what: &str) -> usize {
     excused
 }
 
+/// The scene `fixtures/{name}.scene`, resolved for the printer's frame
+/// in 20 tones.
+fn printer_fixture(name: &str) -> Model {
+    let path = format!("{}/../../fixtures/{name}.scene", env!("CARGO_MANIFEST_DIR"));
+    let scene = halftone::parse_file(std::path::Path::new(&path)).unwrap();
+    let frame = Frame::PRINTER;
+    halftone::resolve(&scene, &ResolveOptions { frame, tones: 20 }).unwrap()
+}
+
 #[test]
 fn fixtures_match_the_reference_cell_for_cell() {
     for name in ["fig7a", "fig7b", "fig7c", "fig7d", "fig7e", "fig7f"] {
-        let path = format!(
-            "{}/../../fixtures/paper/{name}.scene",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        let scene = halftone::parse_file(std::path::Path::new(&path)).unwrap();
+        let model = printer_fixture(&format!("paper/{name}"));
         let frame = Frame::PRINTER;
-        let model = halftone::resolve(&scene, &ResolveOptions { frame, tones: 20 }).unwrap();
         let excused = compare(&model, frame, 20, name);
         eprintln!("{name}: {excused} cells next to a tone threshold");
     }
@@ -89,14 +93,8 @@ fn random_scenes_match_the_reference_cell_for_cell() {
 /// average's error over 48 x 48 samples of a cell is well under 5e-3.
 #[test]
 fn forest_cells_agree_with_the_ray_caster() {
-    let path = format!(
-        "{}/../../fixtures/scale/forest-1k.scene",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let scene = halftone::parse_file(std::path::Path::new(&path)).unwrap();
-    let frame = Frame::PRINTER;
-    let model = halftone::resolve(&scene, &ResolveOptions { frame, tones: 20 }).unwrap();
-    let view = View::new(&model.camera, frame);
+    let model = printer_fixture("scale/forest-1k");
+    let view = View::new(&model.camera, Frame::PRINTER);
     let mesh = lineprinter::darkness_mesh_trapezoids(&halftone::render_trapezoids(&model, &view));
     let n = 48;
     for i in [9527usize, 9528, 9529, 9663] {
