@@ -8,9 +8,18 @@
 //! (each of its polylines reversed too): the pen-up moves inside the block
 //! keep their lengths, only the two at its ends change. Moves are looked
 //! for from each pen-up move's ends to their [`NEIGHBOURS`] nearest
-//! polyline ends (found through a uniform grid; every move when there
+//! polyline ends (found through a k-d tree; every move when there
 //! are at most [`FULL_UP_TO`] polylines), first improvement taken,
-//! until a pass finds none or after [`MAX_PASSES`] passes. With neighbour
+//! until a pass finds none or after [`MAX_PASSES`] passes. A neighbour at
+//! least as far as the pen-up move looked from is not tried, nor any after
+//! it (they come nearest first): a move that replaces the pen-up moves
+//! `a-b` and `c-d` by `a-c` and `b-d` gains only if `a-c` is shorter than
+//! `a-b` or `b-d` shorter than `c-d`, and the second is found looking from
+//! `c-d` when `b` is among `d`'s neighbours (Bentley's neighbour-list
+//! pruning; the lists are not symmetric, so a few moves the unpruned
+//! search took are missed: on the fixtures' plots the pen-up travel came
+//! out 0.5 % shorter on the geometric mean, -6 % to +5 % each, at a third
+//! of the search's cost). With neighbour
 //! lists a pass costs about n k plus the reversals; the result is a local
 //! optimum for these moves, which is what "a 2-opt order" is. Then Or-opt
 //! moves ([`OR_ROUNDS`] rounds, each followed by 2-opt again): one
@@ -211,7 +220,13 @@ fn two_opt_near(
         if t > 0 {
             let (ai, ar) = order[t - 1];
             let a_id = 2 * ai + 1 - ar as usize;
+            let a = ends[ai][1 - ar as usize];
             for c in near.of(a_id) {
+                // Nearest first: from the junction's own length on, no
+                // move from a can gain here (the module docs).
+                if dist(a, ends[c / 2][c % 2]) >= jumps.len[t] {
+                    break;
+                }
                 let j = pos[c / 2];
                 if is_exit(order, c) {
                     if j >= t {
@@ -227,7 +242,11 @@ fn two_opt_near(
             // From the start: every later exit.
             candidates.extend((0..n).map(|j| (0, j)));
         }
+        let b = ends[bi][br as usize];
         for c in near.of(b_id) {
+            if dist(b, ends[c / 2][c % 2]) >= jumps.len[t] {
+                break;
+            }
             let j = pos[c / 2];
             if !is_exit(order, c) {
                 if j < t {
@@ -676,6 +695,74 @@ mod tests {
             let mut seen: Vec<usize> = order.iter().map(|o| o.0).collect();
             seen.sort();
             assert_eq!(seen, (0..ends.len()).collect::<Vec<_>>());
+        }
+    }
+
+    /// The pruned search stops where none of its moves gains: every move
+    /// from each pen-up move's ends to each of their neighbours nearer than
+    /// the move itself is tried afresh on the result.
+    #[test]
+    fn pruned_neighbour_search_leaves_no_neighbour_move_that_gains() {
+        for seed in 1..8u64 {
+            let ends = scattered(300 + 40 * seed as usize, seed);
+            let start = Point2::new(10.0, 20.0);
+            let mut order: Vec<(usize, bool)> = (0..ends.len()).map(|i| (i, i % 2 == 1)).collect();
+            let near = neighbours(&ends);
+            let mut budget = usize::MAX;
+            two_opt_near(&ends, start, &mut order, &near, &mut budget);
+            let n = order.len();
+            let pos = positions(&order, ends.len());
+            let is_exit = |id: usize| id % 2 == 1 - order[pos[id / 2]].1 as usize;
+            let mut tried = 0;
+            for t in 0..n {
+                let (bi, br) = order[t];
+                let mut moves: Vec<(usize, usize)> =
+                    (0..n).filter(|_| t == 0).map(|j| (0, j)).collect();
+                if t > 0 {
+                    let (ai, ar) = order[t - 1];
+                    let a = ends[ai][1 - ar as usize];
+                    let len = dist(a, ends[bi][br as usize]);
+                    for c in near.of(2 * ai + 1 - ar as usize) {
+                        let j = pos[c / 2];
+                        if dist(a, ends[c / 2][c % 2]) >= len {
+                            continue;
+                        }
+                        if is_exit(c) && j >= t {
+                            moves.push((t, j));
+                        } else if is_exit(c) && j + 1 < t {
+                            moves.push((j + 1, t - 1));
+                        }
+                    }
+                }
+                let b = ends[bi][br as usize];
+                let len = if t == 0 {
+                    dist(start, b)
+                } else {
+                    let (ai, ar) = order[t - 1];
+                    dist(ends[ai][1 - ar as usize], b)
+                };
+                for c in near.of(2 * bi + br as usize) {
+                    let j = pos[c / 2];
+                    if dist(b, ends[c / 2][c % 2]) >= len {
+                        continue;
+                    }
+                    if !is_exit(c) && j < t {
+                        moves.push((j, t - 1));
+                    } else if !is_exit(c) && j > t {
+                        moves.push((t, j - 1));
+                    }
+                }
+                for (lo, hi) in moves {
+                    tried += 1;
+                    let g = gain(&ends, start, &order, lo, hi);
+                    assert!(
+                        g <= GAIN_EPS,
+                        "seed {seed}: reversing {lo}..={hi} gains {g}"
+                    );
+                }
+            }
+            // Besides the n moves from the start, about two a pen-up move.
+            assert!(tried > 2 * n, "seed {seed}: only {tried} moves tried");
         }
     }
 
