@@ -131,7 +131,34 @@ fn broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
+/// Has glibc's allocator give freed memory at the top of its heaps back
+/// to the system at once (`M_TRIM_THRESHOLD` 0; glibc's default keeps up
+/// to 128 kB, raised as far as 64 MB by each large block freed, and every
+/// thread has heaps of its own). A large scene's render frees big blocks
+/// as it goes (the light pass's transient lists, the scan's second part
+/// copied after the first in pieces), and the next ones touched fresh
+/// pages while the freed ones were still counted: 40 k thin prisms under
+/// a grazing sun on two threads, peak RSS 289 -> 239 MB; 100 k boxes 330
+/// -> 306 MB; the same CPU time (docs/performance.md, "Memory"). Left as
+/// it is when the user set the threshold (`MALLOC_TRIM_THRESHOLD_`,
+/// `GLIBC_TUNABLES`).
+fn return_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        let set_by_user = std::env::var_os("MALLOC_TRIM_THRESHOLD_").is_some()
+            || std::env::var("GLIBC_TUNABLES").is_ok_and(|t| t.contains("trim_threshold"));
+        if !set_by_user {
+            // SAFETY: mallopt only sets a parameter of the allocator, before
+            // any thread is started.
+            unsafe {
+                libc::mallopt(libc::M_TRIM_THRESHOLD, 0);
+            }
+        }
+    }
+}
+
 fn main() -> ExitCode {
+    return_freed_memory();
     // A failed write of `println!` and the like panics inside std; say so
     // as an error (below), without the panic message and backtrace. Every
     // other panic keeps the default report.
