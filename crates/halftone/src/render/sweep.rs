@@ -691,7 +691,10 @@ impl<'r, 'm> Sweep<'r, 'm> {
         self.bracket.dedup();
         for i in 0..self.bracket.len() {
             let e = self.bracket[i];
-            if self.end(e) <= m {
+            // A side needs no bracket: it was checked against each side
+            // next to it when they became neighbours (the neighbouring
+            // sides above, in this rescan or the one that made them so).
+            if self.end(e) <= m || self.is_side(e) {
                 continue;
             }
             // The sides it passes between `top` and `m`, and the two
