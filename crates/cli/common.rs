@@ -131,7 +131,8 @@ fn window_columns() -> Option<u64> {
 /// without freeing them: the process exits right after, and the operating
 /// system takes its memory back at once, where freeing a million boxes'
 /// model piece by piece took 1.2-1.45 s (issue 13). Only for the
-/// commands that end the process (`print`, `plot`), never in the server.
+/// commands that end the process (`print`, `plot`, `check`, `scene`),
+/// never in the server.
 pub fn leak_at_exit<T>(value: T) {
     std::mem::forget(value);
 }

@@ -57,6 +57,7 @@ pub fn check(args: CheckArgs) -> Result<()> {
             s.lines
         );
     }
+    crate::common::leak_at_exit(model);
     Ok(())
 }
 
@@ -80,6 +81,7 @@ pub fn scene(args: SceneArgs) -> Result<()> {
     } else {
         summary(&model, frame, tones)
     };
+    crate::common::leak_at_exit(model);
     write_output(
         args.output.as_deref().unwrap_or(std::path::Path::new("-")),
         text.as_bytes(),
