@@ -48,6 +48,8 @@
 //! - `nom`: the HPGL reader (the workspace's parser library).
 //! - `tiny-skia`: the plot emulator's rasterizer; `image`: PNG encoding
 //!   of its pixmaps (tiny-skia is built without its PNG feature).
+//! - `itoa`: the HPGL writer's integers (already in the build, through
+//!   serde_json; `format!` per coordinate pair was 4 % of a small plot).
 
 #![forbid(unsafe_code)]
 

@@ -120,25 +120,33 @@ pub fn order_with(
         // strokes themselves ordered again the same way (joining can make
         // a better order possible: what a tool such as vpype, reading the
         // file, would find), kept if shorter.
+        // The strokes' ends are some of the pieces' ends, so their
+        // neighbour lists are the pieces' ones, restricted.
         let pieces: Vec<(Polyline, LineKind)> = group.into_iter().zip(kinds).collect();
-        let strokes = join(&pieces, &sequence(&pieces, &ends_of(&pieces), at, improve));
+        let piece_ends = ends_of(&pieces);
+        let near = improve.then(|| crate::twoopt::neighbours(&piece_ends));
+        let (strokes, map) = join(&pieces, &sequence(&pieces, &piece_ends, at, near.as_ref()));
         let kept: Vec<(usize, bool)> = (0..strokes.len()).map(|i| (i, false)).collect();
         let ends = if improve {
             ends_of(&strokes)
         } else {
             Vec::new()
         };
-        let second = if improve {
-            sequence(&strokes, &ends, at, true)
-        } else {
-            kept.clone()
+        let second = match &near {
+            Some(near) => sequence(
+                &strokes,
+                &ends,
+                at,
+                Some(&near.restrict(&map, 2 * strokes.len())),
+            ),
+            None => kept.clone(),
         };
         let best = if improve && pen_up(&ends, at, &second) < pen_up(&ends, at, &kept) {
             second
         } else {
             kept
         };
-        for (p, kind) in join(&strokes, &best) {
+        for (p, kind) in join(&strokes, &best).0 {
             stats.pen_up += dist(at, p.points[0]);
             stats.pen_down += p.length();
             at = *p.points.last().unwrap_or(&at);
@@ -155,18 +163,19 @@ pub fn order_with(
 }
 
 /// The order (index, entered reversed) of `pieces` (their ends `ends`,
-/// [`ends_of`]) from `start`: greedy, then (when `improve`) improved by
-/// 2-opt and Or-opt moves ([`crate::twoopt::improve`]).
+/// [`ends_of`]) from `start`: greedy, then (given the ends' neighbour
+/// lists `near`) improved by 2-opt and Or-opt moves
+/// ([`crate::twoopt::improve`]).
 fn sequence(
     pieces: &[(Polyline, LineKind)],
     ends: &[[Point2; 2]],
     start: Point2,
-    improve: bool,
+    near: Option<&crate::twoopt::Near>,
 ) -> Vec<(usize, bool)> {
     let polys: Vec<&Polyline> = pieces.iter().map(|p| &p.0).collect();
     let mut visit = greedy_refs(&polys, start);
-    if improve {
-        crate::twoopt::improve(ends, start, &mut visit);
+    if let Some(near) = near {
+        crate::twoopt::improve_near(ends, start, &mut visit, near);
     }
     visit
 }
@@ -181,11 +190,19 @@ fn ends_of(pieces: &[(Polyline, LineKind)]) -> Vec<[Point2; 2]> {
 
 /// `pieces` in the order `visit`, each oriented as it is drawn, and
 /// joined where one starts where the previous one ended with the same
-/// tone and kind.
-fn join(pieces: &[(Polyline, LineKind)], visit: &[(usize, bool)]) -> Vec<(Polyline, LineKind)> {
+/// tone and kind. With them, for each piece end `2 i + k`, the end of the
+/// result it is (`2 j` the first point of result `j`, `2 j + 1` its
+/// last), or `u32::MAX` where two pieces were joined.
+fn join(
+    pieces: &[(Polyline, LineKind)],
+    visit: &[(usize, bool)],
+) -> (Vec<(Polyline, LineKind)>, Vec<u32>) {
     let mut out: Vec<(Polyline, LineKind)> = Vec::new();
+    let mut map = vec![u32::MAX; 2 * pieces.len()];
+    let mut last_exit: Option<usize> = None;
     for &(i, reversed) in visit {
         let (p, kind) = &pieces[i];
+        let (entry, exit) = (2 * i + reversed as usize, 2 * i + 1 - reversed as usize);
         let mut pts = p.points.clone();
         if reversed {
             pts.reverse();
@@ -193,17 +210,25 @@ fn join(pieces: &[(Polyline, LineKind)], visit: &[(usize, bool)]) -> Vec<(Polyli
         match out.last_mut() {
             Some((o, k)) if o.tone == p.tone && *k == *kind && o.points.last() == pts.first() => {
                 o.points.extend_from_slice(&pts[1..]);
+                if let Some(e) = last_exit {
+                    map[e] = u32::MAX;
+                }
             }
-            _ => out.push((
-                Polyline {
-                    tone: p.tone,
-                    points: pts,
-                },
-                *kind,
-            )),
+            _ => {
+                map[entry] = 2 * out.len() as u32;
+                out.push((
+                    Polyline {
+                        tone: p.tone,
+                        points: pts,
+                    },
+                    *kind,
+                ));
+            }
         }
+        map[exit] = 2 * (out.len() - 1) as u32 + 1;
+        last_exit = Some(exit);
     }
-    out
+    (out, map)
 }
 
 /// How far outside the frame, as a fraction of its larger side, a point

@@ -58,24 +58,37 @@ pub(crate) fn dist(a: Point2, b: Point2) -> f64 {
 /// with ends `ends[i] = [first point, last point]`, drawn from `start`,
 /// by 2-opt moves. Deterministic.
 pub fn improve(ends: &[[Point2; 2]], start: Point2, order: &mut [(usize, bool)]) {
+    if order.len() < 2 {
+        return;
+    }
+    improve_near(ends, start, order, &neighbours(ends));
+}
+
+/// [`improve`] with the neighbour lists `near` of `ends` given: those of
+/// [`neighbours`], or [`Near::restrict`]ed from another set of ends.
+pub(crate) fn improve_near(
+    ends: &[[Point2; 2]],
+    start: Point2,
+    order: &mut [(usize, bool)],
+    near: &Near,
+) {
     let n = order.len();
     if n < 2 {
         return;
     }
-    let near = neighbours(ends);
     let mut budget = WORK_PER_POLYLINE * n + 100_000;
     let two_opt = |order: &mut [(usize, bool)], budget: &mut usize| {
         if n <= FULL_UP_TO {
             full_two_opt(ends, start, order);
         } else {
-            two_opt_near(ends, start, order, &near, budget);
+            two_opt_near(ends, start, order, near, budget);
         }
     };
     two_opt(order, &mut budget);
     // Or-opt: one polyline moved elsewhere (either way round), then 2-opt
     // again, while that finds anything.
     for _ in 0..OR_ROUNDS {
-        if !or_opt(ends, start, order, &near, &mut budget) {
+        if !or_opt(ends, start, order, near, &mut budget) {
             break;
         }
         two_opt(order, &mut budget);
@@ -404,7 +417,7 @@ fn reverse(order: &mut [(usize, bool)], pos: &mut [usize], lo: usize, hi: usize)
 /// ends of a plot pile up where its lines do (a grid of boxes seen along
 /// its rows, near the horizon: thousands in a cell at 100 k boxes, and the
 /// search was quadratic there, 85 % of a 207 s plot).
-fn neighbours(ends: &[[Point2; 2]]) -> Near {
+pub(crate) fn neighbours(ends: &[[Point2; 2]]) -> Near {
     let pts: Vec<Point2> = ends.iter().flatten().copied().collect();
     let m = pts.len();
     let k = NEIGHBOURS.min(m.saturating_sub(2));
@@ -429,7 +442,7 @@ fn neighbours(ends: &[[Point2; 2]]) -> Near {
 }
 
 /// Ends a leaf of the [`KdTree`] holds at most.
-const LEAF: usize = 8;
+const LEAF: usize = 16;
 
 /// A node of the [`KdTree`]: the ends `ids[lo..hi]`, their box and least
 /// id, and its children (none for a leaf).
@@ -576,12 +589,38 @@ impl KdTree {
 
 /// The neighbour lists of [`neighbours`]: `k` ids an end, nearest first
 /// (`u32::MAX` pads a list that has fewer).
-struct Near {
+pub(crate) struct Near {
     k: usize,
     ids: Vec<u32>,
 }
 
 impl Near {
+    /// The lists of a subset of these ends, renumbered: `map[id]` is end
+    /// `id`'s new id (`2 j + k`: end `k` of new polyline `j`), or
+    /// `u32::MAX` if it is not kept; `count` new ends in all. Each new
+    /// list is the old one with the ends not kept, and those of the same
+    /// new polyline, left out: still the nearest ends of other polylines,
+    /// nearest first, but only as many as were among the old `k` nearest
+    /// (the second pen order over joined strokes, whose ends are some of
+    /// their pieces' ends, costs no second k-d tree).
+    pub(crate) fn restrict(&self, map: &[u32], count: usize) -> Near {
+        let mut ids = vec![u32::MAX; count * self.k];
+        for (old, &new) in map.iter().enumerate() {
+            if new == u32::MAX {
+                continue;
+            }
+            let list = &mut ids[new as usize * self.k..(new as usize + 1) * self.k];
+            let kept = self
+                .of(old)
+                .map(|c| map[c])
+                .filter(|&c| c != u32::MAX && c / 2 != new / 2);
+            for (slot, c) in list.iter_mut().zip(kept) {
+                *slot = c;
+            }
+        }
+        Near { k: self.k, ids }
+    }
+
     /// The nearest ends of other polylines to end `id`, nearest first.
     fn of(&self, id: usize) -> impl Iterator<Item = usize> + '_ {
         self.ids[id * self.k..(id + 1) * self.k]

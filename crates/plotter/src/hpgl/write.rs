@@ -22,66 +22,92 @@ pub const MAX_BYTES: usize = 250;
 
 /// Writes `drawing` as HPGL, placed on the paper by `placement`.
 pub fn write<W: Write>(mut w: W, drawing: &Drawing, placement: &Placement) -> io::Result<()> {
-    w.write_all(b"IN;\nPA;\n")?;
+    w.write_all(&to_bytes(drawing, placement))
+}
+
+/// Appends `x,y` to `out`.
+fn push_pair(out: &mut Vec<u8>, (x, y): (i64, i64)) {
+    let mut b = itoa::Buffer::new();
+    out.extend_from_slice(b.format(x).as_bytes());
+    out.push(b',');
+    out.extend_from_slice(b.format(y).as_bytes());
+}
+
+/// The HPGL of `drawing` as bytes.
+pub fn to_bytes(drawing: &Drawing, placement: &Placement) -> Vec<u8> {
+    let mut out: Vec<u8> = Vec::with_capacity(64 + 16 * drawing.strokes.len());
+    out.extend_from_slice(b"IN;\nPA;\n");
     let mut pen = 0;
     // Where the pen is, when it is down at the end of the last stroke.
     let mut down_at: Option<(i64, i64)> = None;
+    let mut pts: Vec<(i64, i64)> = Vec::new();
+    let mut pair: Vec<u8> = Vec::with_capacity(48);
     for s in &drawing.strokes {
-        let pts = device_points(s, placement);
+        device_points_into(s, placement, &mut pts);
         if pts.len() < 2 {
             continue;
         }
         if s.pen != pen {
             pen = s.pen;
             down_at = None;
-            writeln!(w, "PU;\nSP{pen};")?;
+            out.extend_from_slice(b"PU;\nSP");
+            out.extend_from_slice(itoa::Buffer::new().format(pen).as_bytes());
+            out.extend_from_slice(b";\n");
         }
         // A stroke that starts where the pen is goes on without lifting it.
         if down_at != Some(pts[0]) {
-            writeln!(w, "PU{},{};", pts[0].0, pts[0].1)?;
+            out.extend_from_slice(b"PU");
+            push_pair(&mut out, pts[0]);
+            out.extend_from_slice(b";\n");
         }
         down_at = pts.last().copied();
-        let mut cmd = String::with_capacity(MAX_BYTES);
+        // The current PD command's length ("PD" and its pairs, commas).
+        let mut len = 0;
         let mut pairs = 0;
-        for (x, y) in &pts[1..] {
-            let pair = format!("{x},{y}");
+        for &q in &pts[1..] {
+            pair.clear();
+            push_pair(&mut pair, q);
             // "PD" + pairs + commas + ";" within MAX_BYTES.
-            if pairs == MAX_PAIRS || (pairs > 0 && cmd.len() + 1 + pair.len() + 1 > MAX_BYTES) {
-                writeln!(w, "{cmd};")?;
-                cmd.clear();
+            if pairs == MAX_PAIRS || (pairs > 0 && len + 1 + pair.len() + 1 > MAX_BYTES) {
+                out.extend_from_slice(b";\n");
                 pairs = 0;
             }
-            cmd.push_str(if pairs == 0 { "PD" } else { "," });
-            cmd.push_str(&pair);
+            if pairs == 0 {
+                out.extend_from_slice(b"PD");
+                len = 2;
+            } else {
+                out.push(b',');
+                len += 1;
+            }
+            out.extend_from_slice(&pair);
+            len += pair.len();
             pairs += 1;
         }
         if pairs > 0 {
-            writeln!(w, "{cmd};")?;
+            out.extend_from_slice(b";\n");
         }
     }
-    w.write_all(b"PU;\nSP0;\n")?;
-    Ok(())
+    out.extend_from_slice(b"PU;\nSP0;\n");
+    out
 }
 
 /// The plotter units `s` is sent as: its points mapped by `placement`,
 /// repeats dropped. A stroke of fewer than two is not sent.
 pub(crate) fn device_points(s: &Stroke, placement: &Placement) -> Vec<(i64, i64)> {
     let mut pts: Vec<(i64, i64)> = Vec::with_capacity(s.points.len());
+    device_points_into(s, placement, &mut pts);
+    pts
+}
+
+/// [`device_points`] into `pts` (cleared first).
+fn device_points_into(s: &Stroke, placement: &Placement, pts: &mut Vec<(i64, i64)>) {
+    pts.clear();
     for p in &s.points {
         let q = placement.map(p.u, p.v);
         if pts.last() != Some(&q) {
             pts.push(q);
         }
     }
-    pts
-}
-
-/// The HPGL of `drawing` as bytes.
-pub fn to_bytes(drawing: &Drawing, placement: &Placement) -> Vec<u8> {
-    let mut out = Vec::new();
-    // Writing to a Vec cannot fail.
-    let _ = write(&mut out, drawing, placement);
-    out
 }
 
 #[cfg(test)]
