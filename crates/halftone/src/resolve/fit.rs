@@ -166,18 +166,69 @@ impl Basis {
 
     /// The mean of the extreme horizontal angles and of the extreme
     /// vertical angles of the points seen from `eye`, radians.
+    ///
+    /// In front of the eye an angle grows with its tangent, so a point
+    /// whose tangent is well inside the extremes' (by [`SKIP_MARGIN`] of
+    /// them) cannot be an extreme and its `atan2` is not taken: the same
+    /// extremes, bit for bit, at a fraction of the cost (`atan2` was a
+    /// fifth of loading a small scene).
     fn angular_centre(&self, eye: Vec3, points: Points) -> (f64, f64) {
-        let mut h = (f64::INFINITY, f64::NEG_INFINITY);
-        let mut v = h;
+        let mut h = Extremes::new();
+        let mut v = Extremes::new();
         points(&mut |p, _| {
             let d = p - eye;
             let w = d.dot(self.forward);
-            let a = d.dot(self.right).atan2(w);
-            let b = d.dot(self.up).atan2(w);
-            h = (h.0.min(a), h.1.max(a));
-            v = (v.0.min(b), v.1.max(b));
+            h.add(d.dot(self.right), w);
+            v.add(d.dot(self.up), w);
         });
-        ((h.0 + h.1) / 2.0, (v.0 + v.1) / 2.0)
+        ((h.lo + h.hi) / 2.0, (v.lo + v.hi) / 2.0)
+    }
+}
+
+/// How far inside the extremes' tangents (relative to `1 + |tan|`) a
+/// point's tangent must be for [`Basis::angular_centre`] to skip its
+/// angle: far above the rounding of a tangent (1e-16 of it) and of
+/// `atan2` (under an ulp), so a skipped point's angle is surely inside.
+const SKIP_MARGIN: f64 = 1e-9;
+
+/// The least and greatest of the angles `atan2(x, w)` added, with the
+/// tangents `x / w` (for `w > 0`) of those extremes.
+struct Extremes {
+    lo: f64,
+    hi: f64,
+    tan_lo: f64,
+    tan_hi: f64,
+}
+
+impl Extremes {
+    fn new() -> Extremes {
+        Extremes {
+            lo: f64::INFINITY,
+            hi: f64::NEG_INFINITY,
+            tan_lo: f64::NAN,
+            tan_hi: f64::NAN,
+        }
+    }
+
+    fn add(&mut self, x: f64, w: f64) {
+        if w > 0.0 {
+            let t = x / w;
+            let inside = |e: f64, toward: f64| (e - t) * toward > SKIP_MARGIN * (1.0 + e.abs());
+            // (A NaN tangent of an extreme, none yet or w <= 0, is never
+            // inside.)
+            if inside(self.tan_hi, 1.0) && inside(self.tan_lo, -1.0) {
+                return;
+            }
+        }
+        let a = x.atan2(w);
+        if a < self.lo {
+            self.lo = a;
+            self.tan_lo = if w > 0.0 { x / w } else { f64::NAN };
+        }
+        if a > self.hi {
+            self.hi = a;
+            self.tan_hi = if w > 0.0 { x / w } else { f64::NAN };
+        }
     }
 }
 
@@ -347,6 +398,49 @@ mod tests {
                 assert!((dir - (look - eye).normalized().unwrap()).max_abs() < 1e-12);
                 check(&cam, frame, &points, false);
             }
+        }
+    }
+
+    /// The angular centre with the skipped `atan2`s is the one with all
+    /// of them, bit for bit: random points around and behind the eye,
+    /// some with equal or near-equal tangents.
+    #[test]
+    fn skipping_angles_inside_the_extremes_changes_nothing() {
+        let mut rng = Rng(0x0a7a_2e55);
+        let b = Basis::new(Vec3::new(0.3, 1.0, -0.2).normalized().unwrap(), Vec3::Z).unwrap();
+        for _ in 0..2000 {
+            let n = 1 + (rng.unit() * 60.0) as usize;
+            let behind = rng.unit() < 0.2;
+            let mut points: Vec<Vec3> = (0..n)
+                .map(|_| {
+                    let w = if behind {
+                        rng.range(-2.0, 5.0)
+                    } else {
+                        rng.range(0.1, 5.0)
+                    };
+                    b.forward * w + b.right * rng.range(-3.0, 3.0) + b.up * rng.range(-3.0, 3.0)
+                })
+                .collect();
+            // Repeats and points a rounding away from another one.
+            for i in 0..n / 4 {
+                let p = points[i];
+                points.push(p * (1.0 + 1e-15 * rng.range(-1.0, 1.0)));
+                points.push(p);
+            }
+            let got = b.angular_centre(Vec3::ZERO, &each(&points));
+            let (mut h, mut v) = (
+                (f64::INFINITY, f64::NEG_INFINITY),
+                (f64::INFINITY, f64::NEG_INFINITY),
+            );
+            for &p in &points {
+                let w = p.dot(b.forward);
+                let (a, c) = (p.dot(b.right).atan2(w), p.dot(b.up).atan2(w));
+                h = (h.0.min(a), h.1.max(a));
+                v = (v.0.min(c), v.1.max(c));
+            }
+            let want = ((h.0 + h.1) / 2.0, (v.0 + v.1) / 2.0);
+            assert_eq!(got.0.to_bits(), want.0.to_bits());
+            assert_eq!(got.1.to_bits(), want.1.to_bits());
         }
     }
 
