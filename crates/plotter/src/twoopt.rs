@@ -427,7 +427,7 @@ pub(crate) fn neighbours(ends: &[[Point2; 2]]) -> Near {
     };
     let tree = KdTree::new(&pts);
     let mut found = [(0.0f64, 0u32); NEIGHBOURS];
-    let mut stack: Vec<u32> = Vec::new();
+    let mut stack: Vec<(u32, f64)> = Vec::new();
     for (id, &p) in pts.iter().enumerate() {
         let len = if k == 0 {
             0
@@ -528,7 +528,7 @@ impl KdTree {
         id: usize,
         k: usize,
         found: &mut [(f64, u32); NEIGHBOURS],
-        stack: &mut Vec<u32>,
+        stack: &mut Vec<(u32, f64)>,
     ) -> usize {
         let mut len = 0usize;
         // Whether a node at squared distance `d2` with least id `least`
@@ -537,10 +537,11 @@ impl KdTree {
             len < k || d2 < found[k - 1].0 || (d2 == found[k - 1].0 && least < found[k - 1].1)
         };
         stack.clear();
-        stack.push(0);
-        while let Some(n) = stack.pop() {
+        stack.push((0, Self::box_d2(&self.nodes[0], p)));
+        // Each node goes on the stack with its box's distance.
+        while let Some((n, d2)) = stack.pop() {
             let node = &self.nodes[n as usize];
-            if !open(Self::box_d2(node, p), node.least, len, found) {
+            if !open(d2, node.least, len, found) {
                 continue;
             }
             match node.children {
@@ -551,11 +552,11 @@ impl KdTree {
                         Self::box_d2(&self.nodes[b as usize], p),
                     );
                     if da <= db {
-                        stack.push(b);
-                        stack.push(a);
+                        stack.push((b, db));
+                        stack.push((a, da));
                     } else {
-                        stack.push(a);
-                        stack.push(b);
+                        stack.push((a, da));
+                        stack.push((b, db));
                     }
                 }
                 None => {
