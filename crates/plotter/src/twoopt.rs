@@ -8,7 +8,8 @@
 //! (each of its polylines reversed too): the pen-up moves inside the block
 //! keep their lengths, only the two at its ends change. Moves are looked
 //! for from each pen-up move's ends to their [`NEIGHBOURS`] nearest
-//! polyline ends (found through a k-d tree; every move when there
+//! polyline ends (found through a k-d tree, or restricted (`Near::restrict`) from
+//! another set's lists; every move when there
 //! are at most [`FULL_UP_TO`] polylines), first improvement taken,
 //! until a pass finds none or after [`MAX_PASSES`] passes. A neighbour at
 //! least as far as the pen-up move looked from is not tried, nor any after
