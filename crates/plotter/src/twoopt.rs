@@ -96,8 +96,12 @@ pub(crate) fn improve_near(
     }
 }
 
-/// How many rounds of Or-opt (then 2-opt) [`improve`] makes at most.
-pub const OR_ROUNDS: usize = 4;
+/// How many rounds of Or-opt (then 2-opt) [`improve`] makes at most. One:
+/// on fig7e's plot each further round (and the 2-opt after it) cost about
+/// 2 M instructions, 7 % of the whole `umbra plot`, for 0.3 % less pen-up
+/// travel on the geometric mean of the fixtures' plots (at most 2.4 % on
+/// one; docs/performance.md, "Bands").
+pub const OR_ROUNDS: usize = 1;
 
 /// One pass of Or-opt moves over `order`: each polyline, taken out where
 /// it is, put between the two polylines (near its ends, by `near`) where
