@@ -33,8 +33,11 @@ use halftone::Point2;
 /// ([`full_two_opt`]): O(n^2) a pass, under a millisecond at this size.
 pub const FULL_UP_TO: usize = 150;
 
-/// How many nearest polyline ends each end is tried against.
-pub const NEIGHBOURS: usize = 16;
+/// How many nearest polyline ends each end is tried against. 12 (16 until
+/// the eighth session): on the fixtures' plots the same pen-up travel to
+/// 0.1 % on the geometric mean, and the 10 k boxes, city and forest plots
+/// 0.0-0.9 % shorter, for 1.1 M fewer instructions on fig7e's plot.
+pub const NEIGHBOURS: usize = 12;
 
 /// The most improvement passes over the whole order.
 pub const MAX_PASSES: usize = 30;
