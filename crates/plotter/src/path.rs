@@ -433,6 +433,60 @@ mod tests {
         assert_eq!(st.pen_down, 19.0);
     }
 
+    /// `join`'s map takes each piece end that is a stroke's end to that
+    /// end (the same point), every stroke end once, and the joined-away
+    /// ends nowhere: chains of pieces in random order, some reversed.
+    #[test]
+    fn joined_ends_map_to_the_strokes_ends() {
+        let mut x: u64 = 11;
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 33) as usize
+        };
+        for _ in 0..50 {
+            // Chains of 1-4 pieces, each piece starting where the last ended.
+            let mut pieces = Vec::new();
+            let mut visit = Vec::new();
+            for c in 0..8 {
+                let len = 1 + next() % 4;
+                let mut at = (c as f64 * 100.0, next() as f64 % 50.0);
+                for _ in 0..len {
+                    let to = (at.0 + 1.0 + (next() % 5) as f64, at.1 + (next() % 3) as f64);
+                    let reversed = next() % 2 == 0;
+                    let p = if reversed {
+                        pl(&[to, at])
+                    } else {
+                        pl(&[at, to])
+                    };
+                    visit.push((pieces.len(), reversed));
+                    pieces.push((p, LineKind::Boundary));
+                    at = to;
+                }
+            }
+            let (strokes, map) = join(&pieces, &visit);
+            assert_eq!(strokes.len(), 8);
+            let mut seen = vec![0; 2 * strokes.len()];
+            for (end, &m) in map.iter().enumerate() {
+                if m == u32::MAX {
+                    continue;
+                }
+                let piece = &pieces[end / 2].0.points;
+                let p = if end % 2 == 0 {
+                    piece[0]
+                } else {
+                    piece[piece.len() - 1]
+                };
+                let s = &strokes[m as usize / 2].0.points;
+                let q = if m % 2 == 0 { s[0] } else { s[s.len() - 1] };
+                assert_eq!(p, q, "end {end} -> {m}");
+                seen[m as usize] += 1;
+            }
+            assert!(seen.iter().all(|&n| n == 1), "{seen:?}");
+        }
+    }
+
     #[test]
     fn greedy_visits_everything_once_and_beats_input_order() {
         // A scattered set in a fixed pseudo-random order.

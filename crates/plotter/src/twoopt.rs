@@ -915,4 +915,61 @@ mod tests {
             assert_eq!(list, want, "end {id}");
         }
     }
+
+    /// A restricted list holds ends of other new polylines only, and its
+    /// distances are the first ones of the new set's own nearest list (the
+    /// same ends up to ties), as many as the old list kept: joins of
+    /// random runs of consecutive polylines (the ends between two joined
+    /// ones dropped), seven seeds.
+    #[test]
+    fn restricted_lists_are_the_nearest_of_the_kept_ends() {
+        for seed in 1..=7u64 {
+            let ends = scattered(300, seed);
+            let near = neighbours(&ends);
+            // Group polylines 3 j, 3 j + 1, ... into new polylines of 1-3
+            // (by the seed), end 0 of the first and end 1 of the last kept.
+            let mut map = vec![u32::MAX; 2 * ends.len()];
+            let (mut i, mut j) = (0usize, 0u32);
+            let mut new_pts: Vec<Point2> = Vec::new();
+            while i < ends.len() {
+                let len = (1 + (i as u64 * 7 + seed) % 3) as usize;
+                let last = (i + len).min(ends.len()) - 1;
+                map[2 * i] = 2 * j;
+                map[2 * last + 1] = 2 * j + 1;
+                new_pts.push(ends[i][0]);
+                new_pts.push(ends[last][1]);
+                i = last + 1;
+                j += 1;
+            }
+            let count = new_pts.len();
+            let r = near.restrict(&map, count);
+            for (old, &new) in map.iter().enumerate() {
+                if new == u32::MAX {
+                    continue;
+                }
+                let new = new as usize;
+                let list: Vec<usize> = r.of(new).collect();
+                for &c in &list {
+                    assert!(
+                        c < count && c / 2 != new / 2,
+                        "seed {seed}: end {new} lists {c}"
+                    );
+                }
+                // As many as the old list's ends that are kept, of others.
+                let kept = near
+                    .of(old)
+                    .filter(|&c| map[c] != u32::MAX && map[c] as usize / 2 != new / 2)
+                    .count();
+                assert_eq!(list.len(), kept, "seed {seed}: end {new}");
+                let p = new_pts[new];
+                let mut all: Vec<f64> = (0..count)
+                    .filter(|&q| q / 2 != new / 2)
+                    .map(|q| dist(p, new_pts[q]))
+                    .collect();
+                all.sort_by(f64::total_cmp);
+                let got: Vec<f64> = list.iter().map(|&c| dist(p, new_pts[c])).collect();
+                assert_eq!(got, all[..got.len()].to_vec(), "seed {seed}: end {new}");
+            }
+        }
+    }
 }
