@@ -20,10 +20,14 @@ pub const MAX_PAIRS: usize = 32;
 /// The most bytes in one `PD` command, `;` included.
 pub const MAX_BYTES: usize = 250;
 
-/// Writes `drawing` as HPGL, placed on the paper by `placement`.
+/// Writes `drawing` as HPGL, placed on the paper by `placement` (in
+/// pieces of about [`CHUNK`] bytes: a big plot is not held whole).
 pub fn write<W: Write>(mut w: W, drawing: &Drawing, placement: &Placement) -> io::Result<()> {
-    w.write_all(&to_bytes(drawing, placement))
+    emit(drawing, placement, &mut |b| w.write_all(b))
 }
+
+/// How many bytes [`write`] gathers before handing them on.
+pub const CHUNK: usize = 1 << 16;
 
 /// Appends `x,y` to `out`.
 fn push_pair(out: &mut Vec<u8>, (x, y): (i64, i64)) {
@@ -35,7 +39,23 @@ fn push_pair(out: &mut Vec<u8>, (x, y): (i64, i64)) {
 
 /// The HPGL of `drawing` as bytes.
 pub fn to_bytes(drawing: &Drawing, placement: &Placement) -> Vec<u8> {
-    let mut out: Vec<u8> = Vec::with_capacity(64 + 16 * drawing.strokes.len());
+    let mut all = Vec::new();
+    // Appending to a Vec cannot fail.
+    let _ = emit(drawing, placement, &mut |b| {
+        all.extend_from_slice(b);
+        Ok(())
+    });
+    all
+}
+
+/// The HPGL of `drawing`, handed to `sink` in pieces of about [`CHUNK`]
+/// bytes (each ends at a command's end).
+fn emit(
+    drawing: &Drawing,
+    placement: &Placement,
+    sink: &mut dyn FnMut(&[u8]) -> io::Result<()>,
+) -> io::Result<()> {
+    let mut out: Vec<u8> = Vec::with_capacity(CHUNK + 2 * MAX_BYTES);
     out.extend_from_slice(b"IN;\nPA;\n");
     let mut pen = 0;
     // Where the pen is, when it is down at the end of the last stroke.
@@ -43,6 +63,10 @@ pub fn to_bytes(drawing: &Drawing, placement: &Placement) -> Vec<u8> {
     let mut pts: Vec<(i64, i64)> = Vec::new();
     let mut pair: Vec<u8> = Vec::with_capacity(48);
     for s in &drawing.strokes {
+        if out.len() >= CHUNK {
+            sink(&out)?;
+            out.clear();
+        }
         device_points_into(s, placement, &mut pts);
         if pts.len() < 2 {
             continue;
@@ -88,7 +112,7 @@ pub fn to_bytes(drawing: &Drawing, placement: &Placement) -> Vec<u8> {
         }
     }
     out.extend_from_slice(b"PU;\nSP0;\n");
-    out
+    sink(&out)
 }
 
 /// The plotter units `s` is sent as: its points mapped by `placement`,
@@ -119,6 +143,48 @@ mod tests {
     use halftone::Point2;
 
     use crate::test_drawing as drawing;
+
+    /// `write` hands the bytes on in pieces, the same bytes as `to_bytes`,
+    /// on a plot several pieces long.
+    #[test]
+    fn written_in_pieces_is_the_same_as_the_bytes() {
+        let mut x: u64 = 3;
+        let strokes: Vec<Stroke> = (0..6000u32)
+            .map(|i| Stroke {
+                pen: 1 + i / 2000,
+                tone: i % 10,
+                kind: LineKind::Boundary,
+                points: (0..3 + i as usize % 7)
+                    .map(|_| {
+                        x = x
+                            .wrapping_mul(6364136223846793005)
+                            .wrapping_add(1442695040888963407);
+                        Point2::new((x >> 40) as f64 % 250.0, (x >> 20) as f64 % 180.0)
+                    })
+                    .collect(),
+            })
+            .collect();
+        let d = drawing(strokes);
+        let place = Device::DEFAULT.place(250.0, 180.0);
+        let bytes = to_bytes(&d, &place);
+        assert!(bytes.len() > 3 * CHUNK, "{}", bytes.len());
+        let mut writes = 0;
+        let mut out = Vec::new();
+        struct Counting<'a>(&'a mut Vec<u8>, &'a mut usize);
+        impl Write for Counting<'_> {
+            fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+                *self.1 += 1;
+                self.0.extend_from_slice(b);
+                Ok(b.len())
+            }
+            fn flush(&mut self) -> io::Result<()> {
+                Ok(())
+            }
+        }
+        write(Counting(&mut out, &mut writes), &d, &place).unwrap();
+        assert_eq!(out, bytes);
+        assert!(writes > 3, "{writes}");
+    }
 
     #[test]
     fn written_then_read_gives_the_same_polylines() {
