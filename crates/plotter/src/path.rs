@@ -411,6 +411,17 @@ mod tests {
         p.into_iter().map(|p| (LineKind::Boundary, p)).collect()
     }
 
+    /// A fixed-seed generator (the 64-bit LCG of Knuth's MMIX).
+    fn lcg(seed: u64) -> impl FnMut() -> u64 {
+        let mut x = seed;
+        move || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            x
+        }
+    }
+
     fn pl(pts: &[(f64, f64)]) -> Polyline {
         Polyline {
             tone: 1,
@@ -438,13 +449,8 @@ mod tests {
     /// ends nowhere: chains of pieces in random order, some reversed.
     #[test]
     fn joined_ends_map_to_the_strokes_ends() {
-        let mut x: u64 = 11;
-        let mut next = || {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (x >> 33) as usize
-        };
+        let mut lcg = lcg(11);
+        let mut next = || (lcg() >> 33) as usize;
         for _ in 0..50 {
             // Chains of 1-4 pieces, each piece starting where the last ended.
             let mut pieces = Vec::new();
@@ -490,13 +496,8 @@ mod tests {
     #[test]
     fn greedy_visits_everything_once_and_beats_input_order() {
         // A scattered set in a fixed pseudo-random order.
-        let mut x: u64 = 12345;
-        let mut rnd = || {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (x >> 11) as f64 / (1u64 << 53) as f64 * 100.0
-        };
+        let mut lcg = lcg(12345);
+        let mut rnd = || (lcg() >> 11) as f64 / (1u64 << 53) as f64 * 100.0;
         let polys: Vec<Polyline> = (0..500)
             .map(|_| {
                 let (u, v) = (rnd(), rnd());
