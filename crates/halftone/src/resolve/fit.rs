@@ -211,23 +211,22 @@ impl Extremes {
     }
 
     fn add(&mut self, x: f64, w: f64) {
-        if w > 0.0 {
-            let t = x / w;
-            let inside = |e: f64, toward: f64| (e - t) * toward > SKIP_MARGIN * (1.0 + e.abs());
-            // (A NaN tangent of an extreme, none yet or w <= 0, is never
-            // inside.)
-            if inside(self.tan_hi, 1.0) && inside(self.tan_lo, -1.0) {
-                return;
-            }
+        // The tangent, in front of the eye; NaN behind it. A NaN tangent
+        // (this point's, or an extreme's: none yet, or behind) is never
+        // inside.
+        let t = if w > 0.0 { x / w } else { f64::NAN };
+        let inside = |e: f64, toward: f64| (e - t) * toward > SKIP_MARGIN * (1.0 + e.abs());
+        if inside(self.tan_hi, 1.0) && inside(self.tan_lo, -1.0) {
+            return;
         }
         let a = x.atan2(w);
         if a < self.lo {
             self.lo = a;
-            self.tan_lo = if w > 0.0 { x / w } else { f64::NAN };
+            self.tan_lo = t;
         }
         if a > self.hi {
             self.hi = a;
-            self.tan_hi = if w > 0.0 { x / w } else { f64::NAN };
+            self.tan_hi = t;
         }
     }
 }

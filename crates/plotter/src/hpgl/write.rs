@@ -144,25 +144,32 @@ mod tests {
 
     use crate::test_drawing as drawing;
 
+    /// A boundary stroke of `n` points in the default frame, drawn from the
+    /// generator state `x` (a 64-bit LCG), with pen `pen` and tone `tone`.
+    fn random_stroke(x: &mut u64, n: usize, pen: u32, tone: u32) -> Stroke {
+        let points = (0..n)
+            .map(|_| {
+                *x = x
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                Point2::new((*x >> 40) as f64 % 250.0, (*x >> 20) as f64 % 180.0)
+            })
+            .collect();
+        Stroke {
+            pen,
+            tone,
+            kind: LineKind::Boundary,
+            points,
+        }
+    }
+
     /// `write` hands the bytes on in pieces, the same bytes as `to_bytes`,
     /// on a plot several pieces long.
     #[test]
     fn written_in_pieces_is_the_same_as_the_bytes() {
         let mut x: u64 = 3;
         let strokes: Vec<Stroke> = (0..6000u32)
-            .map(|i| Stroke {
-                pen: 1 + i / 2000,
-                tone: i % 10,
-                kind: LineKind::Boundary,
-                points: (0..3 + i as usize % 7)
-                    .map(|_| {
-                        x = x
-                            .wrapping_mul(6364136223846793005)
-                            .wrapping_add(1442695040888963407);
-                        Point2::new((x >> 40) as f64 % 250.0, (x >> 20) as f64 % 180.0)
-                    })
-                    .collect(),
-            })
+            .map(|i| random_stroke(&mut x, 3 + i as usize % 7, 1 + i / 2000, i % 10))
             .collect();
         let d = drawing(strokes);
         let place = Device::DEFAULT.place(250.0, 180.0);
@@ -188,25 +195,10 @@ mod tests {
 
     #[test]
     fn written_then_read_gives_the_same_polylines() {
-        let mut strokes = Vec::new();
         let mut x: u64 = 7;
-        for i in 0..40u32 {
-            let n = 2 + (i as usize * 7) % 90;
-            let points = (0..n)
-                .map(|_| {
-                    x = x
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    Point2::new((x >> 40) as f64 % 250.0, (x >> 20) as f64 % 180.0)
-                })
-                .collect();
-            strokes.push(Stroke {
-                pen: 1 + i / 10,
-                tone: i % 10,
-                kind: LineKind::Boundary,
-                points,
-            });
-        }
+        let strokes: Vec<Stroke> = (0..40u32)
+            .map(|i| random_stroke(&mut x, 2 + (i as usize * 7) % 90, 1 + i / 10, i % 10))
+            .collect();
         let d = drawing(strokes);
         let place = Device::DEFAULT.place(250.0, 180.0);
         let bytes = to_bytes(&d, &place);
