@@ -59,6 +59,7 @@ pub fn visible_figures(model: &Model, view: &View, map: &TrapezoidMap) -> Vec<Fi
         }
     }
     let gap = 1e-9 * map.width.abs().max(map.height.abs()).max(f64::MIN_POSITIVE);
+    let (mut found, mut intervals) = (Vec::new(), Vec::new());
     for (index, figure) in model.figures.iter().enumerate() {
         let Some(regions) = faces.get(&(figure.polyhedron, figure.face)) else {
             continue;
@@ -79,7 +80,7 @@ pub fn visible_figures(model: &Model, view: &View, map: &TrapezoidMap) -> Vec<Fi
                 running = false;
                 continue;
             };
-            let intervals = visible_part(regions, p, q, gap);
+            visible_part_into(regions, p, q, gap, &mut found, &mut intervals);
             for (k, &(t0, t1)) in intervals.iter().enumerate() {
                 let (s, e) = (lerp(p, q, t0), lerp(p, q, t1));
                 let starts = k == 0 && t0 == 0.0 && from_start;
@@ -170,13 +171,30 @@ fn project(view: &View, a: Vec3, b: Vec3) -> Option<(Point2, Point2, bool, bool)
 /// The intervals of `t` in [0, 1] where `p + t (q - p)` is inside one of
 /// `regions`, merged where they touch or are closer than `gap` on the
 /// frame; in order.
+#[cfg(test)]
 fn visible_part(regions: &[&Region], p: Point2, q: Point2, gap: f64) -> Vec<(f64, f64)> {
+    let (mut found, mut merged) = (Vec::new(), Vec::new());
+    visible_part_into(regions, p, q, gap, &mut found, &mut merged);
+    merged
+}
+
+/// [`visible_part`] into `merged` (cleared first), with `found` for
+/// scratch: one pair of buffers for all of a scene's segments.
+fn visible_part_into(
+    regions: &[&Region],
+    p: Point2,
+    q: Point2,
+    gap: f64,
+    found: &mut Vec<(f64, f64)>,
+    merged: &mut Vec<(f64, f64)>,
+) {
+    found.clear();
+    merged.clear();
     let (vmin, vmax) = (p.v.min(q.v), p.v.max(q.v));
     let (umin, umax) = (p.u.min(q.u), p.u.max(q.u));
     // Regions are in order of their tops: none from the first below the
     // segment on.
     let end = regions.partition_point(|r| r.top <= vmax);
-    let mut found: Vec<(f64, f64)> = Vec::new();
     for r in &regions[..end] {
         if r.bottom < vmin || r.left[0].min(r.left[1]) > umax || r.right[0].max(r.right[1]) < umin {
             continue;
@@ -188,8 +206,7 @@ fn visible_part(regions: &[&Region], p: Point2, q: Point2, gap: f64) -> Vec<(f64
     found.sort_by(|x, y| x.0.total_cmp(&y.0));
     let length = (q.u - p.u).hypot(q.v - p.v);
     let eps = if length > 0.0 { gap / length } else { 0.0 };
-    let mut merged: Vec<(f64, f64)> = Vec::with_capacity(found.len());
-    for (t0, t1) in found {
+    for &(t0, t1) in found.iter() {
         match merged.last_mut() {
             Some(last) if t0 <= last.1 + eps => last.1 = last.1.max(t1),
             _ => merged.push((t0, t1)),
@@ -207,7 +224,6 @@ fn visible_part(regions: &[&Region], p: Point2, q: Point2, gap: f64) -> Vec<(f64
         }
     }
     merged.retain(|&(t0, t1)| (t1 - t0) * length > gap);
-    merged
 }
 
 /// The interval of `t` where `p + t (q - p)` is in the trapezoid `r`
@@ -230,20 +246,22 @@ fn clip_to_region(r: &Region, p: Point2, q: Point2, eps: f64) -> Option<(f64, f6
     };
     // Right of the left side, left of the right side (v grows downwards):
     // the distance to the side's line, positive on the right of it.
-    let side = |x0: f64, x1: f64, s: Point2| {
+    // (Each side's length taken once for both ends.)
+    let side = |x0: f64, x1: f64| {
         let (du, dv) = (x1 - x0, r.bottom - r.top);
-        (du * (s.v - r.top) - dv * (s.u - x0)) / du.hypot(dv)
+        let len = du.hypot(dv);
+        move |s: Point2| (du * (s.v - r.top) - dv * (s.u - x0)) / len
     };
     let ok = keep(p.v - r.top, q.v - r.top)
         && keep(r.bottom - p.v, r.bottom - q.v)
-        && keep(
-            -side(r.left[0], r.left[1], p),
-            -side(r.left[0], r.left[1], q),
-        )
-        && keep(
-            side(r.right[0], r.right[1], p),
-            side(r.right[0], r.right[1], q),
-        );
+        && {
+            let left = side(r.left[0], r.left[1]);
+            keep(-left(p), -left(q))
+        }
+        && {
+            let right = side(r.right[0], r.right[1]);
+            keep(right(p), right(q))
+        };
     (ok && t0 < t1).then_some((t0, t1))
 }
 

@@ -173,7 +173,7 @@ fn sequence(
     near: Option<&crate::twoopt::Near>,
 ) -> Vec<(usize, bool)> {
     let polys: Vec<&Polyline> = pieces.iter().map(|p| &p.0).collect();
-    let mut visit = greedy_refs(&polys, start);
+    let mut visit = greedy_refs(&polys, start, near);
     if let Some(near) = near {
         crate::twoopt::improve_near(ends, start, &mut visit, near);
     }
@@ -326,10 +326,49 @@ pub(crate) fn liang_barsky(a: Point2, b: Point2, w: f64, h: f64) -> Option<(f64,
 /// `start`, before [`crate::twoopt::improve`].
 pub fn greedy(polys: &[Polyline], start: Point2) -> Vec<(usize, bool)> {
     let refs: Vec<&Polyline> = polys.iter().collect();
-    greedy_refs(&refs, start)
+    greedy_refs(&refs, start, None)
 }
 
-fn greedy_refs(polys: &[&Polyline], start: Point2) -> Vec<(usize, bool)> {
+/// The nearest unused end to end `from` (at `at`) by (distance, id), if
+/// its neighbour list decides it: the first unused end on the list,
+/// unless another at the same distance (a larger square, rounded to the
+/// same root) could lie past the list's end. Any end not on the list is
+/// at least as far as the list's last one, so only a tie running to the
+/// end leaves the answer open.
+fn nearest_listed(
+    near: &crate::twoopt::Near,
+    from: usize,
+    at: Point2,
+    ends: &[[Point2; 2]],
+    used: &[bool],
+) -> Option<(usize, u8)> {
+    let end_at = |q: usize| ends[q / 2][q % 2];
+    let mut list = near.of(from);
+    let first = list.find(|&q| !used[q / 2])?;
+    let d = crate::twoopt::dist(at, end_at(first));
+    let mut best = first;
+    loop {
+        let q = list.next()?;
+        if crate::twoopt::dist(at, end_at(q)) != d {
+            break;
+        }
+        if !used[q / 2] && q < best {
+            best = q;
+        }
+    }
+    Some((best / 2, (best % 2) as u8))
+}
+
+/// The greedy order of [`greedy`]; with the ends' neighbour lists
+/// (`ends_of(pieces)`'s, [`crate::twoopt::neighbours`]), each pick the
+/// list decides ([`nearest_listed`]) skips the grid search (the same
+/// order: fig7e's 1.5 M instructions of greedy order were mostly the
+/// grid's).
+fn greedy_refs(
+    polys: &[&Polyline],
+    start: Point2,
+    near: Option<&crate::twoopt::Near>,
+) -> Vec<(usize, bool)> {
     let n = polys.len();
     if n == 0 {
         return Vec::new();
@@ -338,34 +377,82 @@ fn greedy_refs(polys: &[&Polyline], start: Point2) -> Vec<(usize, bool)> {
         .iter()
         .map(|p| [p.points[0], *p.points.last().unwrap_or(&p.points[0])])
         .collect();
-    let (mut lo, mut hi) = (start, start);
-    for e in ends.iter().flatten() {
-        lo = Point2::new(lo.u.min(e.u), lo.v.min(e.v));
-        hi = Point2::new(hi.u.max(e.u), hi.v.max(e.v));
-    }
-    let side = ((hi.u - lo.u).max(hi.v - lo.v) / (n as f64).sqrt()).max(1e-6);
-    let cols = (((hi.u - lo.u) / side) as usize + 1).min(4096);
-    let rows = (((hi.v - lo.v) / side) as usize + 1).min(4096);
-    let side_u = ((hi.u - lo.u) / cols as f64).max(1e-9);
-    let side_v = ((hi.v - lo.v) / rows as f64).max(1e-9);
-    let cell = |p: Point2| -> (usize, usize) {
-        let c = (((p.u - lo.u) / side_u) as usize).min(cols - 1);
-        let r = (((p.v - lo.v) / side_v) as usize).min(rows - 1);
-        (c, r)
-    };
-    let mut grid: Vec<Vec<(usize, u8)>> = vec![Vec::new(); cols * rows];
-    for (i, e) in ends.iter().enumerate() {
-        for (k, p) in e.iter().enumerate() {
-            let (c, r) = cell(*p);
-            grid[r * cols + c].push((i, k as u8));
-        }
-    }
     let mut used = vec![false; n];
     let mut order = Vec::with_capacity(n);
+    // The last end left (none at the start).
+    let mut from: Option<usize> = None;
     let mut at = start;
-    let ring_size = side_u.min(side_v);
+    let mut search: Option<Grid> = None;
     for _ in 0..n {
-        let (c0, r0) = cell(at);
+        let listed = match (near, from) {
+            (Some(near), Some(from)) => nearest_listed(near, from, at, &ends, &used),
+            _ => None,
+        };
+        let found = listed.or_else(|| {
+            search
+                .get_or_insert_with(|| Grid::new(&ends, start))
+                .nearest(at, &ends, &used)
+        });
+        let Some((i, k)) = found else { break };
+        used[i] = true;
+        order.push((i, k == 1));
+        from = Some(2 * i + 1 - k as usize);
+        at = ends[i][1 - k as usize];
+    }
+    order
+}
+
+/// The uniform grid of [`greedy_refs`]'s search: the ends in cells about
+/// as wide as the ends are apart, searched in rings outwards from a point.
+struct Grid {
+    lo: Point2,
+    cols: usize,
+    rows: usize,
+    side_u: f64,
+    side_v: f64,
+    cells: Vec<Vec<(usize, u8)>>,
+}
+
+impl Grid {
+    fn new(ends: &[[Point2; 2]], start: Point2) -> Grid {
+        let n = ends.len();
+        let (mut lo, mut hi) = (start, start);
+        for e in ends.iter().flatten() {
+            lo = Point2::new(lo.u.min(e.u), lo.v.min(e.v));
+            hi = Point2::new(hi.u.max(e.u), hi.v.max(e.v));
+        }
+        let side = ((hi.u - lo.u).max(hi.v - lo.v) / (n as f64).sqrt()).max(1e-6);
+        let cols = (((hi.u - lo.u) / side) as usize + 1).min(4096);
+        let rows = (((hi.v - lo.v) / side) as usize + 1).min(4096);
+        let mut grid = Grid {
+            lo,
+            cols,
+            rows,
+            side_u: ((hi.u - lo.u) / cols as f64).max(1e-9),
+            side_v: ((hi.v - lo.v) / rows as f64).max(1e-9),
+            cells: vec![Vec::new(); cols * rows],
+        };
+        for (i, e) in ends.iter().enumerate() {
+            for (k, p) in e.iter().enumerate() {
+                let (c, r) = grid.cell(*p);
+                grid.cells[r * cols + c].push((i, k as u8));
+            }
+        }
+        grid
+    }
+
+    fn cell(&self, p: Point2) -> (usize, usize) {
+        let c = (((p.u - self.lo.u) / self.side_u) as usize).min(self.cols - 1);
+        let r = (((p.v - self.lo.v) / self.side_v) as usize).min(self.rows - 1);
+        (c, r)
+    }
+
+    /// The nearest end to `at` of a polyline not `used`, by (distance,
+    /// polyline, end); the used ones are dropped from the cells searched.
+    fn nearest(&mut self, at: Point2, ends: &[[Point2; 2]], used: &[bool]) -> Option<(usize, u8)> {
+        let (cols, rows) = (self.cols, self.rows);
+        let ring_size = self.side_u.min(self.side_v);
+        let (c0, r0) = self.cell(at);
         let mut best: Option<(f64, usize, u8)> = None;
         let max_ring = cols.max(rows);
         for ring in 0..=max_ring {
@@ -382,7 +469,7 @@ fn greedy_refs(polys: &[&Polyline], start: Point2) -> Vec<(usize, bool)> {
                     if !edge {
                         continue;
                     }
-                    let bucket = &mut grid[r * cols + c];
+                    let bucket = &mut self.cells[r * cols + c];
                     bucket.retain(|(i, _)| !used[*i]);
                     for &(i, k) in bucket.iter() {
                         // `sqrt` of the squares, as 2-opt's: `hypot`'s
@@ -395,12 +482,8 @@ fn greedy_refs(polys: &[&Polyline], start: Point2) -> Vec<(usize, bool)> {
                 }
             }
         }
-        let Some((_, i, k)) = best else { break };
-        used[i] = true;
-        order.push((i, k == 1));
-        at = ends[i][1 - k as usize];
+        best.map(|(_, i, k)| (i, k))
     }
-    order
 }
 
 #[cfg(test)]
@@ -515,6 +598,87 @@ mod tests {
         assert_eq!(s.len(), 500);
         assert!((st.pen_down - down).abs() < 1e-9);
         assert!(st.pen_up < naive / 3.0, "{} vs {naive}", st.pen_up);
+    }
+
+    #[test]
+    fn neighbour_lists_leave_the_greedy_order_as_the_grid_finds_it() {
+        // Ends on a coarse lattice (many equal distances, ties decided by
+        // id) and scattered ones; the lists of the ends themselves and
+        // lists restricted to joined strokes: each pick the lists decide
+        // must be the grid's.
+        for seed in 1..=40u64 {
+            let mut lcg = lcg(seed);
+            let n = 20 + (lcg() >> 58) as usize * 12;
+            let lattice = seed % 2 == 0;
+            let mut coord = || {
+                let x = (lcg() >> 11) as f64 / (1u64 << 53) as f64;
+                if lattice {
+                    (x * 6.0).floor()
+                } else {
+                    x * 100.0
+                }
+            };
+            let polys: Vec<Polyline> = (0..n)
+                .map(|_| pl(&[(coord(), coord()), (coord(), coord())]))
+                .collect();
+            let refs: Vec<&Polyline> = polys.iter().collect();
+            let start = Point2::new(0.5, 0.5);
+            let pieces: Vec<(Polyline, LineKind)> = polys
+                .iter()
+                .map(|p| (p.clone(), LineKind::Boundary))
+                .collect();
+            let near = crate::twoopt::neighbours(&ends_of(&pieces));
+            let by_grid = greedy_refs(&refs, start, None);
+            assert_eq!(
+                greedy_refs(&refs, start, Some(&near)),
+                by_grid,
+                "seed {seed}"
+            );
+            // Strokes: the pieces joined in the greedy order, with their
+            // restricted lists.
+            let (strokes, map) = join(&pieces, &by_grid);
+            let srefs: Vec<&Polyline> = strokes.iter().map(|s| &s.0).collect();
+            let restricted = near.restrict(&map, 2 * strokes.len());
+            assert_eq!(
+                greedy_refs(&srefs, start, Some(&restricted)),
+                greedy_refs(&srefs, start, None),
+                "seed {seed}, strokes"
+            );
+        }
+    }
+
+    #[test]
+    fn a_tie_on_a_restricted_list_goes_to_the_lower_new_id() {
+        // From (0, 0), old ends 2 at (1, 0) and 4 at (0, 1) tie. Renumbered
+        // (old polyline 2 becomes new 1, old 1 new 2 reversed), the
+        // restricted list keeps the old order: new end 5, then new end 2.
+        let p = |u: f64, v: f64| Point2::new(u, v);
+        let old = [
+            [p(0.0, 0.0), p(10.0, 10.0)],
+            [p(1.0, 0.0), p(20.0, 20.0)],
+            [p(0.0, 1.0), p(30.0, 30.0)],
+        ];
+        let near = crate::twoopt::neighbours(&old);
+        assert_eq!(near.of(0).take(2).collect::<Vec<_>>(), vec![2, 4]);
+        let map = [0, 1, 5, 4, 2, 3];
+        let restricted = near.restrict(&map, 6);
+        assert_eq!(restricted.of(0).take(2).collect::<Vec<_>>(), vec![5, 2]);
+        let new = [
+            [p(0.0, 0.0), p(10.0, 10.0)],
+            [p(0.0, 1.0), p(30.0, 30.0)],
+            [p(20.0, 20.0), p(1.0, 0.0)],
+        ];
+        let used = [true, false, false];
+        assert_eq!(
+            nearest_listed(&restricted, 0, p(0.0, 0.0), &new, &used),
+            Some((1, 0))
+        );
+        // With new polyline 1 used, the tie is gone: new end 5.
+        let used = [true, true, false];
+        assert_eq!(
+            nearest_listed(&restricted, 0, p(0.0, 0.0), &new, &used),
+            Some((2, 1))
+        );
     }
 
     #[test]

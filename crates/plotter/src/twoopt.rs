@@ -468,6 +468,19 @@ struct KdNode {
 struct KdTree {
     ids: Vec<u32>,
     nodes: Vec<KdNode>,
+    /// Scratch for the splits: a node's ends as (coordinate's order key,
+    /// id), so that the median is found by comparing integers.
+    keys: Vec<(u64, u32)>,
+}
+
+/// An integer that orders as `x.total_cmp` does.
+fn order_key(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | (1 << 63)
+    }
 }
 
 impl KdTree {
@@ -475,6 +488,7 @@ impl KdTree {
         let mut t = KdTree {
             ids: (0..pts.len() as u32).collect(),
             nodes: Vec::with_capacity(2 * pts.len() / LEAF + 1),
+            keys: vec![(0, 0); pts.len()],
         };
         if !pts.is_empty() {
             t.build(pts, 0, pts.len());
@@ -504,15 +518,18 @@ impl KdTree {
         });
         if hi - lo > LEAF {
             let along_u = max.u - min.u >= max.v - min.v;
-            let key = |q: &u32| {
-                let p = pts[*q as usize];
-                (if along_u { p.u } else { p.v }, *q)
-            };
+            // Split at the median by (coordinate, id): a total order, so
+            // the halves do not depend on how the median is found.
+            let keys = &mut self.keys[lo..hi];
+            for (k, &q) in keys.iter_mut().zip(ids.iter()) {
+                let p = pts[q as usize];
+                *k = (order_key(if along_u { p.u } else { p.v }), q);
+            }
             let mid = (hi - lo) / 2;
-            ids.select_nth_unstable_by(mid, |a, b| {
-                let (ka, kb) = (key(a), key(b));
-                ka.0.total_cmp(&kb.0).then(ka.1.cmp(&kb.1))
-            });
+            keys.select_nth_unstable(mid);
+            for (q, k) in ids.iter_mut().zip(keys.iter()) {
+                *q = k.1;
+            }
             let left = self.build(pts, lo, lo + mid);
             let right = self.build(pts, lo + mid, hi);
             self.nodes[at].children = Some((left, right));
@@ -631,7 +648,7 @@ impl Near {
     }
 
     /// The nearest ends of other polylines to end `id`, nearest first.
-    fn of(&self, id: usize) -> impl Iterator<Item = usize> + '_ {
+    pub(crate) fn of(&self, id: usize) -> impl Iterator<Item = usize> + '_ {
         self.ids[id * self.k..(id + 1) * self.k]
             .iter()
             .take_while(|&&q| q != u32::MAX)
@@ -693,6 +710,36 @@ mod tests {
                 [a, b]
             })
             .collect()
+    }
+
+    #[test]
+    fn order_keys_order_as_total_cmp() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            f64::MAX,
+            f64::MIN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+        ];
+        xs.extend(
+            scattered(50, 9)
+                .iter()
+                .flat_map(|e| [e[0].u - 100.0, e[1].v]),
+        );
+        for &a in &xs {
+            for &b in &xs {
+                assert_eq!(order_key(a).cmp(&order_key(b)), a.total_cmp(&b), "{a} {b}");
+            }
+        }
     }
 
     #[test]

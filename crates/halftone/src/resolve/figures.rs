@@ -243,8 +243,11 @@ struct FaceFrame {
     origin: Vec3,
     u: Vec3,
     v: Vec3,
-    /// The face polygon in face coordinates, counter-clockwise.
-    polygon: Vec<Point2>,
+    /// The face polygon's sides in face coordinates, counter-clockwise:
+    /// each one's start, direction and length (from vertex `i` to
+    /// `i + 1`; none of length 0), computed once for every segment
+    /// clipped to them.
+    sides: Vec<(Point2, f64, f64, f64)>,
     /// The face's extent in face coordinates (width, height).
     extent: (f64, f64),
     /// Points this far outside the polygon count as on it.
@@ -296,11 +299,20 @@ impl FaceFrame {
             polygon.reverse();
         }
         let extent = (hi.u - lo.u, hi.v - lo.v);
+        let count = polygon.len();
+        let sides = (0..count)
+            .filter_map(|i| {
+                let (q0, q1) = (polygon[i], polygon[(i + 1) % count]);
+                let (eu, ev) = (q1.u - q0.u, q1.v - q0.v);
+                let len = eu.hypot(ev);
+                (len != 0.0).then_some((q0, eu, ev, len))
+            })
+            .collect();
         FaceFrame {
             origin: u * lo.u + v * lo.v + n * offset,
             u,
             v,
-            polygon,
+            sides,
             extent,
             tolerance: 1e-9 * extent.0.max(extent.1),
         }
@@ -311,18 +323,20 @@ impl FaceFrame {
         self.origin + self.u * p.u + self.v * p.v
     }
 
+    /// Whether `p` is on the face polygon, within the tolerance (the test
+    /// [`FaceFrame::clip`] makes of a segment's ends).
+    fn holds(&self, p: Point2) -> bool {
+        self.sides.iter().all(|&(q0, eu, ev, len)| {
+            let f = (eu * (p.v - q0.v) - ev * (p.u - q0.u)) / len;
+            f.is_finite() && f >= -self.tolerance
+        })
+    }
+
     /// The part `[t0, t1]` of the segment `a b` inside the face polygon,
     /// if any (Cyrus–Beck, with the frame's tolerance).
     fn clip(&self, a: Point2, b: Point2) -> Option<(f64, f64)> {
         let (mut t0, mut t1) = (0.0f64, 1.0f64);
-        let n = self.polygon.len();
-        for i in 0..n {
-            let (q0, q1) = (self.polygon[i], self.polygon[(i + 1) % n]);
-            let (eu, ev) = (q1.u - q0.u, q1.v - q0.v);
-            let len = eu.hypot(ev);
-            if len == 0.0 {
-                continue;
-            }
+        for &(q0, eu, ev, len) in &self.sides {
             // Distance inside the edge's line (the polygon is on the left);
             // an end within the tolerance outside counts as on the line, and
             // a cut is made at the line itself.
@@ -416,7 +430,9 @@ fn expand<'a>(elements: &'a [FigureElement], offset: Point2, out: &mut Vec<Path<
 struct Clipped {
     /// The pieces on the face: polylines, or one closed polygon.
     pieces: Vec<(Vec<Point2>, bool)>,
-    /// Length of the path and length cut off, in face units.
+    /// Length of the path and length cut off, in face units (the
+    /// length only for the warning: 0 for a closed path on the face
+    /// whole, where nothing is cut).
     length: f64,
     cut: f64,
     /// The first point of the first part cut off.
@@ -425,6 +441,22 @@ struct Clipped {
 
 fn lerp(a: Point2, b: Point2, t: f64) -> Point2 {
     Point2::new(a.u + (b.u - a.u) * t, a.v + (b.v - a.v) * t)
+}
+
+/// A whole closed path's points as its one piece (if two or more are
+/// left once repeated points are taken once), closed if three or more.
+fn ring(p: &[Point2]) -> Option<(Vec<Point2>, bool)> {
+    let mut ring: Vec<Point2> = Vec::with_capacity(p.len());
+    for &q in p {
+        if ring.last() != Some(&q) {
+            ring.push(q);
+        }
+    }
+    while ring.len() > 1 && ring.first() == ring.last() {
+        ring.pop();
+    }
+    let closed = ring.len() >= 3;
+    (ring.len() >= 2).then_some((ring, closed))
 }
 
 /// Clips a path to the face.
@@ -440,6 +472,20 @@ fn clip_path(frame: &FaceFrame, path: &Path<'_>) -> Clipped {
     if n < 2 {
         return out;
     }
+    // A closed path with every vertex on the face (within the tolerance)
+    // is whole: each of its segments clips to all of itself (the loop
+    // below would find `whole`), and nothing is cut.
+    if path.closed && n > 2 && p.iter().all(|&q| frame.holds(q)) {
+        out.pieces.extend(ring(p));
+        return out;
+    }
+    clip_segments(frame, path, out)
+}
+
+/// [`clip_path`] segment by segment, into `out` (empty).
+fn clip_segments(frame: &FaceFrame, path: &Path<'_>, mut out: Clipped) -> Clipped {
+    let p = &path.points;
+    let n = p.len();
     let segments = if path.closed && n > 2 { n } else { n - 1 };
     let mut open: Vec<Vec<Point2>> = Vec::new();
     let mut cur: Vec<Point2> = Vec::new();
@@ -500,17 +546,7 @@ fn clip_path(frame: &FaceFrame, path: &Path<'_>) -> Clipped {
         }
     }
     if path.closed && n > 2 && whole {
-        let mut ring: Vec<Point2> = Vec::with_capacity(n);
-        for &q in p {
-            push(&mut ring, q);
-        }
-        while ring.len() > 1 && ring.first() == ring.last() {
-            ring.pop();
-        }
-        if ring.len() >= 2 {
-            let closed = ring.len() >= 3;
-            out.pieces.push((ring, closed));
-        }
+        out.pieces.extend(ring(p));
         return out;
     }
     if cur.len() >= 2 {
@@ -782,6 +818,73 @@ mod tests {
             &path(&[(0.5, 0.5), (0.5, 1.5), (1.5, 1.5), (1.5, 0.5)], false),
         );
         assert_eq!(c.pieces.len(), 2);
+    }
+
+    #[test]
+    fn a_whole_closed_path_comes_out_as_the_segment_loop_finds_it() {
+        // A hexagonal face; closed paths with points inside it, on its
+        // sides, a rounding outside (held) and well outside (not), some
+        // repeated: the shortcut for paths held whole gives the loop's
+        // pieces, and paths not held go through the loop.
+        let hexagon: Vec<Vec3> = (0..6)
+            .map(|k| {
+                let a = std::f64::consts::PI / 3.0 * k as f64;
+                Vec3::new(a.cos(), -1.0, a.sin() + 1.0)
+            })
+            .collect();
+        let f = frame_of(&hexagon, Vec3::new(0.0, 0.0, 1.0), None);
+        let corners: Vec<Point2> = f.sides.iter().map(|s| s.0).collect();
+        let at = Location::default();
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut held, mut loose) = (0, 0);
+        for _ in 0..2000 {
+            let n = 3 + (next() * 5.0) as usize;
+            let mut points: Vec<Point2> = Vec::new();
+            for _ in 0..n {
+                let (a, b) = ((next() * 6.0) as usize % 6, next());
+                let (p, q) = (corners[a], corners[(a + 1) % 6]);
+                let on = Point2::new(p.u + (q.u - p.u) * b, p.v + (q.v - p.v) * b);
+                let c = Point2::new(1.0, 0.866);
+                let pull = match (next() * 4.0) as usize {
+                    0 => 1.0,
+                    1 => 1.0 + 1e-12,
+                    2 => 1.05,
+                    _ => next(),
+                };
+                let point = Point2::new(c.u + (on.u - c.u) * pull, c.v + (on.v - c.v) * pull);
+                points.push(point);
+                if next() < 0.1 {
+                    points.push(point);
+                }
+            }
+            let path = Path {
+                points,
+                closed: true,
+                at: &at,
+            };
+            let empty = || Clipped {
+                pieces: Vec::new(),
+                length: 0.0,
+                cut: 0.0,
+                first_cut: None,
+            };
+            let fast = clip_path(&f, &path);
+            let slow = clip_segments(&f, &path, empty());
+            assert_eq!(fast.pieces, slow.pieces, "{:?}", path.points);
+            if path.points.iter().all(|&q| f.holds(q)) {
+                assert_eq!(slow.cut, 0.0);
+                held += 1;
+            } else {
+                loose += 1;
+            }
+        }
+        assert!(held > 100 && loose > 100, "{held} held, {loose} not");
     }
 
     #[test]
