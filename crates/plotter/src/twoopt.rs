@@ -425,26 +425,52 @@ fn reverse(order: &mut [(usize, bool)], pos: &mut [usize], lo: usize, hi: usize)
 /// ends of a plot pile up where its lines do (a grid of boxes seen along
 /// its rows, near the horizon: thousands in a cell at 100 k boxes, and the
 /// search was quadratic there, 85 % of a 207 s plot).
+///
+/// Ends at one point (a junction's, a closed line's two) share one search:
+/// the `k + 2` nearest ends of all, from which each end's list leaves out
+/// the two of its own polyline (fig7e: 3.15 M -> 2.03 M instructions).
 pub(crate) fn neighbours(ends: &[[Point2; 2]]) -> Near {
     let pts: Vec<Point2> = ends.iter().flatten().copied().collect();
     let m = pts.len();
     let k = NEIGHBOURS.min(m.saturating_sub(2));
     let mut near = Near {
         k,
-        ids: Vec::with_capacity(m * k),
+        ids: vec![u32::MAX; m * k],
     };
+    if k == 0 {
+        return near;
+    }
     let tree = KdTree::new(&pts);
-    let mut found = [(0.0f64, 0u32); NEIGHBOURS];
+    // The ends by point (bit for bit), so that coincident ones are a run.
+    let mut by_point: Vec<(u64, u64, u32)> = pts
+        .iter()
+        .enumerate()
+        .map(|(q, p)| (order_key(p.u), order_key(p.v), q as u32))
+        .collect();
+    by_point.sort_unstable();
+    let wide = (k + 2).min(m);
+    let mut found = [(0.0f64, 0u32); NEIGHBOURS + 2];
     let mut stack: Vec<(u32, f64)> = Vec::new();
-    for (id, &p) in pts.iter().enumerate() {
-        let len = if k == 0 {
-            0
-        } else {
-            tree.nearest(&pts, p, id, k, &mut found, &mut stack)
-        };
-        // Fewer than k only if there are fewer other ends (then all).
-        near.ids.extend(found[..len].iter().map(|f| f.1));
-        near.ids.extend(std::iter::repeat_n(u32::MAX, k - len));
+    let mut start = 0;
+    while start < m {
+        let (u, v, first) = by_point[start];
+        let end = start
+            + by_point[start..]
+                .iter()
+                .take_while(|b| (b.0, b.1) == (u, v))
+                .count();
+        let p = pts[first as usize];
+        let len = tree.nearest(&pts, p, wide, &mut found, &mut stack);
+        for &(_, _, id) in &by_point[start..end] {
+            let own = id / 2;
+            let list = &mut near.ids[id as usize * k..(id as usize + 1) * k];
+            // Fewer than k only if there are fewer other ends (then all).
+            let others = found[..len].iter().filter(|f| f.1 / 2 != own);
+            for (slot, f) in list.iter_mut().zip(others) {
+                *slot = f.1;
+            }
+        }
+        start = end;
     }
     near
 }
@@ -544,21 +570,20 @@ impl KdTree {
         du * du + dv * dv
     }
 
-    /// The `k` nearest ends to end `id` (at `p`) of other polylines, by
-    /// (squared distance, id), into `found`; returns how many there are.
+    /// The `k` nearest ends to `p`, by (squared distance, id), into
+    /// `found`; returns how many there are.
     fn nearest(
         &self,
         pts: &[Point2],
         p: Point2,
-        id: usize,
         k: usize,
-        found: &mut [(f64, u32); NEIGHBOURS],
+        found: &mut [(f64, u32); NEIGHBOURS + 2],
         stack: &mut Vec<(u32, f64)>,
     ) -> usize {
         let mut len = 0usize;
         // Whether a node at squared distance `d2` with least id `least`
         // can hold an end that comes before the k-th found.
-        let open = |d2: f64, least: u32, len: usize, found: &[(f64, u32); NEIGHBOURS]| {
+        let open = |d2: f64, least: u32, len: usize, found: &[(f64, u32); NEIGHBOURS + 2]| {
             len < k || d2 < found[k - 1].0 || (d2 == found[k - 1].0 && least < found[k - 1].1)
         };
         stack.clear();
@@ -586,9 +611,6 @@ impl KdTree {
                 }
                 None => {
                     for &q in &self.ids[node.lo as usize..node.hi as usize] {
-                        if q as usize / 2 == id / 2 {
-                            continue;
-                        }
                         let (du, dv) = (p.u - pts[q as usize].u, p.v - pts[q as usize].v);
                         let d2 = du * du + dv * dv;
                         let less = |y: &(f64, u32)| d2 < y.0 || (d2 == y.0 && q < y.1);
