@@ -231,6 +231,10 @@ impl Extremes {
     }
 }
 
+/// Up to this many subject points, [`fit`] keeps them (40 bytes each)
+/// for its turns instead of having them made again for each.
+const KEEP_POINTS: usize = 1 << 16;
+
 /// The camera at `eye` (up `up`, not zero) that fits `points` in `frame`
 /// as the module docs say, looking towards `look_at` when given.
 pub fn fit(
@@ -241,9 +245,26 @@ pub fn fit(
     points: Points,
 ) -> Result<Camera, FitFailure> {
     let mut bounds: Option<(Vec3, Vec3)> = None;
-    points(&mut |p, _| {
+    // The points are gone over once a turn and once more: kept, when
+    // there are not too many, rather than made again each time (the
+    // subject transforms corners and casts shadows for each).
+    let mut kept: Vec<(Vec3, Part)> = Vec::new();
+    let mut keep = true;
+    points(&mut |p, part| {
         bounds = Some(bounds.map_or((p, p), |(lo, hi)| (lo.min(p), hi.max(p))));
+        if keep && kept.len() < KEEP_POINTS {
+            kept.push((p, part));
+        } else if keep {
+            keep = false;
+            kept = Vec::new();
+        }
     });
+    let replay = |f: &mut dyn FnMut(Vec3, Part)| {
+        for &(p, part) in &kept {
+            f(p, part);
+        }
+    };
+    let points: Points = if keep { &replay } else { points };
     let Some((lo, hi)) = bounds else {
         return Err(FitFailure::Empty);
     };
