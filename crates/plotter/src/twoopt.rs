@@ -241,11 +241,10 @@ fn two_opt_near(
         if t > 0 {
             let (ai, ar) = order[t - 1];
             let a_id = 2 * ai + 1 - ar as usize;
-            let a = ends[ai][1 - ar as usize];
-            for c in near.of(a_id) {
+            for (c, d) in near.of_dist(a_id) {
                 // Nearest first: from the junction's own length on, no
                 // move from a can gain here (the module docs).
-                if dist(a, ends[c / 2][c % 2]) >= jumps.len[t] {
+                if d >= jumps.len[t] {
                     break;
                 }
                 let j = pos[c / 2];
@@ -263,9 +262,8 @@ fn two_opt_near(
             // From the start: every later exit.
             candidates.extend((0..n).map(|j| (0, j)));
         }
-        let b = ends[bi][br as usize];
-        for c in near.of(b_id) {
-            if dist(b, ends[c / 2][c % 2]) >= jumps.len[t] {
+        for (c, d) in near.of_dist(b_id) {
+            if d >= jumps.len[t] {
                 break;
             }
             let j = pos[c / 2];
@@ -436,6 +434,7 @@ pub(crate) fn neighbours(ends: &[[Point2; 2]]) -> Near {
     let mut near = Near {
         k,
         ids: vec![u32::MAX; m * k],
+        dist: vec![f64::INFINITY; m * k],
     };
     if k == 0 {
         return near;
@@ -461,13 +460,23 @@ pub(crate) fn neighbours(ends: &[[Point2; 2]]) -> Near {
                 .count();
         let p = pts[first as usize];
         let len = tree.nearest(&pts, p, wide, &mut found, &mut stack);
+        // The distances as `dist` takes them from this point (`sqrt` of
+        // the same squares).
+        for f in &mut found[..len] {
+            f.0 = f.0.sqrt();
+        }
         for &(_, _, id) in &by_point[start..end] {
             let own = id / 2;
-            let list = &mut near.ids[id as usize * k..(id as usize + 1) * k];
+            let slots = id as usize * k..(id as usize + 1) * k;
             // Fewer than k only if there are fewer other ends (then all).
             let others = found[..len].iter().filter(|f| f.1 / 2 != own);
-            for (slot, f) in list.iter_mut().zip(others) {
+            for ((slot, at), f) in near.ids[slots.clone()]
+                .iter_mut()
+                .zip(&mut near.dist[slots])
+                .zip(others)
+            {
                 *slot = f.1;
+                *at = f.0;
             }
         }
         start = end;
@@ -640,6 +649,9 @@ impl KdTree {
 pub(crate) struct Near {
     k: usize,
     ids: Vec<u32>,
+    /// Each listed end's distance from the end whose list it is on
+    /// ([`dist`], bit for bit).
+    dist: Vec<f64>,
 }
 
 impl Near {
@@ -652,21 +664,28 @@ impl Near {
     /// (the second pen order over joined strokes, whose ends are some of
     /// their pieces' ends, costs no second k-d tree).
     pub(crate) fn restrict(&self, map: &[u32], count: usize) -> Near {
-        let mut ids = vec![u32::MAX; count * self.k];
+        let k = self.k;
+        let mut ids = vec![u32::MAX; count * k];
+        let mut dist = vec![f64::INFINITY; count * k];
         for (old, &new) in map.iter().enumerate() {
             if new == u32::MAX {
                 continue;
             }
-            let list = &mut ids[new as usize * self.k..(new as usize + 1) * self.k];
+            let slots = new as usize * k..(new as usize + 1) * k;
             let kept = self
-                .of(old)
-                .map(|c| map[c])
-                .filter(|&c| c != u32::MAX && c / 2 != new / 2);
-            for (slot, c) in list.iter_mut().zip(kept) {
+                .of_dist(old)
+                .map(|(c, d)| (map[c], d))
+                .filter(|&(c, _)| c != u32::MAX && c / 2 != new / 2);
+            for ((slot, at), (c, d)) in ids[slots.clone()]
+                .iter_mut()
+                .zip(&mut dist[slots])
+                .zip(kept)
+            {
                 *slot = c;
+                *at = d;
             }
         }
-        Near { k: self.k, ids }
+        Near { k, ids, dist }
     }
 
     /// The nearest ends of other polylines to end `id`, nearest first.
@@ -675,6 +694,16 @@ impl Near {
             .iter()
             .take_while(|&&q| q != u32::MAX)
             .map(|&q| q as usize)
+    }
+
+    /// [`Near::of`] with each end's distance.
+    fn of_dist(&self, id: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let slots = id * self.k..(id + 1) * self.k;
+        self.ids[slots.clone()]
+            .iter()
+            .zip(&self.dist[slots])
+            .take_while(|(&q, _)| q != u32::MAX)
+            .map(|(&q, &d)| (q as usize, d))
     }
 }
 
@@ -924,6 +953,9 @@ mod tests {
             all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             let want: Vec<usize> = all.iter().take(NEIGHBOURS).map(|x| x.1).collect();
             assert_eq!(list, want, "end {id} of {}", pts.len());
+            for (c, d) in near.of_dist(id) {
+                assert_eq!(d.to_bits(), dist(pts[id], pts[c]).to_bits(), "end {id}");
+            }
         }
     }
 
@@ -1038,6 +1070,9 @@ mod tests {
                 all.sort_by(f64::total_cmp);
                 let got: Vec<f64> = list.iter().map(|&c| dist(p, new_pts[c])).collect();
                 assert_eq!(got, all[..got.len()].to_vec(), "seed {seed}: end {new}");
+                // The kept distances are `dist`'s, bit for bit.
+                let kept: Vec<f64> = r.of_dist(new).map(|(_, d)| d).collect();
+                assert_eq!(kept, got, "seed {seed}: end {new}");
             }
         }
     }
