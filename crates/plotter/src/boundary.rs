@@ -128,12 +128,15 @@ pub fn trace(map: &TrapezoidMap, options: &TraceOptions) -> Vec<Polyline> {
     }
     sides.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
     let mut k = 0;
+    let (mut left, mut right): (Vec<u32>, Vec<u32>) = (Vec::new(), Vec::new());
     while k < sides.len() {
         let id = sides[k].0;
         let end = k + sides[k..].partition_point(|s| s.0 == id);
         let group = &sides[k..end];
-        let left: Vec<u32> = group.iter().filter(|s| s.3).map(|s| s.2).collect();
-        let right: Vec<u32> = group.iter().filter(|s| !s.3).map(|s| s.2).collect();
+        left.clear();
+        left.extend(group.iter().filter(|s| s.3).map(|s| s.2));
+        right.clear();
+        right.extend(group.iter().filter(|s| !s.3).map(|s| s.2));
         let (mut i, mut j) = (0, 0);
         while i < left.len() && j < right.len() {
             let (a, b) = (&regions[left[i] as usize], &regions[right[j] as usize]);

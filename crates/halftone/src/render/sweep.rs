@@ -190,8 +190,13 @@ pub(super) struct Sweep<'r, 'm> {
     content: Vec<EdgeRef>,
     /// Edges to check against the sides around them.
     bracket: Vec<EdgeRef>,
-    /// The windows of one event.
+    /// The windows of one event, and those merged where they overlap.
     windows: Vec<(f64, f64)>,
+    merged: Vec<(f64, f64)>,
+    /// Scratch: the edges of no window (a spare `bracket`), and the sides
+    /// and beginnings of a rescan's new regions.
+    spare: Vec<EdgeRef>,
+    going: Vec<(EdgeRef, u64)>,
     /// Whether the ground is lit (has shadows), and scratch for a query
     /// of them.
     ground_lit: bool,
@@ -321,6 +326,9 @@ impl<'r, 'm> Sweep<'r, 'm> {
             content: Vec::new(),
             bracket: Vec::new(),
             windows: Vec::new(),
+            merged: Vec::new(),
+            spare: Vec::new(),
+            going: Vec::new(),
             ground_lit: r
                 .ground
                 .is_some_and(|g| matches!(g.light, Light::Lit { .. })),
@@ -1097,10 +1105,9 @@ impl<'r, 'm> Sweep<'r, 'm> {
                 _ => {
                     // The replaced regions that did not go on end here (a
                     // region goes on with its side and where it began).
-                    let mut going: Vec<(EdgeRef, u64)> = self.cells[a..b]
-                        .iter()
-                        .map(|c| (c.edge, c.born.to_bits()))
-                        .collect();
+                    let mut going = std::mem::take(&mut self.going);
+                    going.clear();
+                    going.extend(self.cells[a..b].iter().map(|c| (c.edge, c.born.to_bits())));
                     going.sort_unstable();
                     for i in 0..self.removed.len() {
                         let o = self.removed[i];
@@ -1109,6 +1116,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
                             self.finish(&o, i, top);
                         }
                     }
+                    self.going = going;
                     break;
                 }
             }
@@ -1222,7 +1230,8 @@ impl<'r, 'm> Sweep<'r, 'm> {
             }
             // Overlapping windows are one.
             self.windows.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let mut merged: Vec<(f64, f64)> = Vec::with_capacity(self.windows.len());
+            let mut merged = std::mem::take(&mut self.merged);
+            merged.clear();
             for &(lo, hi) in &self.windows {
                 let (lo, hi) = if lo.is_nan() || hi.is_nan() {
                     (0.0, self.w)
@@ -1247,8 +1256,9 @@ impl<'r, 'm> Sweep<'r, 'm> {
             } else {
                 // Each window with the edges whose range meets it; the
                 // others checked as if nothing changed.
-                let all = std::mem::take(&mut self.bracket);
-                let mut rest: Vec<EdgeRef> = Vec::new();
+                let mut all = std::mem::take(&mut self.bracket);
+                let mut rest = std::mem::take(&mut self.spare);
+                rest.clear();
                 for &e in &all {
                     let f = self.form(e);
                     if !merged
@@ -1270,8 +1280,11 @@ impl<'r, 'm> Sweep<'r, 'm> {
                     self.rebuild(bottom, band_bottom, (lo, hi), full);
                 }
                 self.bracket = rest;
+                all.clear();
+                self.spare = all;
                 self.check_new(0, 0, bottom, m);
             }
+            self.merged = merged;
             if at_vertex {
                 ei += 1;
             }
