@@ -183,6 +183,12 @@ impl Counts {
 
 /// Builds one [`Scene`] from a file and its includes, in two passes (see
 /// the module docs): [`Loader::count`], then [`Loader::splice`].
+/// Up to this many bytes of text, [`Loader::count`] keeps a file's
+/// statements for [`Loader::splice`] (each file is parsed once, not twice:
+/// 0.5 M instructions of fig7e's 1.2 M of parsing); a larger text's would
+/// be held all at once, ten times its size.
+const KEEP_STATEMENTS: usize = 256 * 1024;
+
 struct Loader {
     limits: Limits,
     scene: Scene,
@@ -195,6 +201,9 @@ struct Loader {
     read: u64,
     /// What each file expands to, by the name it was included as.
     counted: HashMap<PathBuf, Counts>,
+    /// The statements the first pass parsed from each small file, by the
+    /// same name, for the second pass's first splice of it.
+    parsed: HashMap<PathBuf, Vec<Stmt>>,
     camera_at: Option<Location>,
     light_at: Option<Location>,
     ground_at: Option<Location>,
@@ -214,6 +223,7 @@ impl Loader {
             texts: HashMap::new(),
             read: 0,
             counted: HashMap::new(),
+            parsed: HashMap::new(),
             camera_at: None,
             light_at: None,
             ground_at: None,
@@ -283,15 +293,19 @@ impl Loader {
             bytes: text.len() as u64,
             ..Counts::default()
         };
+        // A small text's statements are kept for the second pass (which
+        // would parse it again); a large one's are not held at once.
+        let keep = text.len() <= KEEP_STATEMENTS;
+        let mut kept = Vec::new();
         grammar::statements(&src, |stmt, start| {
             c.statements += 1;
-            match stmt {
+            match &stmt {
                 Stmt::Include { path, at } => {
-                    let inner = self.count_include(&src, &path, &at)?;
+                    let inner = self.count_include(&src, path, at)?;
                     c.add(inner);
                     if c.bytes > limits.bytes {
                         return Err(src.error_at_location(
-                            at,
+                            at.clone(),
                             ErrorKind::TooLarge,
                             format!(
                                 "with this include the scene has more than {} of text (includes count every time they are included)",
@@ -301,7 +315,7 @@ impl Loader {
                     }
                     if c.statements > limits.statements {
                         return Err(src.error_at_location(
-                            at,
+                            at.clone(),
                             ErrorKind::TooLarge,
                             format!(
                                 "with this include the scene has more than {} statements (includes count every time they are included)",
@@ -324,8 +338,14 @@ impl Loader {
                     ),
                 ));
             }
+            if keep {
+                kept.push(stmt);
+            }
             Ok(())
         })?;
+        if keep {
+            self.parsed.insert(file.to_path_buf(), kept);
+        }
         Ok(c)
     }
 
@@ -405,7 +425,12 @@ impl Loader {
         let name = Arc::new(file.to_path_buf());
         self.scene.sources.insert(name.clone(), text.clone());
         let src = Source::new(text, name);
-        grammar::statements(&src, |stmt, _| self.statement(&src, stmt))
+        match self.parsed.remove(file) {
+            Some(kept) => kept
+                .into_iter()
+                .try_for_each(|stmt| self.statement(&src, stmt)),
+            None => grammar::statements(&src, |stmt, _| self.statement(&src, stmt)),
+        }
     }
 
     /// An error when something that a scene has once comes twice:

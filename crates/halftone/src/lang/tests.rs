@@ -1104,6 +1104,39 @@ fn the_same_file_may_be_included_twice_when_not_in_a_cycle() {
 }
 
 #[test]
+fn kept_and_parsed_again_statements_make_the_same_scene() {
+    // The first pass keeps a small file's statements for the second; a
+    // text over the limit is parsed again. The same statements either
+    // way: a small include and a large one of the same objects (padded
+    // with a comment), each included twice.
+    let dir = tempfile::tempdir().unwrap();
+    let body: String = (0..40)
+        .map(|i| format!("box \"b{i}\" {{ size 1 {} 2  at {i} 0 0 }}\n", 1 + i % 3))
+        .collect();
+    let pad = format!("# {}\n", "x".repeat(super::KEEP_STATEMENTS));
+    write(dir.path(), "small.inc", &body);
+    write(dir.path(), "large.inc", &format!("{pad}{body}"));
+    let scene = |inc: &str| {
+        let main = write(
+            dir.path(),
+            &format!("{inc}.scene"),
+            &format!(
+                "camera {{ eye 5 -9 4  fit }}\ninclude \"{inc}.inc\"\ninclude \"{inc}.inc\"\n"
+            ),
+        );
+        parse_file(&main).unwrap()
+    };
+    let (small, large) = (scene("small"), scene("large"));
+    assert_eq!(small.objects.len(), 80);
+    assert_eq!(small.camera.map(|c| c.eye), large.camera.map(|c| c.eye));
+    for (a, b) in small.objects.iter().zip(&large.objects) {
+        assert_eq!((&a.name, &a.shape), (&b.name, &b.shape));
+        // The large file's objects are one line further down.
+        assert_eq!((a.at.line + 1, a.at.column), (b.at.line, b.at.column));
+    }
+}
+
+#[test]
 fn include_cycles_name_the_chain() {
     let dir = tempfile::tempdir().unwrap();
     write(dir.path(), "a.scene", "box { size 1 }\ninclude \"b.scene\"");
