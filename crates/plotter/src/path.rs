@@ -249,7 +249,24 @@ pub const FRAME_SLACK: f64 = 1e-9;
 /// Every returned point `p` has `0 <= p.u <= width` and `0 <= p.v <=
 /// height`; every returned polyline has at least two points, consecutive
 /// points distinct.
-pub fn clip_to_frame(poly: Polyline, width: f64, height: f64) -> Vec<Polyline> {
+pub fn clip_to_frame(mut poly: Polyline, width: f64, height: f64) -> Vec<Polyline> {
+    // Inside the frame (most lines): each segment is kept whole (the
+    // snap below moves no point inside, and an inside segment clips to
+    // exactly (0, 1)), so the line is its points with repeats dropped.
+    let within = |p: &Point2| (0.0..=width).contains(&p.u) && (0.0..=height).contains(&p.v);
+    if poly.points.iter().all(within) {
+        poly.points.dedup();
+        return if poly.points.len() >= 2 {
+            vec![poly]
+        } else {
+            Vec::new()
+        };
+    }
+    clip_segments_to_frame(poly, width, height)
+}
+
+/// [`clip_to_frame`] segment by segment.
+fn clip_segments_to_frame(poly: Polyline, width: f64, height: f64) -> Vec<Polyline> {
     let eps = FRAME_SLACK * width.max(height);
     let onto = |x: f64, hi: f64| {
         if (-eps..0.0).contains(&x) {
@@ -679,6 +696,43 @@ mod tests {
             nearest_listed(&restricted, 0, p(0.0, 0.0), &new, &used),
             Some((2, 1))
         );
+    }
+
+    #[test]
+    fn lines_inside_the_frame_come_out_as_the_segment_clipping_finds() {
+        // Points inside, on the frame's sides and corners, repeated; and
+        // lines with a point outside (or a rounding outside) for the other
+        // path.
+        let mut lcg = lcg(77);
+        let (w, h) = (250.0, 180.0);
+        let mut coord = |hi: f64| match lcg() >> 61 {
+            0 => 0.0,
+            1 => hi,
+            2 => -0.0,
+            _ => (lcg() >> 11) as f64 / (1u64 << 53) as f64 * hi,
+        };
+        for n in 0..3000 {
+            let len = 1 + n % 7;
+            let mut points = Vec::new();
+            for _ in 0..len {
+                let p = Point2::new(coord(w), coord(h));
+                points.push(p);
+                if n % 5 == 0 {
+                    points.push(p);
+                }
+            }
+            if n % 3 == 0 {
+                points[n % len] =
+                    Point2::new(w + 1e-13 * (n % 2) as f64 + 3.0 * (n % 4 / 2) as f64, 1.0);
+            }
+            let poly = Polyline { tone: 3, points };
+            assert_eq!(
+                clip_to_frame(poly.clone(), w, h),
+                clip_segments_to_frame(poly.clone(), w, h),
+                "{:?}",
+                poly.points
+            );
+        }
     }
 
     #[test]
