@@ -279,11 +279,11 @@ fn two_opt_near(
         }
         for &(lo, hi) in &candidates {
             let len = hi + 1 - lo;
-            if len > *budget || !jumps.gains(ends, start, order, lo, hi) {
+            if len > *budget || !jumps.gains(start, lo, hi) {
                 continue;
             }
             *budget -= len;
-            jumps.reverse(ends, start, order, lo, hi);
+            jumps.reverse(start, lo, hi);
             reverse(order, &mut pos, lo, hi);
             moved = true;
             for u in [lo, hi + 1, t] {
@@ -304,48 +304,46 @@ fn two_opt_near(
 /// square roots a candidate instead of four.
 struct Jumps {
     len: Vec<f64>,
+    /// Each position's entry and exit points, in the order (kept with
+    /// it, so that a move's test reads them in a row rather than through
+    /// the order and the ends).
+    at: Vec<[Point2; 2]>,
 }
 
 impl Jumps {
     fn new(ends: &[[Point2; 2]], start: Point2, o: &[(usize, bool)]) -> Jumps {
-        let mut at = start;
-        let len = o
+        let at: Vec<[Point2; 2]> = o
             .iter()
-            .map(|&(i, r)| {
-                let d = dist(at, ends[i][r as usize]);
-                at = ends[i][1 - r as usize];
+            .map(|&(i, r)| [ends[i][r as usize], ends[i][1 - r as usize]])
+            .collect();
+        let mut from = start;
+        let len = at
+            .iter()
+            .map(|&[entry, exit]| {
+                let d = dist(from, entry);
+                from = exit;
                 d
             })
             .collect();
-        Jumps { len }
+        Jumps { len, at }
     }
 
     /// Whether drawing positions `lo..=hi` backwards shortens the travel by
     /// more than [`GAIN_EPS`]: [`gain`]'s test, the same sum in the same
     /// order, given up once the part already summed cannot pass (what is
     /// left to subtract is a distance).
-    fn gains(
-        &self,
-        ends: &[[Point2; 2]],
-        start: Point2,
-        o: &[(usize, bool)],
-        lo: usize,
-        hi: usize,
-    ) -> bool {
-        let entry = |p: usize| ends[o[p].0][o[p].1 as usize];
-        let exit = |p: usize| ends[o[p].0][1 - o[p].1 as usize];
+    fn gains(&self, start: Point2, lo: usize, hi: usize) -> bool {
+        let n = self.at.len();
+        let entry = |p: usize| self.at[p][0];
+        let exit = |p: usize| self.at[p][1];
         let a = if lo == 0 { start } else { exit(lo - 1) };
         let c = exit(hi);
-        let old_d = if hi + 1 < o.len() {
-            self.len[hi + 1]
-        } else {
-            0.0
-        };
+        let old_d = if hi + 1 < n { self.len[hi + 1] } else { 0.0 };
         let part = self.len[lo] + old_d - dist(a, c);
         if part <= GAIN_EPS {
             return false;
         }
-        let new_d = if hi + 1 < o.len() {
+        let new_d = if hi + 1 < n {
             dist(entry(lo), entry(hi + 1))
         } else {
             0.0
@@ -353,25 +351,23 @@ impl Jumps {
         part - new_d > GAIN_EPS
     }
 
-    /// The lengths after positions `lo..=hi` of `o` (not yet reversed)
-    /// are drawn backwards.
-    fn reverse(
-        &mut self,
-        ends: &[[Point2; 2]],
-        start: Point2,
-        o: &[(usize, bool)],
-        lo: usize,
-        hi: usize,
-    ) {
-        let entry = |p: usize| ends[o[p].0][o[p].1 as usize];
-        let exit = |p: usize| ends[o[p].0][1 - o[p].1 as usize];
+    /// The lengths and points after positions `lo..=hi` are drawn
+    /// backwards (before the order itself is reversed).
+    fn reverse(&mut self, start: Point2, lo: usize, hi: usize) {
+        let n = self.at.len();
+        let entry = |p: usize| self.at[p][0];
+        let exit = |p: usize| self.at[p][1];
         let a = if lo == 0 { start } else { exit(lo - 1) };
         let (b, c) = (entry(lo), exit(hi));
         // The moves inside the block join the same points the other way.
         self.len[lo + 1..=hi].reverse();
         self.len[lo] = dist(a, c);
-        if hi + 1 < o.len() {
+        if hi + 1 < n {
             self.len[hi + 1] = dist(b, entry(hi + 1));
+        }
+        self.at[lo..=hi].reverse();
+        for e in &mut self.at[lo..=hi] {
+            e.swap(0, 1);
         }
     }
 }
@@ -729,8 +725,8 @@ pub fn full_two_opt(ends: &[[Point2; 2]], start: Point2, order: &mut [(usize, bo
         let mut improved = false;
         for lo in 0..n {
             for hi in lo..n {
-                if jumps.gains(ends, start, order, lo, hi) {
-                    jumps.reverse(ends, start, order, lo, hi);
+                if jumps.gains(start, lo, hi) {
+                    jumps.reverse(start, lo, hi);
                     reverse(order, &mut pos, lo, hi);
                     improved = true;
                 }
@@ -810,12 +806,16 @@ mod tests {
                 let (p, q) = ((x >> 33) as usize % n, (x >> 13) as usize % n);
                 let (lo, hi) = (p.min(q), p.max(q));
                 assert_eq!(
-                    jumps.gains(&ends, start, &order, lo, hi),
+                    jumps.gains(start, lo, hi),
                     gain(&ends, start, &order, lo, hi) > GAIN_EPS
                 );
-                jumps.reverse(&ends, start, &order, lo, hi);
+                jumps.reverse(start, lo, hi);
                 reverse(&mut order, &mut pos, lo, hi);
                 let fresh = Jumps::new(&ends, start, &order);
+                assert_eq!(
+                    jumps.at, fresh.at,
+                    "seed {seed}: kept points after {lo}..={hi}"
+                );
                 assert!(
                     jumps
                         .len
