@@ -183,10 +183,11 @@ impl Counts {
 
 /// Builds one [`Scene`] from a file and its includes, in two passes (see
 /// the module docs): [`Loader::count`], then [`Loader::splice`].
-/// Up to this many bytes of text, [`Loader::count`] keeps a file's
-/// statements for [`Loader::splice`] (each file is parsed once, not twice:
-/// 0.5 M instructions of fig7e's 1.2 M of parsing); a larger text's would
-/// be held all at once, ten times its size.
+/// Up to this many bytes of text in all, [`Loader::count`] keeps files'
+/// statements for [`Loader::splice`] (each such file is parsed once, not
+/// twice: 0.5 M instructions of fig7e's 1.2 M of parsing). Past it files
+/// are parsed again, as they come: kept statements take some ten times
+/// their text, and a scene may have 64 MiB of text in many small files.
 const KEEP_STATEMENTS: usize = 256 * 1024;
 
 struct Loader {
@@ -201,9 +202,11 @@ struct Loader {
     read: u64,
     /// What each file expands to, by the name it was included as.
     counted: HashMap<PathBuf, Counts>,
-    /// The statements the first pass parsed from each small file, by the
-    /// same name, for the second pass's first splice of it.
+    /// The statements the first pass parsed from files, by the same
+    /// name, for the second pass's first splice of each; and how many
+    /// bytes of text more may be kept so ([`KEEP_STATEMENTS`] in all).
     parsed: HashMap<PathBuf, Vec<Stmt>>,
+    keep_budget: usize,
     camera_at: Option<Location>,
     light_at: Option<Location>,
     ground_at: Option<Location>,
@@ -224,6 +227,7 @@ impl Loader {
             read: 0,
             counted: HashMap::new(),
             parsed: HashMap::new(),
+            keep_budget: KEEP_STATEMENTS,
             camera_at: None,
             light_at: None,
             ground_at: None,
@@ -293,9 +297,12 @@ impl Loader {
             bytes: text.len() as u64,
             ..Counts::default()
         };
-        // A small text's statements are kept for the second pass (which
-        // would parse it again); a large one's are not held at once.
-        let keep = text.len() <= KEEP_STATEMENTS;
+        // The statements are kept for the second pass (which would parse
+        // the text again) while the budget lasts.
+        let keep = text.len() <= self.keep_budget;
+        if keep {
+            self.keep_budget -= text.len();
+        }
         let mut kept = Vec::new();
         grammar::statements(&src, |stmt, start| {
             c.statements += 1;

@@ -1128,6 +1128,35 @@ fn kept_and_parsed_again_statements_make_the_same_scene() {
     };
     let (small, large) = (scene("small"), scene("large"));
     assert_eq!(small.objects.len(), 80);
+    // Files that fit alone but not all together: the first ones kept,
+    // the rest parsed again; the objects in the order of the includes.
+    let quarter = format!("# {}\n", "x".repeat(super::KEEP_STATEMENTS / 3));
+    for part in 0..4 {
+        let text: String = (0..5)
+            .map(|i| format!("box \"p{part}-{i}\" {{ size 1 }}\n"))
+            .collect();
+        write(
+            dir.path(),
+            &format!("part{part}.inc"),
+            &format!("{quarter}{text}"),
+        );
+    }
+    let main = write(
+        dir.path(),
+        "parts.scene",
+        "camera { eye 5 -9 4  fit }\ninclude \"part0.inc\" include \"part1.inc\"\ninclude \"part2.inc\" include \"part3.inc\" include \"part1.inc\"\n",
+    );
+    let names: Vec<String> = parse_file(&main)
+        .unwrap()
+        .objects
+        .iter()
+        .map(|o| o.name.clone().unwrap())
+        .collect();
+    let want: Vec<String> = [0, 1, 2, 3, 1]
+        .iter()
+        .flat_map(|part| (0..5).map(move |i| format!("p{part}-{i}")))
+        .collect();
+    assert_eq!(names, want);
     assert_eq!(small.camera.map(|c| c.eye), large.camera.map(|c| c.eye));
     for (a, b) in small.objects.iter().zip(&large.objects) {
         assert_eq!((&a.name, &a.shape), (&b.name, &b.shape));
