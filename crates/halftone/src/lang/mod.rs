@@ -181,8 +181,6 @@ impl Counts {
     }
 }
 
-/// Builds one [`Scene`] from a file and its includes, in two passes (see
-/// the module docs): [`Loader::count`], then [`Loader::splice`].
 /// Up to this many bytes of text in all, [`Loader::count`] keeps files'
 /// statements for [`Loader::splice`] (each such file is parsed once, not
 /// twice: 0.5 M instructions of fig7e's 1.2 M of parsing). Past it files
@@ -190,6 +188,8 @@ impl Counts {
 /// their text, and a scene may have 64 MiB of text in many small files.
 const KEEP_STATEMENTS: usize = 256 * 1024;
 
+/// Builds one [`Scene`] from a file and its includes, in two passes (see
+/// the module docs): [`Loader::count`], then [`Loader::splice`].
 struct Loader {
     limits: Limits,
     scene: Scene,
