@@ -125,7 +125,7 @@ pub fn order_with(
         let pieces: Vec<(Polyline, LineKind)> = group.into_iter().zip(kinds).collect();
         let piece_ends = ends_of(&pieces);
         let near = improve.then(|| crate::twoopt::neighbours(&piece_ends));
-        let (strokes, map) = join(&pieces, &sequence(&pieces, &piece_ends, at, near.as_ref()));
+        let (strokes, map) = join(&pieces, &sequence(&piece_ends, at, near.as_ref()));
         let kept: Vec<(usize, bool)> = (0..strokes.len()).map(|i| (i, false)).collect();
         let ends = if improve {
             ends_of(&strokes)
@@ -133,12 +133,7 @@ pub fn order_with(
             Vec::new()
         };
         let second = match &near {
-            Some(near) => sequence(
-                &strokes,
-                &ends,
-                at,
-                Some(&near.restrict(&map, 2 * strokes.len())),
-            ),
+            Some(near) => sequence(&ends, at, Some(&near.restrict(&map, 2 * strokes.len()))),
             None => kept.clone(),
         };
         let best = if improve && pen_up(&ends, at, &second) < pen_up(&ends, at, &kept) {
@@ -162,18 +157,16 @@ pub fn order_with(
     (out, stats)
 }
 
-/// The order (index, entered reversed) of `pieces` (their ends `ends`,
-/// [`ends_of`]) from `start`: greedy, then (given the ends' neighbour
+/// The order (index, entered reversed) of the pieces with ends `ends`
+/// ([`ends_of`]) from `start`: greedy, then (given the ends' neighbour
 /// lists `near`) improved by 2-opt and Or-opt moves
 /// ([`crate::twoopt::improve`]).
 fn sequence(
-    pieces: &[(Polyline, LineKind)],
     ends: &[[Point2; 2]],
     start: Point2,
     near: Option<&crate::twoopt::Near>,
 ) -> Vec<(usize, bool)> {
-    let polys: Vec<&Polyline> = pieces.iter().map(|p| &p.0).collect();
-    let mut visit = greedy_refs(&polys, start, near);
+    let mut visit = greedy_order(ends, start, near);
     if let Some(near) = near {
         crate::twoopt::improve_near(ends, start, &mut visit, near);
     }
@@ -342,31 +335,27 @@ pub(crate) fn liang_barsky(a: Point2, b: Point2, w: f64, h: f64) -> Option<(f64,
 /// The greedy visiting order (index, entered reversed) of `polys` from
 /// `start`, before [`crate::twoopt::improve`].
 pub fn greedy(polys: &[Polyline], start: Point2) -> Vec<(usize, bool)> {
-    let refs: Vec<&Polyline> = polys.iter().collect();
-    greedy_refs(&refs, start, None)
+    let ends: Vec<[Point2; 2]> = polys
+        .iter()
+        .map(|p| [p.points[0], *p.points.last().unwrap_or(&p.points[0])])
+        .collect();
+    greedy_order(&ends, start, None)
 }
 
-/// The nearest unused end to end `from` (at `at`) by (distance, id), if
-/// its neighbour list decides it: the first unused end on the list,
-/// unless another at the same distance (a larger square, rounded to the
-/// same root) could lie past the list's end. Any end not on the list is
-/// at least as far as the list's last one, so only a tie running to the
-/// end leaves the answer open.
-fn nearest_listed(
-    near: &crate::twoopt::Near,
-    from: usize,
-    at: Point2,
-    ends: &[[Point2; 2]],
-    used: &[bool],
-) -> Option<(usize, u8)> {
-    let end_at = |q: usize| ends[q / 2][q % 2];
-    let mut list = near.of(from);
-    let first = list.find(|&q| !used[q / 2])?;
-    let d = crate::twoopt::dist(at, end_at(first));
+/// The nearest unused end to end `from` by (distance, id), if its
+/// neighbour list decides it: the first unused end on the list, unless
+/// another at the same distance (a larger square, rounded to the same
+/// root) could lie past the list's end. Any end not on the list is at
+/// least as far as the list's last one, so only a tie running to the end
+/// leaves the answer open. (The list's distances are `dist`'s from the
+/// end, bit for bit.)
+fn nearest_listed(near: &crate::twoopt::Near, from: usize, used: &[bool]) -> Option<(usize, u8)> {
+    let mut list = near.of_dist(from);
+    let (first, d) = list.find(|&(q, _)| !used[q / 2])?;
     let mut best = first;
     loop {
-        let q = list.next()?;
-        if crate::twoopt::dist(at, end_at(q)) != d {
+        let (q, dq) = list.next()?;
+        if dq != d {
             break;
         }
         if !used[q / 2] && q < best {
@@ -376,24 +365,20 @@ fn nearest_listed(
     Some((best / 2, (best % 2) as u8))
 }
 
-/// The greedy order of [`greedy`]; with the ends' neighbour lists
-/// (`ends_of(pieces)`'s, [`crate::twoopt::neighbours`]), each pick the
-/// list decides ([`nearest_listed`]) skips the grid search (the same
+/// The greedy order of [`greedy`] of the polylines with ends `ends`;
+/// with their neighbour lists ([`crate::twoopt::neighbours`]), each pick
+/// the list decides ([`nearest_listed`]) skips the grid search (the same
 /// order: fig7e's 1.5 M instructions of greedy order were mostly the
 /// grid's).
-fn greedy_refs(
-    polys: &[&Polyline],
+fn greedy_order(
+    ends: &[[Point2; 2]],
     start: Point2,
     near: Option<&crate::twoopt::Near>,
 ) -> Vec<(usize, bool)> {
-    let n = polys.len();
+    let n = ends.len();
     if n == 0 {
         return Vec::new();
     }
-    let ends: Vec<[Point2; 2]> = polys
-        .iter()
-        .map(|p| [p.points[0], *p.points.last().unwrap_or(&p.points[0])])
-        .collect();
     let mut used = vec![false; n];
     let mut order = Vec::with_capacity(n);
     // The last end left (none at the start).
@@ -402,13 +387,13 @@ fn greedy_refs(
     let mut search: Option<Grid> = None;
     for _ in 0..n {
         let listed = match (near, from) {
-            (Some(near), Some(from)) => nearest_listed(near, from, at, &ends, &used),
+            (Some(near), Some(from)) => nearest_listed(near, from, &used),
             _ => None,
         };
         let found = listed.or_else(|| {
             search
-                .get_or_insert_with(|| Grid::new(&ends, start))
-                .nearest(at, &ends, &used)
+                .get_or_insert_with(|| Grid::new(ends, start))
+                .nearest(at, ends, &used)
         });
         let Some((i, k)) = found else { break };
         used[i] = true;
@@ -419,7 +404,7 @@ fn greedy_refs(
     order
 }
 
-/// The uniform grid of [`greedy_refs`]'s search: the ends in cells about
+/// The uniform grid of [`greedy_order`]'s search: the ends in cells about
 /// as wide as the ends are apart, searched in rings outwards from a point.
 struct Grid {
     lo: Point2,
@@ -638,27 +623,28 @@ mod tests {
             let polys: Vec<Polyline> = (0..n)
                 .map(|_| pl(&[(coord(), coord()), (coord(), coord())]))
                 .collect();
-            let refs: Vec<&Polyline> = polys.iter().collect();
             let start = Point2::new(0.5, 0.5);
             let pieces: Vec<(Polyline, LineKind)> = polys
                 .iter()
                 .map(|p| (p.clone(), LineKind::Boundary))
                 .collect();
-            let near = crate::twoopt::neighbours(&ends_of(&pieces));
-            let by_grid = greedy_refs(&refs, start, None);
+            let ends = ends_of(&pieces);
+            let near = crate::twoopt::neighbours(&ends);
+            let by_grid = greedy_order(&ends, start, None);
+            assert_eq!(by_grid, greedy(&polys, start));
             assert_eq!(
-                greedy_refs(&refs, start, Some(&near)),
+                greedy_order(&ends, start, Some(&near)),
                 by_grid,
                 "seed {seed}"
             );
             // Strokes: the pieces joined in the greedy order, with their
             // restricted lists.
             let (strokes, map) = join(&pieces, &by_grid);
-            let srefs: Vec<&Polyline> = strokes.iter().map(|s| &s.0).collect();
+            let stroke_ends = ends_of(&strokes);
             let restricted = near.restrict(&map, 2 * strokes.len());
             assert_eq!(
-                greedy_refs(&srefs, start, Some(&restricted)),
-                greedy_refs(&srefs, start, None),
+                greedy_order(&stroke_ends, start, Some(&restricted)),
+                greedy_order(&stroke_ends, start, None),
                 "seed {seed}, strokes"
             );
         }
@@ -667,7 +653,8 @@ mod tests {
     #[test]
     fn a_tie_on_a_restricted_list_goes_to_the_lower_new_id() {
         // From (0, 0), old ends 2 at (1, 0) and 4 at (0, 1) tie. Renumbered
-        // (old polyline 2 becomes new 1, old 1 new 2 reversed), the
+        // (old polyline 2 becomes new 1, old 1 new 2 reversed: new ends
+        // (0, 0) (10, 10), (0, 1) (30, 30), (20, 20) (1, 0)), the
         // restricted list keeps the old order: new end 5, then new end 2.
         let p = |u: f64, v: f64| Point2::new(u, v);
         let old = [
@@ -680,22 +667,11 @@ mod tests {
         let map = [0, 1, 5, 4, 2, 3];
         let restricted = near.restrict(&map, 6);
         assert_eq!(restricted.of(0).take(2).collect::<Vec<_>>(), vec![5, 2]);
-        let new = [
-            [p(0.0, 0.0), p(10.0, 10.0)],
-            [p(0.0, 1.0), p(30.0, 30.0)],
-            [p(20.0, 20.0), p(1.0, 0.0)],
-        ];
         let used = [true, false, false];
-        assert_eq!(
-            nearest_listed(&restricted, 0, p(0.0, 0.0), &new, &used),
-            Some((1, 0))
-        );
+        assert_eq!(nearest_listed(&restricted, 0, &used), Some((1, 0)));
         // With new polyline 1 used, the tie is gone: new end 5.
         let used = [true, true, false];
-        assert_eq!(
-            nearest_listed(&restricted, 0, p(0.0, 0.0), &new, &used),
-            Some((2, 1))
-        );
+        assert_eq!(nearest_listed(&restricted, 0, &used), Some((2, 1)));
     }
 
     #[test]

@@ -693,7 +693,7 @@ impl Near {
     }
 
     /// [`Near::of`] with each end's distance.
-    fn of_dist(&self, id: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+    pub(crate) fn of_dist(&self, id: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
         let slots = id * self.k..(id + 1) * self.k;
         self.ids[slots.clone()]
             .iter()
