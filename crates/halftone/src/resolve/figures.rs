@@ -326,8 +326,8 @@ impl FaceFrame {
     /// Whether `p` is on the face polygon, within the tolerance (the test
     /// [`FaceFrame::clip`] makes of a segment's ends).
     fn holds(&self, p: Point2) -> bool {
-        self.sides.iter().all(|&(q0, eu, ev, len)| {
-            let f = (eu * (p.v - q0.v) - ev * (p.u - q0.u)) / len;
+        self.sides.iter().all(|side| {
+            let f = inside(side, p);
             f.is_finite() && f >= -self.tolerance
         })
     }
@@ -336,12 +336,10 @@ impl FaceFrame {
     /// if any (Cyrus–Beck, with the frame's tolerance).
     fn clip(&self, a: Point2, b: Point2) -> Option<(f64, f64)> {
         let (mut t0, mut t1) = (0.0f64, 1.0f64);
-        for &(q0, eu, ev, len) in &self.sides {
-            // Distance inside the edge's line (the polygon is on the left);
-            // an end within the tolerance outside counts as on the line, and
-            // a cut is made at the line itself.
-            let inside = |p: Point2| (eu * (p.v - q0.v) - ev * (p.u - q0.u)) / len;
-            let (fa, fb) = (inside(a), inside(b));
+        for side in &self.sides {
+            // An end within the tolerance outside a side's line counts as
+            // on the line, and a cut is made at the line itself.
+            let (fa, fb) = (inside(side, a), inside(side, b));
             if !(fa.is_finite() && fb.is_finite()) {
                 return None;
             }
@@ -357,6 +355,12 @@ impl FaceFrame {
         }
         (t0 < t1 || (t0 == t1 && a == b)).then_some((t0, t1))
     }
+}
+
+/// How far `p` is inside a face side's line (the polygon is on its
+/// left): `(start, du, dv, length)` as [`FaceFrame`] keeps it.
+fn inside(&(q0, eu, ev, len): &(Point2, f64, f64, f64), p: Point2) -> f64 {
+    (eu * (p.v - q0.v) - ev * (p.u - q0.u)) / len
 }
 
 /// The outward unit normal of a convex face of a solid whose vertices
