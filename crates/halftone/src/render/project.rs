@@ -212,13 +212,26 @@ pub(crate) fn edge_u(e: &Edge2, v: f64) -> f64 {
 /// line gives `u`, clamped to the edge's `u` range.
 #[inline]
 pub(crate) fn interval(edges: &[Edge2], v: f64) -> Option<(f64, usize, f64, usize)> {
+    interval_of(edges, v, 0..edges.len())
+}
+
+/// [`interval`] over the edges `ks` of `edges` (in increasing order)
+/// alone: the same as over all when the others all lie wholly above or
+/// below the line.
+#[inline]
+fn interval_of(
+    edges: &[Edge2],
+    v: f64,
+    ks: impl Iterator<Item = usize>,
+) -> Option<(f64, usize, f64, usize)> {
     if v.is_nan() {
         return None;
     }
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
     let (mut ilo, mut ihi) = (usize::MAX, usize::MAX);
-    for (k, e) in edges.iter().enumerate() {
+    for k in ks {
+        let e = &edges[k];
         let (v0, v1) = (e.v0, e.v1);
         let below = v < v0 && v < v1;
         let above = v > v0 && v > v1;
@@ -246,6 +259,114 @@ pub(crate) fn interval(edges: &[Edge2], v: f64) -> Option<(f64, usize, f64, usiz
         }
     }
     (ilo != usize::MAX && ihi != usize::MAX).then_some((lo, ilo, hi, ihi))
+}
+
+/// What a scan keeps of one frame polygon between its lines, so that a
+/// line reads the two edges it crosses rather than all the polygon's:
+/// strictly between two successive `v` of the polygon's vertices the same
+/// edges cross every line and no end lies on one, so [`interval`] over
+/// those edges alone is [`interval`] over all, bit for bit.
+///
+/// Kept as the two edges (their indices in the polygon, up to 65535) and
+/// the open `v` range where they hold, as `f32` rounded inwards (12 bytes
+/// a polygon: the ranges stay a little inside the true ones, which only
+/// makes a line next to a vertex take all the edges). All zeros is empty.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct Crossing([u32; 3]);
+
+impl Crossing {
+    /// The kept edges, when `v` lies in their range.
+    #[inline]
+    fn at(&self, v: f64) -> Option<[usize; 2]> {
+        let (lo, hi) = (f32::from_bits(self.0[0]), f32::from_bits(self.0[1]));
+        (f64::from(lo) < v && v < f64::from(hi))
+            .then(|| [(self.0[2] & 0xffff) as usize, (self.0[2] >> 16) as usize])
+    }
+}
+
+/// The least `f32` at or above `x` (not NaN).
+fn f32_at_least(x: f64) -> f32 {
+    let r = x as f32;
+    if f64::from(r) >= x {
+        return r;
+    }
+    // `r` is below `x`, so not +inf: one step up.
+    if r == 0.0 {
+        f32::from_bits(1)
+    } else if r > 0.0 {
+        f32::from_bits(r.to_bits() + 1)
+    } else {
+        f32::from_bits(r.to_bits() - 1)
+    }
+}
+
+/// The greatest `f32` at or below `x` (not NaN).
+fn f32_at_most(x: f64) -> f32 {
+    -f32_at_least(-x)
+}
+
+/// [`interval`], reading the edges `crossing` keeps when the line lies
+/// where they hold, and keeping them for the next lines when it does not.
+#[inline]
+pub(crate) fn interval_kept(
+    edges: &[Edge2],
+    v: f64,
+    crossing: &mut Crossing,
+) -> Option<(f64, usize, f64, usize)> {
+    if let Some([a, b]) = crossing.at(v) {
+        // `interval`'s loop over the two (each crosses the line with no
+        // end on it: one candidate each, `a` first), written out.
+        let (ea, eb) = (&edges[a], &edges[b]);
+        let (xa, xb) = (crossing_u(ea, v), crossing_u(eb, v));
+        if xa.is_finite() && xb.is_finite() {
+            let steeper = eb.line.a.abs() > ea.line.a.abs();
+            let (lo, ilo) = if xb < xa || (xb == xa && steeper) {
+                (xb, b)
+            } else {
+                (xa, a)
+            };
+            let (hi, ihi) = if xb > xa || (xb == xa && steeper) {
+                (xb, b)
+            } else {
+                (xa, a)
+            };
+            return Some((lo, ilo, hi, ihi));
+        }
+        return interval_of(edges, v, [a, b].into_iter());
+    }
+    // The nearest vertex `v` above and below the line, and the edges that
+    // cross it (as `interval` takes them).
+    let (mut below, mut above) = (f64::NEG_INFINITY, f64::INFINITY);
+    let mut on = v.is_nan();
+    let mut crossed = [0usize; 2];
+    let mut n = 0;
+    for (k, e) in edges.iter().enumerate() {
+        for w in [e.v0, e.v1] {
+            if w < v {
+                below = below.max(w);
+            } else if w > v {
+                above = above.min(w);
+            } else {
+                // On the line, or NaN.
+                on = true;
+            }
+        }
+        if !((v < e.v0 && v < e.v1) || (v > e.v0 && v > e.v1)) {
+            if n < 2 {
+                crossed[n] = k;
+            }
+            n += 1;
+        }
+    }
+    if on || n != 2 || crossed[1] > 0xffff {
+        return interval(edges, v);
+    }
+    *crossing = Crossing([
+        f32_at_least(below).to_bits(),
+        f32_at_most(above).to_bits(),
+        (crossed[0] | crossed[1] << 16) as u32,
+    ]);
+    interval_of(edges, v, crossed.into_iter())
 }
 
 #[cfg(test)]
@@ -330,5 +451,118 @@ mod tests {
         let (lo, _, hi, _) = interval(&edges, 1.0).unwrap();
         assert_eq!((lo, hi), (0.0, 1.0));
         assert!(interval(&edges, 2.5).is_none());
+    }
+
+    /// The kept crossings give what `interval` gives, bit for bit, over
+    /// random convex polygons (some with their vertices on a coarse grid:
+    /// level edges, repeated vertices, several vertices at one `v`, flat
+    /// polygons), for lines at and next to every vertex, between them and
+    /// at random, in increasing, decreasing and random order, each polygon
+    /// keeping its crossing from line to line.
+    #[test]
+    fn kept_crossings_give_the_intervals_bit_for_bit() {
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut unit = move || {
+            state ^= state >> 12;
+            state ^= state << 25;
+            state ^= state >> 27;
+            (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let step = |x: f64, up: bool| {
+            let b = x.to_bits();
+            f64::from_bits(if (x > 0.0) == up { b + 1 } else { b - 1 })
+        };
+        let (mut kept_hits, mut lines) = (0usize, 0usize);
+        for poly in 0..3000 {
+            let n = 3 + (unit() * 6.0) as usize;
+            let (cu, cv, r) = (unit() * 100.0, unit() * 100.0, 0.01 + unit() * 20.0);
+            let coarse = poly % 3 == 0;
+            let flat = poly % 50 == 7;
+            let mut angles: Vec<f64> = (0..n).map(|_| unit() * std::f64::consts::TAU).collect();
+            angles.sort_by(f64::total_cmp);
+            let pts: Vec<(f64, f64)> = angles
+                .iter()
+                .map(|&a| {
+                    let (mut u, mut v) = (cu + r * a.cos(), cv + r * a.sin());
+                    if coarse {
+                        (u, v) = ((u / 4.0).round() * 4.0, (v / 4.0).round() * 4.0);
+                    }
+                    if flat {
+                        v = cv;
+                    }
+                    (u, v)
+                })
+                .collect();
+            let edges: Vec<Edge2> = (0..n)
+                .filter_map(|i| {
+                    let ((u0, v0), (u1, v1)) = (pts[i], pts[(i + 1) % n]);
+                    Some(Edge2 {
+                        u0,
+                        v0,
+                        u1,
+                        v1,
+                        line: line_through(u0, v0, u1, v1)?,
+                    })
+                })
+                .collect();
+            let mut vs: Vec<f64> = Vec::new();
+            for &(_, v) in &pts {
+                vs.extend([v, step(v, true), step(v, false), v + 1e-9, v - 1e-9]);
+            }
+            let mut sorted: Vec<f64> = pts.iter().map(|p| p.1).collect();
+            sorted.sort_by(f64::total_cmp);
+            for w in sorted.windows(2) {
+                vs.push((w[0] + w[1]) / 2.0);
+                vs.push(w[0] + (w[1] - w[0]) * unit());
+            }
+            for _ in 0..10 {
+                vs.push(cv + (unit() - 0.5) * 3.0 * r);
+            }
+            let mut runs = vec![vs.clone(), vs.clone(), vs];
+            runs[0].sort_by(f64::total_cmp);
+            runs[1].sort_by(|a, b| b.total_cmp(a));
+            let mut kept = Crossing::default();
+            for v in runs.into_iter().flatten() {
+                let before = kept.at(v).is_some();
+                let got = interval_kept(&edges, v, &mut kept);
+                let want = interval(&edges, v);
+                let bits = |x: Option<(f64, usize, f64, usize)>| {
+                    x.map(|(a, i, b, j)| (a.to_bits(), i, b.to_bits(), j))
+                };
+                assert_eq!(bits(got), bits(want), "polygon {poly} at v {v}: {pts:?}");
+                kept_hits += usize::from(before);
+                lines += 1;
+            }
+        }
+        // The kept edges are read (not only computed) on many lines, though
+        // most of these lie at or next to a vertex.
+        assert!(kept_hits * 4 > lines, "{kept_hits} of {lines}");
+    }
+
+    #[test]
+    fn f32_bounds_lie_on_the_right_side() {
+        for x in [
+            0.0,
+            -0.0,
+            1e-300,
+            -1e-300,
+            0.1,
+            -0.1,
+            1.0 / 3.0,
+            1e39,
+            -1e39,
+            123.456,
+        ] {
+            let (lo, hi) = (f32_at_most(x), f32_at_least(x));
+            assert!(f64::from(lo) <= x && f64::from(hi) >= x, "{x}: {lo} {hi}");
+            if x.abs() < 1e38 {
+                assert!(
+                    f64::from(hi) - f64::from(lo) <= (x.abs() * 1e-7).max(1e-44),
+                    "{x}"
+                );
+            }
+        }
+        assert_eq!(f32_at_least(f64::INFINITY), f32::INFINITY);
+        assert_eq!(f32_at_most(f64::NEG_INFINITY), f32::NEG_INFINITY);
     }
 }

@@ -9,7 +9,7 @@
 //! surface along the light.
 
 use super::order::{Order, Source};
-use super::project::{interval, Edge2};
+use super::project::{interval_kept, Crossing, Edge2};
 use super::{Renderer, ShadowPoly};
 use crate::geom::{max_num, min_num, Line2, Vec3};
 use crate::spans::{Light, ScanPlan, Span, Spans, Surface};
@@ -392,6 +392,11 @@ pub(super) struct Scan<'r, 'm> {
     ground_range: (f64, f64),
     face_stamp: Vec<u32>,
     face_parts: Vec<[u32; 2]>,
+    /// Per front face, shadow polygon and ground shadow: the edges the
+    /// last lines crossed ([`interval_kept`]).
+    face_crossing: Vec<Crossing>,
+    shadow_crossing: Vec<Crossing>,
+    ground_crossing: Vec<Crossing>,
     parts: Vec<Run>,
     stamp: u32,
     pub(super) out: Vec<Span>,
@@ -451,6 +456,9 @@ impl<'r, 'm> Scan<'r, 'm> {
             ground_range: (f64::INFINITY, f64::INFINITY),
             face_stamp: vec![u32::MAX; this.faces.len()],
             face_parts: vec![[0, 0]; this.faces.len()],
+            face_crossing: vec![Crossing::default(); this.faces.len()],
+            shadow_crossing: vec![Crossing::default(); this.shadows.len()],
+            ground_crossing: vec![Crossing::default(); this.ground_shadows.len()],
             parts: Vec::with_capacity(64),
             stamp: 0,
             // About 4 spans a line in the fixtures; more grows the vector.
@@ -680,7 +688,7 @@ fn on_plane(r: &Renderer, u: f64, v: f64, n: Vec3, off: f64) -> Vec3 {
 #[allow(clippy::too_many_arguments)]
 fn shadow_runs(
     r: &Renderer,
-    list: impl Iterator<Item = ShadowPoly>,
+    (polys, list, kept): (&[ShadowPoly], impl Iterator<Item = u32>, &mut [Crossing]),
     shows: impl Fn(f64, f64) -> bool,
     v: f64,
     n: Vec3,
@@ -692,12 +700,13 @@ fn shadow_runs(
 ) {
     ivs.clear();
     runs.clear();
-    for s in list {
+    for k in list {
+        let s = polys[k as usize];
         if !(v >= s.vmin && v <= s.vmax && shows(s.umin, s.umax)) {
             continue;
         }
         let edges = &r.edges[s.edges[0] as usize..s.edges[1] as usize];
-        if let Some((lo, ilo, hi, ihi)) = interval(edges, v) {
+        if let Some((lo, ilo, hi, ihi)) = interval_kept(edges, v, &mut kept[k as usize]) {
             if lo < hi && shows(lo, hi) {
                 ivs.push(Iv {
                     lo,
@@ -802,7 +811,8 @@ impl Scan<'_, '_> {
                     continue;
                 }
                 let edges = &r.edges[f.edges[0] as usize..f.edges[1] as usize];
-                if let Some((x0, i0, x1, i1)) = interval(edges, v) {
+                let kept = &mut self.face_crossing[g as usize];
+                if let Some((x0, i0, x1, i1)) = interval_kept(edges, v, kept) {
                     if x0 < x1 {
                         self.pieces.push(Piece {
                             x0,
@@ -908,7 +918,7 @@ impl Scan<'_, '_> {
             };
             shadow_runs(
                 r,
-                list.iter().map(|&k| gs[k as usize]),
+                (gs, list.iter().copied(), &mut self.ground_crossing),
                 shows,
                 v,
                 Vec3::Z,
@@ -1057,9 +1067,11 @@ impl Scan<'_, '_> {
             let mut runs = std::mem::take(&mut self.shadow_runs);
             shadow_runs(
                 r,
-                r.shadows[f.shadows[0] as usize..f.shadows[1] as usize]
-                    .iter()
-                    .copied(),
+                (
+                    &r.shadows,
+                    f.shadows[0]..f.shadows[1],
+                    &mut self.shadow_crossing,
+                ),
                 |_, _| true,
                 v,
                 plane.normal,
@@ -1134,6 +1146,7 @@ impl Scan<'_, '_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::project::interval;
 
     /// The grid of polygon shapes finds, for any window of any line, every
     /// polygon that meets it (against a brute force over all of them), and
