@@ -262,47 +262,27 @@ fn interval_of(
 }
 
 /// What a scan keeps of one frame polygon between its lines, so that a
-/// line reads the two edges it crosses rather than all the polygon's:
-/// strictly between two successive `v` of the polygon's vertices the same
-/// edges cross every line and no end lies on one, so [`interval`] over
-/// those edges alone is [`interval`] over all, bit for bit.
+/// line reads the two edges it crosses rather than all the polygon's.
 ///
-/// Kept as the two edges (their indices in the polygon, up to 65535) and
-/// the open `v` range where they hold, as `f32` rounded inwards (12 bytes
-/// a polygon: the ranges stay a little inside the true ones, which only
-/// makes a line next to a vertex take all the edges). All zeros is empty.
+/// Kept: two edges `a < b` (their indices in the polygon, up to 255; all
+/// zeros is none), such that every other edge lies wholly at or above the
+/// lower of the two edges' upper ends, or wholly at or below the higher of
+/// their lower ends. On every line strictly between those two levels the
+/// two cross the line with no end on it and no other edge reaches it, so
+/// [`interval`] over the two alone is [`interval`] over all, bit for bit.
+/// The levels are read off the two edges themselves, which the line reads
+/// anyway: two bytes a polygon.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub(crate) struct Crossing([u32; 3]);
+pub(crate) struct Crossing([u8; 2]);
 
-impl Crossing {
-    /// The kept edges, when `v` lies in their range.
-    #[inline]
-    fn at(&self, v: f64) -> Option<[usize; 2]> {
-        let (lo, hi) = (f32::from_bits(self.0[0]), f32::from_bits(self.0[1]));
-        (f64::from(lo) < v && v < f64::from(hi))
-            .then(|| [(self.0[2] & 0xffff) as usize, (self.0[2] >> 16) as usize])
-    }
-}
-
-/// The least `f32` at or above `x` (not NaN).
-fn f32_at_least(x: f64) -> f32 {
-    let r = x as f32;
-    if f64::from(r) >= x {
-        return r;
-    }
-    // `r` is below `x`, so not +inf: one step up.
-    if r == 0.0 {
-        f32::from_bits(1)
-    } else if r > 0.0 {
-        f32::from_bits(r.to_bits() + 1)
-    } else {
-        f32::from_bits(r.to_bits() - 1)
-    }
-}
-
-/// The greatest `f32` at or below `x` (not NaN).
-fn f32_at_most(x: f64) -> f32 {
-    -f32_at_least(-x)
+/// The open `v` range between the two edges' inner ends (see
+/// [`Crossing`]).
+#[inline]
+fn between(ea: &Edge2, eb: &Edge2) -> (f64, f64) {
+    // (Plain comparisons: the kept edges' ends are not NaN.)
+    let order = |x: f64, y: f64| if x < y { (x, y) } else { (y, x) };
+    let ((a0, a1), (b0, b1)) = (order(ea.v0, ea.v1), order(eb.v0, eb.v1));
+    (if a0 > b0 { a0 } else { b0 }, if a1 < b1 { a1 } else { b1 })
 }
 
 /// [`interval`], reading the edges `crossing` keeps when the line lies
@@ -313,39 +293,25 @@ pub(crate) fn interval_kept(
     v: f64,
     crossing: &mut Crossing,
 ) -> Option<(f64, usize, f64, usize)> {
-    if let Some([a, b]) = crossing.at(v) {
-        // `interval`'s loop over the two (each crosses the line with no
-        // end on it: one candidate each, `a` first), written out.
-        let (ea, eb) = (&edges[a], &edges[b]);
-        let (xa, xb) = (crossing_u(ea, v), crossing_u(eb, v));
-        if xa.is_finite() && xb.is_finite() {
-            let steeper = eb.line.a.abs() > ea.line.a.abs();
-            let (lo, ilo) = if xb < xa || (xb == xa && steeper) {
-                (xb, b)
-            } else {
-                (xa, a)
-            };
-            let (hi, ihi) = if xb > xa || (xb == xa && steeper) {
-                (xb, b)
-            } else {
-                (xa, a)
-            };
-            return Some((lo, ilo, hi, ihi));
+    let [a, b] = crossing.0.map(usize::from);
+    if a != b && b < edges.len() {
+        let (lo, hi) = between(&edges[a], &edges[b]);
+        if lo < v && v < hi {
+            return interval_of_two(edges, v, a, b);
         }
-        return interval_of(edges, v, [a, b].into_iter());
     }
-    // The nearest vertex `v` above and below the line, and the edges that
-    // cross it (as `interval` takes them).
+    // The nearest vertex levels above and below the line, and the edges
+    // that reach it (as `interval` takes them).
     let (mut below, mut above) = (f64::NEG_INFINITY, f64::INFINITY);
     let mut on = v.is_nan();
-    let mut crossed = [0usize; 2];
+    let mut reach = [0usize; 2];
     let mut n = 0;
     for (k, e) in edges.iter().enumerate() {
         for w in [e.v0, e.v1] {
             if w < v {
-                below = below.max(w);
+                below = if w > below { w } else { below };
             } else if w > v {
-                above = above.min(w);
+                above = if w < above { w } else { above };
             } else {
                 // On the line, or NaN.
                 on = true;
@@ -353,20 +319,51 @@ pub(crate) fn interval_kept(
         }
         if !((v < e.v0 && v < e.v1) || (v > e.v0 && v > e.v1)) {
             if n < 2 {
-                crossed[n] = k;
+                reach[n] = k;
             }
             n += 1;
         }
     }
-    if on || n != 2 || crossed[1] > 0xffff {
+    if on || n != 2 {
         return interval(edges, v);
     }
-    *crossing = Crossing([
-        f32_at_least(below).to_bits(),
-        f32_at_most(above).to_bits(),
-        (crossed[0] | crossed[1] << 16) as u32,
-    ]);
-    interval_of(edges, v, crossed.into_iter())
+    // Just two reach the line, with no end on it: kept if no other end
+    // lies between their inner ends (then the levels next to the line are
+    // theirs).
+    let [a, b] = reach;
+    if b <= 0xff && between(&edges[a], &edges[b]) == (below, above) {
+        *crossing = Crossing([a as u8, b as u8]);
+    }
+    interval_of_two(edges, v, a, b)
+}
+
+/// [`interval`] when edges `a < b` alone reach the line `v` (not NaN),
+/// each crossing it with no end on it: `interval`'s loop over the two (one
+/// candidate each, `a` first), written out.
+#[inline]
+fn interval_of_two(
+    edges: &[Edge2],
+    v: f64,
+    a: usize,
+    b: usize,
+) -> Option<(f64, usize, f64, usize)> {
+    let (ea, eb) = (&edges[a], &edges[b]);
+    let (xa, xb) = (crossing_u(ea, v), crossing_u(eb, v));
+    if !(xa.is_finite() && xb.is_finite()) {
+        return interval_of(edges, v, [a, b].into_iter());
+    }
+    let steeper = eb.line.a.abs() > ea.line.a.abs();
+    let (lo, ilo) = if xb < xa || (xb == xa && steeper) {
+        (xb, b)
+    } else {
+        (xa, a)
+    };
+    let (hi, ihi) = if xb > xa || (xb == xa && steeper) {
+        (xb, b)
+    } else {
+        (xa, a)
+    };
+    Some((lo, ilo, hi, ihi))
 }
 
 #[cfg(test)]
@@ -454,9 +451,9 @@ mod tests {
     }
 
     /// The kept crossings give what `interval` gives, bit for bit, over
-    /// random convex polygons (some with their vertices on a coarse grid:
-    /// level edges, repeated vertices, several vertices at one `v`, flat
-    /// polygons), for lines at and next to every vertex, between them and
+    /// random polygons, most convex (some with their vertices on a coarse
+    /// grid: level edges, repeated vertices, several vertices at one `v`,
+    /// flat polygons; some self-crossing), for lines at and next to every vertex, between them and
     /// at random, in increasing, decreasing and random order, each polygon
     /// keeping its crossing from line to line.
     #[test]
@@ -479,7 +476,10 @@ mod tests {
             let coarse = poly % 3 == 0;
             let flat = poly % 50 == 7;
             let mut angles: Vec<f64> = (0..n).map(|_| unit() * std::f64::consts::TAU).collect();
-            angles.sort_by(f64::total_cmp);
+            // Some not convex (a star, a bow tie): lines with four edges.
+            if poly % 7 != 3 {
+                angles.sort_by(f64::total_cmp);
+            }
             let pts: Vec<(f64, f64)> = angles
                 .iter()
                 .map(|&a| {
@@ -493,7 +493,7 @@ mod tests {
                     (u, v)
                 })
                 .collect();
-            let edges: Vec<Edge2> = (0..n)
+            let mut edges: Vec<Edge2> = (0..n)
                 .filter_map(|i| {
                     let ((u0, v0), (u1, v1)) = (pts[i], pts[(i + 1) % n]);
                     Some(Edge2 {
@@ -505,6 +505,10 @@ mod tests {
                     })
                 })
                 .collect();
+            if poly % 13 == 5 && !edges.is_empty() {
+                // An end that is NaN: that edge is a candidate on every line.
+                edges[0].v1 = f64::NAN;
+            }
             let mut vs: Vec<f64> = Vec::new();
             for &(_, v) in &pts {
                 vs.extend([v, step(v, true), step(v, false), v + 1e-9, v - 1e-9]);
@@ -523,7 +527,11 @@ mod tests {
             runs[1].sort_by(|a, b| b.total_cmp(a));
             let mut kept = Crossing::default();
             for v in runs.into_iter().flatten() {
-                let before = kept.at(v).is_some();
+                let before = kept != Crossing::default() && {
+                    let [a, b] = kept.0.map(usize::from);
+                    let (lo, hi) = between(&edges[a], &edges[b]);
+                    lo < v && v < hi
+                };
                 let got = interval_kept(&edges, v, &mut kept);
                 let want = interval(&edges, v);
                 let bits = |x: Option<(f64, usize, f64, usize)>| {
@@ -537,32 +545,5 @@ mod tests {
         // The kept edges are read (not only computed) on many lines, though
         // most of these lie at or next to a vertex.
         assert!(kept_hits * 4 > lines, "{kept_hits} of {lines}");
-    }
-
-    #[test]
-    fn f32_bounds_lie_on_the_right_side() {
-        for x in [
-            0.0,
-            -0.0,
-            1e-300,
-            -1e-300,
-            0.1,
-            -0.1,
-            1.0 / 3.0,
-            1e39,
-            -1e39,
-            123.456,
-        ] {
-            let (lo, hi) = (f32_at_most(x), f32_at_least(x));
-            assert!(f64::from(lo) <= x && f64::from(hi) >= x, "{x}: {lo} {hi}");
-            if x.abs() < 1e38 {
-                assert!(
-                    f64::from(hi) - f64::from(lo) <= (x.abs() * 1e-7).max(1e-44),
-                    "{x}"
-                );
-            }
-        }
-        assert_eq!(f32_at_least(f64::INFINITY), f32::INFINITY);
-        assert_eq!(f32_at_most(f64::NEG_INFINITY), f32::NEG_INFINITY);
     }
 }

@@ -9,7 +9,7 @@
 //! surface along the light.
 
 use super::order::{Order, Source};
-use super::project::{interval_kept, Crossing, Edge2};
+use super::project::{interval, interval_kept, Crossing, Edge2};
 use super::{Renderer, ShadowPoly};
 use crate::geom::{max_num, min_num, Line2, Vec3};
 use crate::spans::{Light, ScanPlan, Span, Spans, Surface};
@@ -392,10 +392,10 @@ pub(super) struct Scan<'r, 'm> {
     ground_range: (f64, f64),
     face_stamp: Vec<u32>,
     face_parts: Vec<[u32; 2]>,
-    /// Per front face, shadow polygon and ground shadow: the edges the
-    /// last lines crossed ([`interval_kept`]).
+    /// Per front face and ground shadow: the edges the last lines crossed
+    /// ([`interval_kept`]). (Not for the shadows on faces: they are the
+    /// most of a large scene's polygons, and a line takes few of them.)
     face_crossing: Vec<Crossing>,
-    shadow_crossing: Vec<Crossing>,
     ground_crossing: Vec<Crossing>,
     parts: Vec<Run>,
     stamp: u32,
@@ -457,7 +457,6 @@ impl<'r, 'm> Scan<'r, 'm> {
             face_stamp: vec![u32::MAX; this.faces.len()],
             face_parts: vec![[0, 0]; this.faces.len()],
             face_crossing: vec![Crossing::default(); this.faces.len()],
-            shadow_crossing: vec![Crossing::default(); this.shadows.len()],
             ground_crossing: vec![Crossing::default(); this.ground_shadows.len()],
             parts: Vec::with_capacity(64),
             stamp: 0,
@@ -678,21 +677,25 @@ fn on_plane(r: &Renderer, u: f64, v: f64, n: Vec3, off: f64) -> Vec3 {
     }
 }
 
-/// The intervals of the shadow polygons `list` on the line `v`, resolved
-/// into runs of one caster each (run ids are casters): where shadows
-/// overlap, the caster a ray from the surface (plane `n.x = off`) towards
-/// the light meets first. Only shadows whose u range (`shows(umin, umax)`,
+/// The intervals of the shadow polygons `list` (indices into `polys`, with
+/// their kept crossings in `kept`) on the line `v`, resolved into runs of
+/// one caster each (run ids are casters): where shadows overlap, the
+/// caster a ray from the surface (plane `n.x = off`, from `plane()`)
+/// towards the light meets first. Only shadows whose u range (`shows(umin, umax)`,
 /// first of the polygon's bounding box, then of its interval) may show are
 /// taken: leaving out one that covers no visible point of the surface
 /// changes no run where the surface shows.
 #[allow(clippy::too_many_arguments)]
 fn shadow_runs(
     r: &Renderer,
-    (polys, list, kept): (&[ShadowPoly], impl Iterator<Item = u32>, &mut [Crossing]),
+    (polys, list, mut kept): (
+        &[ShadowPoly],
+        impl Iterator<Item = u32>,
+        Option<&mut [Crossing]>,
+    ),
     shows: impl Fn(f64, f64) -> bool,
     v: f64,
-    n: Vec3,
-    off: f64,
+    plane: impl Fn() -> (Vec3, f64),
     sweep: &mut Sweep,
     order: &mut Order,
     ivs: &mut Vec<Iv>,
@@ -706,7 +709,11 @@ fn shadow_runs(
             continue;
         }
         let edges = &r.edges[s.edges[0] as usize..s.edges[1] as usize];
-        if let Some((lo, ilo, hi, ihi)) = interval_kept(edges, v, &mut kept[k as usize]) {
+        let got = match kept.as_deref_mut() {
+            Some(kept) => interval_kept(edges, v, &mut kept[k as usize]),
+            None => interval(edges, v),
+        };
+        if let Some((lo, ilo, hi, ihi)) = got {
             if lo < hi && shows(lo, hi) {
                 ivs.push(Iv {
                     lo,
@@ -725,6 +732,9 @@ fn shadow_runs(
     let polys = &r.model.polyhedra;
     sweep.run(ivs, runs, |a, b| {
         let (x0, x1) = (max_num(a.lo, b.lo), min_num(a.hi, b.hi));
+        // The plane only where two shadows overlap: read from the model,
+        // it is a cache miss a face on a large scene.
+        let (n, off) = plane();
         let probe = |s: f64| (on_plane(r, x0 + (x1 - x0) * s, v, n, off), l);
         order.first(polys, a.id, b.id, Source::Direction(l), probe)
     });
@@ -918,11 +928,10 @@ impl Scan<'_, '_> {
             };
             shadow_runs(
                 r,
-                (gs, list.iter().copied(), &mut self.ground_crossing),
+                (gs, list.iter().copied(), Some(&mut self.ground_crossing)),
                 shows,
                 v,
-                Vec3::Z,
-                0.0,
+                || (Vec3::Z, 0.0),
                 &mut self.sweep,
                 &mut self.light_order,
                 &mut self.shadow_ivs,
@@ -1063,19 +1072,17 @@ impl Scan<'_, '_> {
         }
         if self.face_stamp[g as usize] != self.stamp {
             self.face_stamp[g as usize] = self.stamp;
-            let plane = r.model.polyhedra[f.poly as usize].faces[f.face as usize].plane;
+            let plane = || {
+                let p = r.model.polyhedra[f.poly as usize].faces[f.face as usize].plane;
+                (p.normal, p.offset)
+            };
             let mut runs = std::mem::take(&mut self.shadow_runs);
             shadow_runs(
                 r,
-                (
-                    &r.shadows,
-                    f.shadows[0]..f.shadows[1],
-                    &mut self.shadow_crossing,
-                ),
+                (&r.shadows, f.shadows[0]..f.shadows[1], None),
                 |_, _| true,
                 v,
-                plane.normal,
-                plane.offset,
+                plane,
                 &mut self.sweep,
                 &mut self.light_order,
                 &mut self.shadow_ivs,
@@ -1146,7 +1153,6 @@ impl Scan<'_, '_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::project::interval;
 
     /// The grid of polygon shapes finds, for any window of any line, every
     /// polygon that meets it (against a brute force over all of them), and
