@@ -760,14 +760,19 @@ struct LightWork {
 
 /// A lit face of the receiver of a run: its index in `Renderer::faces`,
 /// its light box, when scanning its map from light space
-/// ([`FaceMap`], `None`: facing away or not scanning), and the place (in
-/// the run's shadows) of the shadow that last covered one there.
+/// ([`FaceMap`], `None`: facing away or not scanning), and of the run's
+/// coverers ([`Coverer`]) there: the place of the one that last covered a
+/// shadow, of the first, and the nearest far end of their casters (so
+/// that a caster no coverer of the face lies wholly nearer than costs no
+/// walk through the coverers of every face).
 #[derive(Clone, Copy, Debug)]
 struct LitFace {
     g: u32,
     bounds: light::LightBox,
     map: Option<FaceMap>,
     last_cover: u32,
+    first_cover: u32,
+    nearest_far: f64,
 }
 
 /// A shadow found in a receiver's run, as [`LightPass::covered_before_clipping`]
@@ -843,8 +848,8 @@ impl LightWork {
 }
 
 impl LightPass<'_> {
-    /// Whether the shadow of `caster` on face `g` (face `f` of the
-    /// receiver) is covered, before it is clipped, by a shadow `earlier`
+    /// Whether the shadow of `caster` on the lit face `lit` of the
+    /// receiver is covered, before it is clipped, by a shadow `earlier`
     /// on the same face whose caster lies wholly nearer the face. The
     /// caster's light box across the light, widened by 1e-9 of its size
     /// and put on the face's plane along the light, is a parallelogram
@@ -859,17 +864,18 @@ impl LightPass<'_> {
     fn covered_before_clipping(
         &self,
         caster: u32,
-        g: u32,
-        map: Option<&FaceMap>,
+        lit: &mut LitFace,
         earlier: &[Coverer],
         cover_lines: &[[f64; 3]],
-        last: &mut u32,
     ) -> bool {
         let cb = &self.boxes[caster as usize];
         let near = cb.d[0];
-        if !earlier.iter().any(|c| c.face == g && c.far < near) {
+        // No earlier shadow on the face whose caster lies wholly nearer
+        // (a far end that is NaN is never the nearest, nor nearer).
+        if !(lit.nearest_far < near) {
             return false;
         }
+        let (g, map) = (lit.g, lit.map.as_ref());
         // The caster's light box across the light, put on the face's plane
         // along the light: a parallelogram there that holds the shadow
         // (and more, off the face: the sides along the face's own edges are
@@ -911,12 +917,19 @@ impl LightPass<'_> {
         };
         // The shadow that covered the last one on this face first: one
         // near caster's shadow usually covers many.
-        if earlier.get(*last as usize).is_some_and(covered_by) {
+        if earlier.get(lit.last_cover as usize).is_some_and(covered_by) {
             return true;
         }
-        match earlier.iter().position(covered_by) {
+        // (Those before the face's first are on other faces.)
+        let first = lit.first_cover as usize;
+        match earlier
+            .get(first..)
+            .unwrap_or_default()
+            .iter()
+            .position(covered_by)
+        {
             Some(i) => {
-                *last = i as u32;
+                lit.last_cover = (first + i) as u32;
                 true
             }
             None => false,
@@ -966,6 +979,8 @@ impl LightPass<'_> {
                         .then(|| FaceMap::new(self.view, self.basis, l, f))
                         .flatten(),
                     last_cover: u32::MAX,
+                    first_cover: u32::MAX,
+                    nearest_far: f64::INFINITY,
                 });
             }
         }
@@ -986,11 +1001,9 @@ impl LightPass<'_> {
                 if skip_covered
                     && self.covered_before_clipping(
                         caster,
-                        g,
-                        map.as_ref(),
+                        &mut w.lit[k],
                         &w.coverers,
                         &w.cover_lines,
-                        &mut w.lit[k].last_cover,
                     )
                 {
                     continue;
@@ -1040,6 +1053,13 @@ impl LightPass<'_> {
                             let sides = ok.then_some([from, w.cover_lines.len() as u32]);
                             if sides.is_none() {
                                 w.cover_lines.truncate(from as usize);
+                            }
+                            let lit = &mut w.lit[k];
+                            if lit.first_cover == u32::MAX {
+                                lit.first_cover = w.coverers.len() as u32;
+                            }
+                            if cb.d[1] < lit.nearest_far {
+                                lit.nearest_far = cb.d[1];
                             }
                             w.coverers.push(Coverer {
                                 face: g,
