@@ -395,8 +395,8 @@ pub(super) struct Scan<'r, 'm> {
     /// Per front face and ground shadow: the edges the last lines crossed
     /// ([`interval_kept`]). (Not for the shadows on faces: they are the
     /// most of a large scene's polygons, and a line takes few of them.)
-    face_crossing: Vec<Crossing>,
-    ground_crossing: Vec<Crossing>,
+    pub(super) face_crossing: Vec<Crossing>,
+    pub(super) ground_crossing: Vec<Crossing>,
     parts: Vec<Run>,
     stamp: u32,
     pub(super) out: Vec<Span>,

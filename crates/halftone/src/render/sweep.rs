@@ -37,7 +37,7 @@
 use super::bands::BAND_TOLERANCE;
 use super::order::entry;
 use super::order::PairHasher;
-use super::project::{edge_u, interval};
+use super::project::{edge_u, interval, interval_kept};
 use super::scan::{EdgeRef, Scan, HORIZON, NO_EDGE, NO_FACE};
 use super::Renderer;
 use crate::geom::Vec3;
@@ -597,7 +597,14 @@ impl<'r, 'm> Sweep<'r, 'm> {
             (NO_FACE, _) => {}
             (g, _) => {
                 let f = &r.faces[g as usize];
-                edges_at(f.edges, &mut self.content);
+                let es = &r.edges[f.edges[0] as usize..f.edges[1] as usize];
+                let kept = &mut self.scan.face_crossing[g as usize];
+                if let Some((_, i0, _, i1)) = interval_kept(es, v, kept) {
+                    self.content.push(f.edges[0] + i0 as u32);
+                    if i1 != i0 {
+                        self.content.push(f.edges[0] + i1 as u32);
+                    }
+                }
                 for s in &r.shadows[f.shadows[0] as usize..f.shadows[1] as usize] {
                     if v >= s.vmin && v <= s.vmax && s.umax >= lo && s.umin <= hi {
                         edges_at(s.edges, &mut self.content);
@@ -629,7 +636,8 @@ impl<'r, 'm> Sweep<'r, 'm> {
                 continue;
             }
             let es = &r.edges[s.edges[0] as usize..s.edges[1] as usize];
-            if let Some((x0, i0, x1, i1)) = interval(es, v) {
+            let kept = &mut self.scan.ground_crossing[gi as usize];
+            if let Some((x0, i0, x1, i1)) = interval_kept(es, v, kept) {
                 for (x, i) in [(x0, i0), (x1, i1)] {
                     if x >= lo && x <= hi {
                         self.bracket.push(s.edges[0] + i as u32);
