@@ -872,7 +872,7 @@ impl LightPass<'_> {
         let near = cb.d[0];
         // No earlier shadow on the face whose caster lies wholly nearer
         // (a far end that is NaN is never the nearest, nor nearer).
-        if !(lit.nearest_far < near) {
+        if lit.nearest_far.partial_cmp(&near) != Some(std::cmp::Ordering::Less) {
             return false;
         }
         let (g, map) = (lit.g, lit.map.as_ref());
