@@ -453,9 +453,10 @@ mod tests {
     /// The kept crossings give what `interval` gives, bit for bit, over
     /// random polygons, most convex (some with their vertices on a coarse
     /// grid: level edges, repeated vertices, several vertices at one `v`,
-    /// flat polygons; some self-crossing), for lines at and next to every vertex, between them and
-    /// at random, in increasing, decreasing and random order, each polygon
-    /// keeping its crossing from line to line.
+    /// flat polygons; some self-crossing; some with an end that is NaN),
+    /// for lines at and next to every vertex, between them and at random,
+    /// in increasing, decreasing and random order, each polygon keeping
+    /// its crossing from line to line.
     #[test]
     fn kept_crossings_give_the_intervals_bit_for_bit() {
         let mut state = 0x9E37_79B9_7F4A_7C15u64;

@@ -677,14 +677,14 @@ fn on_plane(r: &Renderer, u: f64, v: f64, n: Vec3, off: f64) -> Vec3 {
     }
 }
 
-/// The intervals of the shadow polygons `list` (indices into `polys`, with
-/// their kept crossings in `kept`) on the line `v`, resolved into runs of
-/// one caster each (run ids are casters): where shadows overlap, the
-/// caster a ray from the surface (plane `n.x = off`, from `plane()`)
-/// towards the light meets first. Only shadows whose u range (`shows(umin, umax)`,
-/// first of the polygon's bounding box, then of its interval) may show are
-/// taken: leaving out one that covers no visible point of the surface
-/// changes no run where the surface shows.
+/// The intervals of the shadow polygons `list` (indices into `polys`; their
+/// kept crossings in `kept`, when given) on the line `v`, resolved into
+/// runs of one caster each (run ids are casters): where shadows overlap,
+/// the caster a ray from the surface (plane `n.x = off`, from `plane()`)
+/// towards the light meets first. Only shadows whose u range
+/// (`shows(umin, umax)`, first of the polygon's bounding box, then of its
+/// interval) may show are taken: leaving out one that covers no visible
+/// point of the surface changes no run where the surface shows.
 #[allow(clippy::too_many_arguments)]
 fn shadow_runs(
     r: &Renderer,
