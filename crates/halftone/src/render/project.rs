@@ -466,9 +466,19 @@ mod tests {
             state ^= state >> 27;
             (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
         };
+        // The next float above or below `x` (finite).
         let step = |x: f64, up: bool| {
             let b = x.to_bits();
-            f64::from_bits(if (x > 0.0) == up { b + 1 } else { b - 1 })
+            if x == 0.0 {
+                let tiny = f64::from_bits(1);
+                if up {
+                    tiny
+                } else {
+                    -tiny
+                }
+            } else {
+                f64::from_bits(if (x > 0.0) == up { b + 1 } else { b - 1 })
+            }
         };
         let (mut kept_hits, mut lines) = (0usize, 0usize);
         for poly in 0..3000 {
