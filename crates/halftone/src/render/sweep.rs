@@ -196,6 +196,9 @@ pub(super) struct Sweep<'r, 'm> {
     /// Scratch: the edges of no window (a spare `bracket`), and the sides
     /// and beginnings of a rescan's new regions.
     spare: Vec<EdgeRef>,
+    /// Scratch: the `bracket` of one window of an event (kept, so that it
+    /// does not grow again from nothing each event).
+    window_bracket: Vec<EdgeRef>,
     going: Vec<(EdgeRef, u64)>,
     /// Whether the ground is lit (has shadows), and scratch for a query
     /// of them.
@@ -328,6 +331,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
             windows: Vec::new(),
             merged: Vec::new(),
             spare: Vec::new(),
+            window_bracket: Vec::new(),
             going: Vec::new(),
             ground_lit: r
                 .ground
@@ -1276,6 +1280,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
                         rest.push(e);
                     }
                 }
+                self.bracket = std::mem::take(&mut self.window_bracket);
                 for &(lo, hi) in &merged {
                     self.bracket.clear();
                     for &e in &all {
@@ -1287,7 +1292,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
                     let full = lo <= 0.0 && hi >= self.w;
                     self.rebuild(bottom, band_bottom, (lo, hi), full);
                 }
-                self.bracket = rest;
+                self.window_bracket = std::mem::replace(&mut self.bracket, rest);
                 all.clear();
                 self.spare = all;
                 self.check_new(0, 0, bottom, m);
