@@ -274,13 +274,16 @@ fn join_graph(pts: &[Point2], segs: Vec<(usize, usize, u32)>) -> Vec<Polyline> {
     };
     let other = |s: usize, n: usize| if segs[s].0 == n { segs[s].1 } else { segs[s].0 };
     let mut out = Vec::new();
+    // The points ahead of a first segment and behind it (kept for all).
+    let (mut fwd, mut back) = (Vec::new(), Vec::new());
     for s0 in 0..segs.len() {
         if used[s0] {
             continue;
         }
         used[s0] = true;
         let (a, b, t) = segs[s0];
-        let mut fwd = vec![a, b];
+        fwd.clear();
+        fwd.extend([a, b]);
         let (mut n, mut s) = (b, s0);
         while let Some(o) = through(n, s, &used) {
             used[o] = true;
@@ -288,7 +291,7 @@ fn join_graph(pts: &[Point2], segs: Vec<(usize, usize, u32)>) -> Vec<Polyline> {
             fwd.push(n);
             s = o;
         }
-        let mut back = Vec::new();
+        back.clear();
         let (mut n, mut s) = (a, s0);
         while let Some(o) = through(n, s, &used) {
             used[o] = true;
@@ -296,9 +299,8 @@ fn join_graph(pts: &[Point2], segs: Vec<(usize, usize, u32)>) -> Vec<Polyline> {
             back.push(n);
             s = o;
         }
-        back.reverse();
-        back.extend(fwd);
-        let mut points = simplify(back.into_iter().map(|i| pts[i]).collect());
+        let chain = back.iter().rev().chain(&fwd);
+        let mut points = simplify(chain.map(|&i| pts[i]).collect());
         // A closed loop may start in the middle of a straight run.
         if points.len() >= 4 && points[0] == points[points.len() - 1] {
             let m = points.len();
