@@ -175,10 +175,12 @@ fn sequence(
 
 /// The first and last point of each piece.
 fn ends_of(pieces: &[(Polyline, LineKind)]) -> Vec<[Point2; 2]> {
-    pieces
-        .iter()
-        .map(|(p, _)| [p.points[0], *p.points.last().unwrap_or(&p.points[0])])
-        .collect()
+    pieces.iter().map(|(p, _)| end_points(p)).collect()
+}
+
+/// A polyline's first and last points.
+fn end_points(p: &Polyline) -> [Point2; 2] {
+    [p.points[0], *p.points.last().unwrap_or(&p.points[0])]
 }
 
 /// `pieces` in the order `visit`, each oriented as it is drawn, and
@@ -335,10 +337,7 @@ pub(crate) fn liang_barsky(a: Point2, b: Point2, w: f64, h: f64) -> Option<(f64,
 /// The greedy visiting order (index, entered reversed) of `polys` from
 /// `start`, before [`crate::twoopt::improve`].
 pub fn greedy(polys: &[Polyline], start: Point2) -> Vec<(usize, bool)> {
-    let ends: Vec<[Point2; 2]> = polys
-        .iter()
-        .map(|p| [p.points[0], *p.points.last().unwrap_or(&p.points[0])])
-        .collect();
+    let ends: Vec<[Point2; 2]> = polys.iter().map(end_points).collect();
     greedy_order(&ends, start, None)
 }
 

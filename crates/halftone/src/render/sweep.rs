@@ -37,7 +37,7 @@
 use super::bands::BAND_TOLERANCE;
 use super::order::entry;
 use super::order::PairHasher;
-use super::project::{edge_u, interval, interval_kept};
+use super::project::{edge_u, interval, interval_kept, Crossing};
 use super::scan::{EdgeRef, Scan, HORIZON, NO_EDGE, NO_FACE};
 use super::Renderer;
 use crate::geom::Vec3;
@@ -586,9 +586,14 @@ impl<'r, 'm> Sweep<'r, 'm> {
         self.content.clear();
         let r = self.r;
         let c = self.cells[k];
-        let edges_at = |range: [u32; 2], out: &mut Vec<EdgeRef>| {
+        // (Through the face's kept crossing when given.)
+        let edges_at = |range: [u32; 2], kept: Option<&mut Crossing>, out: &mut Vec<EdgeRef>| {
             let es = &r.edges[range[0] as usize..range[1] as usize];
-            if let Some((_, i0, _, i1)) = interval(es, v) {
+            let got = match kept {
+                Some(kept) => interval_kept(es, v, kept),
+                None => interval(es, v),
+            };
+            if let Some((_, i0, _, i1)) = got {
                 out.push(range[0] + i0 as u32);
                 if i1 != i0 {
                     out.push(range[0] + i1 as u32);
@@ -601,17 +606,11 @@ impl<'r, 'm> Sweep<'r, 'm> {
             (NO_FACE, _) => {}
             (g, _) => {
                 let f = &r.faces[g as usize];
-                let es = &r.edges[f.edges[0] as usize..f.edges[1] as usize];
                 let kept = &mut self.scan.face_crossing[g as usize];
-                if let Some((_, i0, _, i1)) = interval_kept(es, v, kept) {
-                    self.content.push(f.edges[0] + i0 as u32);
-                    if i1 != i0 {
-                        self.content.push(f.edges[0] + i1 as u32);
-                    }
-                }
+                edges_at(f.edges, Some(kept), &mut self.content);
                 for s in &r.shadows[f.shadows[0] as usize..f.shadows[1] as usize] {
                     if v >= s.vmin && v <= s.vmax && s.umax >= lo && s.umin <= hi {
-                        edges_at(s.edges, &mut self.content);
+                        edges_at(s.edges, None, &mut self.content);
                     }
                 }
             }
