@@ -55,10 +55,10 @@ fn hidden(model: &Model, eye: Vec3, q: Vec3) -> bool {
         let shrink = 1e-9 * (p.max - p.min).max_abs();
         let (mut t_in, mut t_out) = (0.0f64, 1.0f64 - 1e-9);
         let mut inside = true;
-        for f in &p.faces {
-            let n = f.plane.normal;
+        for f in &p.planes {
+            let n = f.normal;
             // n . (eye + t d) <= offset - shrink
-            let (a, c) = (n.dot(d), f.plane.offset - shrink - n.dot(eye));
+            let (a, c) = (n.dot(d), f.offset - shrink - n.dot(eye));
             if a == 0.0 {
                 if c < 0.0 {
                     inside = false;
@@ -220,7 +220,7 @@ pub fn check_figures(model: &Model, frame: Frame, what: &str) -> FigureAgreement
     // 1. Every figure point the ray caster sees is drawn.
     let mut figure_segments: Vec<(Point2, Point2, Surface, Plane)> = Vec::new();
     for f in &model.figures {
-        let plane = model.polyhedra[f.polyhedron as usize].faces[f.face as usize].plane;
+        let plane = model.polyhedra[f.polyhedron as usize].planes[f.face as usize];
         let surface = Surface::Face {
             polyhedron: f.polyhedron,
             face: f.face,

@@ -144,15 +144,9 @@ fn shows(spans: &Spans, p: u32) -> bool {
 
 /// The face of polyhedron `p` whose outward normal is closest to `n`.
 fn face_towards(model: &Model, p: u32, n: Vec3) -> u32 {
-    let faces = &model.polyhedra[p as usize].faces;
-    (0..faces.len())
-        .max_by(|&a, &b| {
-            faces[a]
-                .plane
-                .normal
-                .dot(n)
-                .total_cmp(&faces[b].plane.normal.dot(n))
-        })
+    let planes = &model.polyhedra[p as usize].planes;
+    (0..planes.len())
+        .max_by(|&a, &b| planes[a].normal.dot(n).total_cmp(&planes[b].normal.dot(n)))
         .unwrap() as u32
 }
 
@@ -302,9 +296,7 @@ fn light_parallel_to_faces() {
                 "the ground is parallel to the light: {s:?}"
             ),
             (Surface::Face { polyhedron, face }, Light::Lit { cos }) => {
-                let n = r.model.polyhedra[polyhedron as usize].faces[face as usize]
-                    .plane
-                    .normal;
+                let n = r.model.polyhedra[polyhedron as usize].planes[face as usize].normal;
                 assert!(n.dot(r.model.light) > 0.0 && cos > 0.0, "{s:?}");
                 lit += 1;
             }

@@ -16,6 +16,7 @@
 use crate::error::{Error, ErrorKind, Num, Result};
 use crate::geom::{Plane, Vec3};
 use smallvec::SmallVec;
+use std::sync::Arc;
 
 /// Relative tolerance for planarity, convexity and repeated vertices,
 /// scaled by the polyhedron's size (its largest bounding-box extent).
@@ -26,13 +27,13 @@ pub const SHAPE_TOLERANCE: f64 = 1e-9;
 /// (the faces of boxes, prisms and most facets), more on the heap.
 pub type FaceIndices = SmallVec<[u32; 4]>;
 
-/// One face: a convex polygon, clockwise seen from outside.
+/// One face's topology: a convex polygon, clockwise seen from outside.
+/// Its plane is the polyhedron's `planes[i]` for face `i` (the topology
+/// is shared by every polyhedron of one shape, the planes are not).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Face {
     /// Indices into the polyhedron's vertices, clockwise from outside.
     pub vertices: FaceIndices,
-    /// Outward unit normal and offset.
-    pub plane: Plane,
     /// Indices into the polyhedron's edges: `edges[i]` joins `vertices[i]`
     /// and `vertices[i + 1]` (cyclically).
     pub edges: FaceIndices,
@@ -54,8 +55,14 @@ pub struct Polyhedron {
     /// Reflection coefficient k of eq. (5), in [0, 1].
     pub k: f64,
     pub vertices: Vec<Vec3>,
-    pub faces: Vec<Face>,
-    pub edges: Vec<Edge>,
+    /// The faces' vertex and edge indices: shared (one allocation) by the
+    /// copies of one shape that [`Polyhedron::like`] makes, such as a
+    /// grid's boxes (issue 13, "a compact model").
+    pub faces: Arc<[Face]>,
+    /// `planes[i]`: face `i`'s outward unit normal and offset.
+    pub planes: Vec<Plane>,
+    /// The edges, shared as `faces` is.
+    pub edges: Arc<[Edge]>,
     /// Axis-aligned bounding box.
     pub min: Vec3,
     pub max: Vec3,
@@ -124,21 +131,18 @@ impl Polyhedron {
             && s.vertices.len() == template.vertices.len()
             && s.faces
                 .iter()
-                .zip(&template.faces)
-                .all(|(a, b)| a.vertices == b.vertices);
+                .zip(template.faces.iter())
+                .all(|(a, b)| *a == b.vertices);
         if !same {
             s.convex(name)?;
             return s.closed(name);
-        }
-        let mut faces = s.faces;
-        for (f, t) in faces.iter_mut().zip(&template.faces) {
-            f.edges = t.edges.clone();
         }
         Ok(Polyhedron {
             name: name.to_string(),
             k: s.k,
             vertices: s.vertices,
-            faces,
+            faces: template.faces.clone(),
+            planes: s.planes,
             edges: template.edges.clone(),
             min: s.min,
             max: s.max,
@@ -154,7 +158,7 @@ impl Polyhedron {
 
     /// Whether `p` is strictly inside (all face planes, signed distance < 0).
     pub fn contains_strictly(&self, p: Vec3) -> bool {
-        self.faces.iter().all(|f| f.plane.distance(p) < 0.0)
+        self.planes.iter().all(|f| f.distance(p) < 0.0)
     }
 }
 
@@ -164,7 +168,8 @@ impl Polyhedron {
 struct Draft {
     k: f64,
     vertices: Vec<Vec3>,
-    faces: Vec<Face>,
+    faces: Vec<FaceIndices>,
+    planes: Vec<Plane>,
     min: Vec3,
     max: Vec3,
     tol: f64,
@@ -223,6 +228,7 @@ impl Draft {
         }
         let centroid = vertices.iter().fold(Vec3::ZERO, |a, &v| a + v) / vertices.len() as f64;
         let mut out_faces = Vec::with_capacity(faces.len());
+        let mut planes = Vec::with_capacity(faces.len());
         for (fi, f) in faces.iter().enumerate() {
             if f.len() < 3 {
                 return Err(bad(format!(
@@ -284,16 +290,14 @@ impl Draft {
                     )));
                 }
             }
-            out_faces.push(Face {
-                vertices: f,
-                plane,
-                edges: FaceIndices::new(),
-            });
+            out_faces.push(f);
+            planes.push(plane);
         }
         Ok(Draft {
             k,
             vertices,
             faces: out_faces,
+            planes,
             min,
             max,
             tol,
@@ -302,21 +306,21 @@ impl Draft {
 
     fn convex(&self, name: &str) -> Result<()> {
         let bad = |msg: String| Error::new(ErrorKind::BadPolyhedron, msg).object(name);
-        let (vertices, out_faces, tol) = (&self.vertices, &self.faces, self.tol);
+        let (vertices, planes, tol) = (&self.vertices, &self.planes, self.tol);
         // Convexity: every vertex inside every face plane. Large polyhedra
         // (faceted spheres) test each plane against a box tree of the
         // vertices, skipping boxes that lie wholly inside; the verdict and
         // the message are those of the plain double loop.
-        let tree = (vertices.len() * out_faces.len() > 1 << 14).then(|| BoxTree::new(vertices));
-        for (fi, f) in out_faces.iter().enumerate() {
+        let tree = (vertices.len() * planes.len() > 1 << 14).then(|| BoxTree::new(vertices));
+        for (fi, plane) in planes.iter().enumerate() {
             if tree
                 .as_ref()
-                .is_some_and(|t| !t.any_outside(vertices, &f.plane, tol))
+                .is_some_and(|t| !t.any_outside(vertices, plane, tol))
             {
                 continue;
             }
             for (vi, v) in vertices.iter().enumerate() {
-                let d = f.plane.distance(*v);
+                let d = plane.distance(*v);
                 if d > tol {
                     return Err(bad(format!(
                         "not convex: vertex {vi} lies {} outside the plane of face {fi} (faces must all bound one convex solid)", Num(d)
@@ -332,7 +336,8 @@ impl Draft {
         let Draft {
             k,
             vertices,
-            faces: mut out_faces,
+            faces: out_faces,
+            planes,
             min,
             max,
             ..
@@ -343,12 +348,8 @@ impl Draft {
         // polyhedron, and scenes have up to millions of them.)
         let mut directed: Vec<(u32, u32, u32)> = Vec::new();
         for (fi, f) in out_faces.iter().enumerate() {
-            for a in 0..f.vertices.len() {
-                directed.push((
-                    f.vertices[a],
-                    f.vertices[(a + 1) % f.vertices.len()],
-                    fi as u32,
-                ));
+            for a in 0..f.len() {
+                directed.push((f[a], f[(a + 1) % f.len()], fi as u32));
             }
         }
         directed.sort_unstable();
@@ -364,12 +365,13 @@ impl Draft {
         let find = |p: u32, q: u32| directed.binary_search_by(|e| (e.0, e.1).cmp(&(p, q))).ok();
         let mut edges: Vec<Edge> = Vec::new();
         let mut edge_id: Vec<u32> = vec![u32::MAX; directed.len()];
-        for f in out_faces.iter_mut() {
-            let n = f.vertices.len();
-            f.edges = FaceIndices::with_capacity(n);
+        let mut faces: Vec<Face> = Vec::with_capacity(out_faces.len());
+        for f in out_faces {
+            let n = f.len();
+            let mut face_edges = FaceIndices::with_capacity(n);
             for a in 0..n {
-                let p = f.vertices[a];
-                let q = f.vertices[(a + 1) % n];
+                let p = f[a];
+                let q = f[(a + 1) % n];
                 let Some(back) = find(q, p) else {
                     return Err(bad(format!(
                         "edge {p}-{q} belongs to only one face: the surface is not closed"
@@ -386,8 +388,12 @@ impl Draft {
                     edge_id[here] = (edges.len() - 1) as u32;
                     edge_id[back] = edge_id[here];
                 }
-                f.edges.push(edge_id[here]);
+                face_edges.push(edge_id[here]);
             }
+            faces.push(Face {
+                vertices: f,
+                edges: face_edges,
+            });
         }
         let used: Vec<bool> = {
             let mut u = vec![false; vertices.len()];
@@ -400,7 +406,7 @@ impl Draft {
         if let Some(i) = used.iter().position(|u| !u) {
             return Err(bad(format!("vertex {i} is on no face")));
         }
-        let euler = vertices.len() as i64 - edges.len() as i64 + out_faces.len() as i64;
+        let euler = vertices.len() as i64 - edges.len() as i64 + faces.len() as i64;
         if euler != 2 {
             return Err(bad(format!(
                 "the faces do not form one closed convex surface (V - E + F = {euler}, not 2)"
@@ -410,8 +416,9 @@ impl Draft {
             name: name.to_string(),
             k,
             vertices,
-            faces: out_faces,
-            edges,
+            faces: faces.into(),
+            planes,
+            edges: edges.into(),
             min,
             max,
             curved: None,
@@ -654,12 +661,12 @@ mod tests {
         for mixed in [false, true] {
             let c = unit_cube(mixed);
             assert_eq!(c.edges.len(), 12);
-            for f in &c.faces {
+            for (f, plane) in c.faces.iter().zip(&c.planes) {
                 let p = |i: usize| c.vertices[f.vertices[i] as usize];
                 let n = (p(0) - p(1)).cross(p(2) - p(1));
-                assert!(n.dot(f.plane.normal) > 0.0, "paper's N must point out");
+                assert!(n.dot(plane.normal) > 0.0, "paper's N must point out");
                 let centre = Vec3::new(0.5, 0.5, 0.5);
-                assert!(f.plane.distance(centre) < 0.0);
+                assert!(plane.distance(centre) < 0.0);
             }
         }
     }

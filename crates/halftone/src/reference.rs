@@ -171,7 +171,7 @@ fn outside_part(c: &Polyhedron, n: Vec3, off: f64) -> Vec<Vec3> {
         .copied()
         .filter(|&p| d(p) >= 0.0)
         .collect();
-    for e in &c.edges {
+    for e in c.edges.iter() {
         let (p, q) = (
             c.vertices[e.vertices[0] as usize],
             c.vertices[e.vertices[1] as usize],
@@ -201,7 +201,7 @@ fn segments(model: &Model, view: &View) -> Vec<Seg> {
     out.push(Seg::new(Point2::new(w, 0.0), Point2::new(w, h)));
     // Edges of every polyhedron.
     for p in &model.polyhedra {
-        for e in &p.edges {
+        for e in p.edges.iter() {
             let (a, b) = (
                 p.vertices[e.vertices[0] as usize],
                 p.vertices[e.vertices[1] as usize],
@@ -211,8 +211,8 @@ fn segments(model: &Model, view: &View) -> Vec<Seg> {
     }
     // Shadow outlines on lit faces.
     for (pi, p) in model.polyhedra.iter().enumerate() {
-        for f in &p.faces {
-            let n = f.plane.normal;
+        for (f, plane) in p.faces.iter().zip(&p.planes) {
+            let n = plane.normal;
             let nl = n.dot(l);
             if nl <= 0.0 {
                 continue;
@@ -222,7 +222,7 @@ fn segments(model: &Model, view: &View) -> Vec<Seg> {
             let e1 = if n.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
             let e1 = (e1 - n * n.dot(e1)).normalized().unwrap_or(Vec3::X);
             let e2 = n.cross(e1);
-            let origin = n * f.plane.offset;
+            let origin = n * plane.offset;
             let to2 = |x: Vec3| ((x - origin).dot(e1), (x - origin).dot(e2));
             let to3 = |(x, y): (f64, f64)| origin + e1 * x + e2 * y;
             let face = hull(
@@ -238,13 +238,13 @@ fn segments(model: &Model, view: &View) -> Vec<Seg> {
                 if ci == pi {
                     continue;
                 }
-                let pts = outside_part(c, n, f.plane.offset);
+                let pts = outside_part(c, n, plane.offset);
                 if pts.is_empty() {
                     continue;
                 }
                 let shadow = hull(
                     pts.iter()
-                        .map(|&x| to2(x - l * ((n.dot(x) - f.plane.offset) / nl)))
+                        .map(|&x| to2(x - l * ((n.dot(x) - plane.offset) / nl)))
                         .collect(),
                 );
                 if shadow.len() < 3 {

@@ -102,10 +102,10 @@ fn hidden_by(p: &halftone::Polyhedron, e: Vec3, a: Vec3, b: Vec3) -> Option<(f64
     // Triangle 0 <= r <= t <= tmax in (t, r).
     let mut poly: Vec<(f64, f64)> = vec![(0.0, 0.0), (tmax, 0.0), (tmax, tmax)];
     let (da, dba) = (a - e, b - a);
-    for f in &p.faces {
+    for f in &p.planes {
         // n . (E + t da + r dba) <= offset - shrink
-        let n = f.plane.normal;
-        let (ct, cr, c0) = (n.dot(da), n.dot(dba), f.plane.offset - shrink - n.dot(e));
+        let n = f.normal;
+        let (ct, cr, c0) = (n.dot(da), n.dot(dba), f.offset - shrink - n.dot(e));
         poly = clip(&poly, ct, cr, c0);
         if poly.is_empty() {
             return None;

@@ -112,9 +112,9 @@ fn true_edges(model: &Model, view: &View) -> Vec<(Point2, Point2)> {
     let c = corners();
     let p = &model.polyhedra[0];
     let mut out = Vec::new();
-    for f in &p.faces {
+    for (f, plane) in p.faces.iter().zip(&p.planes) {
         let first = p.vertices[f.vertices[0] as usize];
-        if f.plane.normal.dot(view.camera.eye - first) <= 0.0 {
+        if plane.normal.dot(view.camera.eye - first) <= 0.0 {
             continue;
         }
         for k in 0..f.vertices.len() {

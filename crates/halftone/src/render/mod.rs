@@ -43,14 +43,14 @@ pub const FAR_RELATIVE: f64 = 1e9;
 
 /// Renders `model` seen through `view` along the scanlines of `plan`.
 pub fn render(model: &Model, view: &View, plan: &ScanPlan) -> Spans {
-    Renderer::for_scan(model, view).scan(plan)
+    Renderer::for_plan(model, view, plan, 1).scan(plan)
 }
 
 /// [`render`] with the scan on up to `threads` threads
 /// ([`Renderer::scan_threads`]): the same spans, bit for bit; one thread
 /// for scenes under [`PARALLEL_MIN_POLYHEDRA`] polyhedra in view.
 pub fn render_threads(model: &Model, view: &View, plan: &ScanPlan, threads: usize) -> Spans {
-    Renderer::for_scan_threads(model, view, threads).scan_threads(plan, threads)
+    Renderer::for_plan(model, view, plan, threads).scan_threads(plan, threads)
 }
 
 /// Renders `model` seen through `view` as exact bands of trapezoids, with
@@ -137,7 +137,7 @@ pub struct Renderer<'m> {
 impl<'m> Renderer<'m> {
     /// The view pass and the light pass.
     pub fn new(model: &'m Model, view: &View) -> Renderer<'m> {
-        Renderer::build(model, view, true, false, LightThreads::ONE)
+        Renderer::build(model, view, true, false, LightThreads::ONE, None)
     }
 
     /// [`Renderer::new`] for scanning only ([`Renderer::scan`]): the
@@ -146,7 +146,7 @@ impl<'m> Renderer<'m> {
     /// bands at (docs/performance.md, "Covered shadows"). The same spans,
     /// bit for bit; under a grazing sun, about half the memory.
     pub fn for_scan(model: &'m Model, view: &View) -> Renderer<'m> {
-        Renderer::build(model, view, true, true, LightThreads::ONE)
+        Renderer::build(model, view, true, true, LightThreads::ONE, None)
     }
 
     /// [`Renderer::for_scan`] with the light pass on up to `threads`
@@ -156,7 +156,43 @@ impl<'m> Renderer<'m> {
     /// [`LIGHT_PARALLEL_MIN_PAIRS_PER_RECEIVER`] a receiver. The same
     /// renderer, edge for edge.
     pub fn for_scan_threads(model: &'m Model, view: &View, threads: usize) -> Renderer<'m> {
-        Renderer::build(model, view, true, true, LightThreads::where_heavy(threads))
+        Renderer::build(
+            model,
+            view,
+            true,
+            true,
+            LightThreads::where_heavy(threads),
+            None,
+        )
+    }
+
+    /// [`Renderer::for_scan_threads`] for scanning the lines of `plan` (or
+    /// some of them) and no others: the front faces and the ground shadows
+    /// that no line of the plan meets (their `v` range holds none) are
+    /// left out, and with those faces their shadows, which the light pass
+    /// then never computes. A line's spans depend only on the polygons it
+    /// meets, and the polyhedra keep their `v` ranges (over all their front
+    /// faces in the frame) and so their order: scanning `plan` gives the
+    /// spans of [`Renderer::for_scan_threads`], bit for bit
+    /// (`tests/plan_renderer.rs`). A line not in `plan` may miss polygons.
+    /// (1 M boxes on the printer's 720 lines: most boxes are smaller than
+    /// the space between two lines.)
+    pub fn for_plan(
+        model: &'m Model,
+        view: &View,
+        plan: &ScanPlan,
+        threads: usize,
+    ) -> Renderer<'m> {
+        let mut lines = plan.lines.clone();
+        lines.sort_by(f64::total_cmp);
+        Renderer::build(
+            model,
+            view,
+            true,
+            true,
+            LightThreads::where_heavy(threads),
+            Some(&lines),
+        )
     }
 
     /// [`Renderer::for_scan_threads`] with the light pass on `threads`
@@ -164,7 +200,7 @@ impl<'m> Renderer<'m> {
     /// same renderer.
     #[doc(hidden)]
     pub fn for_scan_light_threads(model: &'m Model, view: &View, threads: usize) -> Renderer<'m> {
-        Renderer::build(model, view, true, true, LightThreads::always(threads))
+        Renderer::build(model, view, true, true, LightThreads::always(threads), None)
     }
 
     /// [`Renderer::new`] keeping every shadow polygon on a face, also those
@@ -172,7 +208,7 @@ impl<'m> Renderer<'m> {
     /// work. For tests that check exactly that.
     #[doc(hidden)]
     pub fn new_keeping_covered_shadows(model: &'m Model, view: &View) -> Renderer<'m> {
-        Renderer::build(model, view, false, false, LightThreads::ONE)
+        Renderer::build(model, view, false, false, LightThreads::ONE, None)
     }
 
     fn build(
@@ -181,6 +217,7 @@ impl<'m> Renderer<'m> {
         drop_covered: bool,
         compact: bool,
         threads: LightThreads,
+        lines: Option<&[f64]>,
     ) -> Renderer<'m> {
         let eye = view.camera.eye;
         let l = model.light;
@@ -198,9 +235,9 @@ impl<'m> Renderer<'m> {
         let mut dist = f64::INFINITY;
         for p in &model.polyhedra {
             let d = p
-                .faces
+                .planes
                 .iter()
-                .map(|f| f.plane.distance(eye))
+                .map(|f| f.distance(eye))
                 .fold(f64::NEG_INFINITY, f64::max);
             dist = dist.min(d.max(0.0));
         }
@@ -229,6 +266,14 @@ impl<'m> Renderer<'m> {
         let mut uv: Vec<(f64, f64)> = Vec::with_capacity(16);
         let mut line_cache: Vec<Option<Option<Line2>>> = Vec::with_capacity(32);
         let in_frame = |bb: [f64; 4]| bb[1] >= 0.0 && bb[0] <= w && bb[3] >= 0.0 && bb[2] <= h;
+        // Whether a line of the plan (if there is one) lies in the `v`
+        // range of `bb` (the scan's own test: `v >= vmin && v <= vmax`).
+        let on_a_line = |bb: [f64; 4]| {
+            lines.is_none_or(|ls| {
+                let i = ls.partition_point(|&v| v < bb[2]);
+                ls.get(i).is_some_and(|&v| v <= bb[3])
+            })
+        };
 
         // View pass: front faces (eq. 1, exact), near clipping, projection.
         for (pi, p) in model.polyhedra.iter().enumerate() {
@@ -269,18 +314,24 @@ impl<'m> Renderer<'m> {
                     r.edges.truncate(e0 as usize);
                     continue;
                 }
+                // The polyhedron's ranges take in the faces that no line
+                // meets too, so that the polyhedra's order stays the same.
+                vmin = vmin.min(bb[2]);
+                vmax = vmax.max(bb[3]);
+                umin = umin.min(bb[0]);
+                umax = umax.max(bb[1]);
+                if !on_a_line(bb) {
+                    r.edges.truncate(e0 as usize);
+                    continue;
+                }
                 // Two unit vectors: |cos| <= 1 but for rounding, which must not push
                 // the darkness below 0.
-                let cos = f.plane.normal.dot(l).min(1.0);
+                let cos = p.planes[fi].normal.dot(l).min(1.0);
                 let (light, darkness) = if cos > 0.0 {
                     (Light::Lit { cos }, 1.0 - p.k * cos)
                 } else {
                     (Light::Shade, 1.0)
                 };
-                vmin = vmin.min(bb[2]);
-                vmax = vmax.max(bb[3]);
-                umin = umin.min(bb[0]);
-                umax = umax.max(bb[1]);
                 r.faces.push(VisFace {
                     poly: pi as u32,
                     face: fi as u32,
@@ -341,14 +392,16 @@ impl<'m> Renderer<'m> {
                     }
                     let e0 = r.edges.len() as u32;
                     match project::project_polygon(view, w_near, &poly3, &mut tmp, &mut r.edges) {
-                        Some(bb) if in_frame(bb) => r.ground_shadows.push(ShadowPoly {
-                            caster: pi as u32,
-                            edges: [e0, r.edges.len() as u32],
-                            umin: bb[0],
-                            umax: bb[1],
-                            vmin: bb[2],
-                            vmax: bb[3],
-                        }),
+                        Some(bb) if in_frame(bb) && on_a_line(bb) => {
+                            r.ground_shadows.push(ShadowPoly {
+                                caster: pi as u32,
+                                edges: [e0, r.edges.len() as u32],
+                                umin: bb[0],
+                                umax: bb[1],
+                                vmin: bb[2],
+                                vmax: bb[3],
+                            })
+                        }
                         _ => r.edges.truncate(e0 as usize),
                     }
                 }
@@ -806,9 +859,9 @@ impl FaceMap {
         view: &View,
         (e1, e2): (Vec3, Vec3),
         l: Vec3,
-        f: &crate::model::Face,
+        plane: &crate::geom::Plane,
     ) -> Option<FaceMap> {
-        let (n, off) = (f.plane.normal, f.plane.offset);
+        let (n, off) = (plane.normal, plane.offset);
         let nl = n.dot(l);
         if nl.is_nan() || nl <= 0.0 {
             return None;
@@ -976,7 +1029,9 @@ impl LightPass<'_> {
                         l,
                     ),
                     map: skip_covered
-                        .then(|| FaceMap::new(self.view, self.basis, l, f))
+                        .then(|| {
+                            FaceMap::new(self.view, self.basis, l, &p.planes[vf.face as usize])
+                        })
                         .flatten(),
                     last_cover: u32::MAX,
                     first_cover: u32::MAX,
@@ -1011,7 +1066,7 @@ impl LightPass<'_> {
                 let cos = &mut w.cos;
                 let sv = w.volumes[caster as usize].get_or_insert_with(|| {
                     cos.clear();
-                    cos.extend(c.faces.iter().map(|f| f.plane.normal.dot(l)));
+                    cos.extend(c.planes.iter().map(|f| f.normal.dot(l)));
                     light::shadow_volume(c, cos, l)
                 });
                 if light::misses_volume(sv, &p.vertices, &f.vertices) {
@@ -1024,8 +1079,8 @@ impl LightPass<'_> {
                 let [ta, tb, tc] = order::face_triple(p, f);
                 let on_plane = move |x: Vec3| side_of_plane(ta, tb, tc, x) == Sign::Zero;
                 let receiver_plane = light::Receiver {
-                    n: f.plane.normal,
-                    off: f.plane.offset,
+                    n: p.planes[vf.face as usize].normal,
+                    off: p.planes[vf.face as usize].offset,
                     on_plane: &on_plane,
                 };
                 if !light::clip_to_volume(&mut w.poly3, &mut w.tmp, sv, l, &receiver_plane) {

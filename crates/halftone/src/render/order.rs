@@ -119,11 +119,11 @@ fn aabb_test(a: &Polyhedron, b: &Polyhedron, src: Source) -> Option<Sep> {
 /// Some face plane of `a` with every vertex of `b` on or outside it: who
 /// comes first along rays from `src`.
 fn face_test(a: &Polyhedron, b: &Polyhedron, src: Source) -> Option<Sep> {
-    'faces: for f in &a.faces {
+    'faces: for (f, plane) in a.faces.iter().zip(&a.planes) {
         // Cheap float filter before the exact predicate.
         let [p, q, r] = face_triple(a, f);
         for &x in &b.vertices {
-            let d = f.plane.distance(x);
+            let d = plane.distance(x);
             if d < 0.0 && side_of_plane(p, q, r, x) == Sign::Negative {
                 continue 'faces;
             }
@@ -134,7 +134,7 @@ fn face_test(a: &Polyhedron, b: &Polyhedron, src: Source) -> Option<Sep> {
                 Sign::Positive => Sep::BFirst,
                 Sign::Zero => Sep::Either,
             },
-            Source::Direction(l) => match Sign::of(f.plane.normal.dot(l)) {
+            Source::Direction(l) => match Sign::of(plane.normal.dot(l)) {
                 Sign::Positive => Sep::AFirst,
                 Sign::Negative => Sep::BFirst,
                 Sign::Zero => Sep::Either,
@@ -149,9 +149,9 @@ fn face_test(a: &Polyhedron, b: &Polyhedron, src: Source) -> Option<Sep> {
 pub(crate) fn entry(p: &Polyhedron, o: Vec3, d: Vec3) -> Option<f64> {
     let mut t0 = f64::NEG_INFINITY;
     let mut t1 = f64::INFINITY;
-    for f in &p.faces {
-        let denom = f.plane.normal.dot(d);
-        let dist = f.plane.distance(o);
+    for f in &p.planes {
+        let denom = f.normal.dot(d);
+        let dist = f.distance(o);
         if denom == 0.0 {
             if dist > 0.0 {
                 return None;

@@ -481,14 +481,14 @@ mod tests {
                         let p = Polyhedron::new("h", 0.5, m.vertices.clone(), m.faces.clone())
                             .map_err(|e| TestCaseError::fail(e.to_string()))?;
                         // Every input point inside or on every face (exact).
-                        for f in &p.faces {
+                        for f in p.faces.iter() {
                             let q = |i: usize| p.vertices[f.vertices[i] as usize];
                             for &d in &uniq {
                                 prop_assert!(side_of_plane(q(0), q(1), q(2), d) != Sign::Positive);
                             }
                             // Faces are merged: no two adjacent faces coplanar.
                         }
-                        for e in &p.edges {
+                        for e in p.edges.iter() {
                             let (f, g) =
                                 (&p.faces[e.faces[0] as usize], &p.faces[e.faces[1] as usize]);
                             let q = |i: usize| p.vertices[f.vertices[i] as usize];

@@ -1138,21 +1138,21 @@ fn random_primitives_are_valid_convex_polyhedra() {
                 let p = &m.polyhedra[0];
                 let c = p.vertices.iter().fold(Vec3::ZERO, |a, &x| a + x) / p.vertices.len() as f64;
                 let size = (p.max - p.min).max_abs();
-                for f in &p.faces {
-                    prop_assert!(f.plane.distance(c) < 0.0, "centroid strictly inside");
+                for (f, plane) in p.faces.iter().zip(&p.planes) {
+                    prop_assert!(plane.distance(c) < 0.0, "centroid strictly inside");
                     for &i in &f.vertices {
                         prop_assert!(
-                            f.plane.distance(p.vertices[i as usize]).abs() <= 1e-9 * size,
+                            plane.distance(p.vertices[i as usize]).abs() <= 1e-9 * size,
                             "planar"
                         );
                     }
                     for x in &p.vertices {
-                        prop_assert!(f.plane.distance(*x) <= 1e-9 * size, "convex");
+                        prop_assert!(plane.distance(*x) <= 1e-9 * size, "convex");
                     }
                     // The paper's normal from the first three vertices points out.
                     let q = |i: usize| p.vertices[f.vertices[i] as usize];
                     let n = (q(0) - q(1)).cross(q(2) - q(1));
-                    prop_assert!(n.dot(f.plane.normal) > 0.0);
+                    prop_assert!(n.dot(plane.normal) > 0.0);
                     let _ = side_of_plane(q(0), q(1), q(2), c) == Sign::Negative;
                 }
                 Ok(())
@@ -1378,14 +1378,14 @@ fn close3(a: Vec3, b: Vec3) -> bool {
 /// A figure's points are on its face's plane and inside the face.
 fn on_its_face(m: &Model, f: &crate::model::Figure) {
     let p = &m.polyhedra[f.polyhedron as usize];
-    let face = &p.faces[f.face as usize];
+    let face = &p.planes[f.face as usize];
     for &q in &f.points {
         assert!(
-            face.plane.distance(q).abs() < 1e-9,
+            face.distance(q).abs() < 1e-9,
             "{q:?} off the plane of {f:?}"
         );
-        for g in &p.faces {
-            assert!(g.plane.distance(q) < 1e-9, "{q:?} outside {}", p.name);
+        for g in &p.planes {
+            assert!(g.distance(q) < 1e-9, "{q:?} outside {}", p.name);
         }
     }
 }
@@ -1409,7 +1409,7 @@ fn figures_move_with_their_object() {
     for (g, e) in f.points.iter().zip(want) {
         assert!(close3(*g, e), "{:?}", f.points);
     }
-    let n = m.polyhedra[0].faces[2].plane.normal;
+    let n = m.polyhedra[0].planes[2].normal;
     assert!(close3(n, Vec3::X), "{n:?}");
     on_its_face(&m, f);
     // The stats of Table 1 do not count figures.
@@ -1472,7 +1472,7 @@ fn every_named_face_is_the_face_it_names() {
         assert_eq!(w.len(), 1, "{text}: {w:?}");
         assert!(!m.figures.is_empty(), "{text}");
         for f in &m.figures {
-            let got = m.polyhedra[0].faces[f.face as usize].plane.normal;
+            let got = m.polyhedra[0].planes[f.face as usize].normal;
             assert!(
                 (got - normal).max_abs() < 1e-9,
                 "{text}: face {} normal {got:?}",

@@ -91,7 +91,7 @@ pub fn check_eye(eye: Vec3, polyhedra: &[Polyhedron]) -> Result<()> {
         if outside_box {
             continue;
         }
-        if p.faces.iter().all(|f| f.plane.distance(eye) <= tol) {
+        if p.planes.iter().all(|f| f.distance(eye) <= tol) {
             return Err(Error::new(
                 ErrorKind::BadCamera,
                 format!(
@@ -251,14 +251,14 @@ fn sweep_axis(boxes: &[[f64; 6]]) -> usize {
 fn separated_by_face(a: &Polyhedron, b: &Polyhedron, tol: f64) -> bool {
     let centre = (b.min + b.max) / 2.0;
     let half = (b.max - b.min) / 2.0;
-    a.faces.iter().any(|f| {
-        let n = f.plane.normal;
+    a.planes.iter().any(|f| {
+        let n = f.normal;
         // The lowest point of b's box along n first: a quick yes.
         let reach = n.x.abs() * half.x + n.y.abs() * half.y + n.z.abs() * half.z;
-        if f.plane.distance(centre) - reach >= -tol {
+        if f.distance(centre) - reach >= -tol {
             return true;
         }
-        b.vertices.iter().all(|&v| f.plane.distance(v) >= -tol)
+        b.vertices.iter().all(|&v| f.distance(v) >= -tol)
     })
 }
 
@@ -287,12 +287,12 @@ pub fn deepest_common_point(a: &Polyhedron, b: &Polyhedron) -> f64 {
         return 0.0;
     }
     let rows: Vec<Vec<f64>> = a
-        .faces
+        .planes
         .iter()
-        .chain(&b.faces)
+        .chain(&b.planes)
         .map(|f| {
-            let n = f.plane.normal;
-            vec![n.x, n.y, n.z, 1.0, (f.plane.offset - n.dot(c0)) / s]
+            let n = f.normal;
+            vec![n.x, n.y, n.z, 1.0, (f.offset - n.dot(c0)) / s]
         })
         .collect();
     let half = (hi - lo) / (2.0 * s);
