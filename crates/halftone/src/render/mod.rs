@@ -167,10 +167,11 @@ impl<'m> Renderer<'m> {
     }
 
     /// [`Renderer::for_scan_threads`] for scanning the lines of `plan` (or
-    /// some of them) and no others: the front faces and the ground shadows
-    /// that no line of the plan meets (their `v` range holds none) are
-    /// left out, and with those faces their shadows, which the light pass
-    /// then never computes. A line's spans depend only on the polygons it
+    /// some of them) and no others: the front faces, the shadows on faces
+    /// and the ground shadows that no line of the plan meets (their `v`
+    /// range holds none) are left out; the shadows on a face left out are
+    /// never computed, and a shadow left out still serves the light pass
+    /// as a coverer (what it covers meets no line either). A line's spans depend only on the polygons it
     /// meets, and the polyhedra keep their `v` ranges (over all their front
     /// faces in the frame) and so their order: scanning `plan` gives the
     /// spans of [`Renderer::for_scan_threads`], bit for bit
@@ -266,14 +267,7 @@ impl<'m> Renderer<'m> {
         let mut uv: Vec<(f64, f64)> = Vec::with_capacity(16);
         let mut line_cache: Vec<Option<Option<Line2>>> = Vec::with_capacity(32);
         let in_frame = |bb: [f64; 4]| bb[1] >= 0.0 && bb[0] <= w && bb[3] >= 0.0 && bb[2] <= h;
-        // Whether a line of the plan (if there is one) lies in the `v`
-        // range of `bb` (the scan's own test: `v >= vmin && v <= vmax`).
-        let on_a_line = |bb: [f64; 4]| {
-            lines.is_none_or(|ls| {
-                let i = ls.partition_point(|&v| v < bb[2]);
-                ls.get(i).is_some_and(|&v| v <= bb[3])
-            })
-        };
+        let on_a_line = |bb: [f64; 4]| on_a_line(lines, bb);
 
         // View pass: front faces (eq. 1, exact), near clipping, projection.
         for (pi, p) in model.polyhedra.iter().enumerate() {
@@ -359,7 +353,7 @@ impl<'m> Renderer<'m> {
         }
 
         // Light pass: shadows on the visible lit faces.
-        r.face_shadows(drop_covered, compact, threads);
+        r.face_shadows(drop_covered, compact, threads, lines);
 
         // The ground and its shadows.
         if let (Some(g), true) = (model.ground, ground_visible) {
@@ -507,7 +501,13 @@ impl<'m> Renderer<'m> {
         (self.edges.len() - start >= 2).then_some(bb)
     }
 
-    fn face_shadows(&mut self, drop_covered: bool, compact: bool, threads: LightThreads) {
+    fn face_shadows(
+        &mut self,
+        drop_covered: bool,
+        compact: bool,
+        threads: LightThreads,
+        lines: Option<&[f64]>,
+    ) {
         let model = self.model;
         let l = model.light;
         let polys = &model.polyhedra;
@@ -612,6 +612,7 @@ impl<'m> Renderer<'m> {
             margin: BAND_TOLERANCE * frame.width.abs().max(frame.height.abs()),
             drop_covered,
             compact,
+            lines,
         };
         let parallel =
             pair_count >= threads.min_pairs && pair_count >= threads.min_per_receiver * runs.len();
@@ -792,6 +793,10 @@ struct LightPass<'a> {
     margin: f64,
     drop_covered: bool,
     compact: bool,
+    /// The plan's lines, sorted, when the renderer is for one plan
+    /// ([`Renderer::for_plan`]): the shadows that none of them meets are
+    /// left out (after they served as coverers).
+    lines: Option<&'a [f64]>,
 }
 
 /// One worker's caches, scratch and shadows found.
@@ -1122,6 +1127,11 @@ impl LightPass<'_> {
                                 sides,
                             });
                         }
+                        if !on_a_line(self.lines, bb) {
+                            // Anything it covers meets no line either.
+                            edges.truncate(e0 as usize);
+                            continue;
+                        }
                         w.found.push((
                             g,
                             ShadowPoly {
@@ -1174,6 +1184,16 @@ impl LightPass<'_> {
             }
         }
     }
+}
+
+/// Whether a line of `lines` (sorted; none given: every line) lies in the
+/// `v` range of the frame box `bb` (`[umin, umax, vmin, vmax]`), by the
+/// scan's own test `v >= vmin && v <= vmax`.
+fn on_a_line(lines: Option<&[f64]>, bb: [f64; 4]) -> bool {
+    lines.is_none_or(|ls| {
+        let i = ls.partition_point(|&v| v < bb[2]);
+        ls.get(i).is_some_and(|&v| v <= bb[3])
+    })
 }
 
 /// The mean of a convex frame polygon's vertices (its edges' starts):
