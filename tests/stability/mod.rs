@@ -80,7 +80,7 @@ pub fn load(name: &str, frame: Frame, tones: u32) -> Model {
 
 /// The index of the polyhedron called `name`.
 pub fn index(model: &Model, name: &str) -> u32 {
-    let names: Vec<&str> = model.polyhedra.iter().map(|p| p.name.as_str()).collect();
+    let names: Vec<&str> = model.polyhedra.iter().map(|p| &*p.name).collect();
     names
         .iter()
         .position(|n| *n == name)

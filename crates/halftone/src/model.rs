@@ -51,16 +51,18 @@ pub struct Edge {
 /// A convex polyhedron, validated (see the module docs).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Polyhedron {
-    pub name: String,
+    /// Boxed slices rather than vectors here: 8 bytes each fewer a
+    /// polyhedron, and a scene may have millions.
+    pub name: Box<str>,
     /// Reflection coefficient k of eq. (5), in [0, 1].
     pub k: f64,
-    pub vertices: Vec<Vec3>,
+    pub vertices: Box<[Vec3]>,
     /// The faces' vertex and edge indices: shared (one allocation) by the
     /// copies of one shape that [`Polyhedron::like`] makes, such as a
     /// grid's boxes (issue 13, "a compact model").
     pub faces: Arc<[Face]>,
     /// `planes[i]`: face `i`'s outward unit normal and offset.
-    pub planes: Vec<Plane>,
+    pub planes: Box<[Plane]>,
     /// The edges, shared as `faces` is.
     pub edges: Arc<[Edge]>,
     /// Axis-aligned bounding box.
@@ -138,11 +140,11 @@ impl Polyhedron {
             return s.closed(name);
         }
         Ok(Polyhedron {
-            name: name.to_string(),
+            name: name.into(),
             k: s.k,
-            vertices: s.vertices,
+            vertices: s.vertices.into(),
             faces: template.faces.clone(),
-            planes: s.planes,
+            planes: s.planes.into(),
             edges: template.edges.clone(),
             min: s.min,
             max: s.max,
@@ -413,11 +415,11 @@ impl Draft {
             )));
         }
         Ok(Polyhedron {
-            name: name.to_string(),
+            name: name.into(),
             k,
-            vertices,
+            vertices: vertices.into(),
             faces: faces.into(),
-            planes,
+            planes: planes.into(),
             edges: edges.into(),
             min,
             max,
@@ -677,9 +679,9 @@ mod tests {
         let mut v = c.vertices.clone();
         v[6] = Vec3::new(0.6, 0.6, 0.4); // dent the top corner inwards
         let f: Vec<Vec<u32>> = c.faces.iter().map(|f| f.vertices.to_vec()).collect();
-        let e = Polyhedron::new("dent", 0.5, v, f.clone()).unwrap_err();
+        let e = Polyhedron::new("dent", 0.5, v.to_vec(), f.clone()).unwrap_err();
         assert_eq!(e.kind, ErrorKind::BadPolyhedron);
-        let e = Polyhedron::new("open", 0.5, c.vertices.clone(), f[..5].to_vec()).unwrap_err();
+        let e = Polyhedron::new("open", 0.5, c.vertices.to_vec(), f[..5].to_vec()).unwrap_err();
         assert!(e.message.contains("not closed"), "{}", e.message);
     }
 }

@@ -128,8 +128,8 @@ pub fn render_tone_mesh(
 }
 
 /// [`render_tone_mesh`] with the scan of sampled rows on up to `threads`
-/// threads ([`halftone::render_threads`]: the same mesh, cell for cell).
-/// `Samples::Exact` sweeps on one thread.
+/// threads (the same mesh, cell for cell; a large scene's rows a batch at
+/// a time, see [`ROWS_AT_ONCE`]). `Samples::Exact` sweeps on one thread.
 pub fn render_tone_mesh_threads(
     model: &halftone::Model,
     view: &halftone::View,
@@ -141,16 +141,80 @@ pub fn render_tone_mesh_threads(
         Samples::Exact => {
             crate::area::tone_mesh_trapezoids(&halftone::render_trapezoids(model, view), tones)
         }
-        Samples::PerRow(n) => {
-            let lines = frame_size(view.frame.height);
-            let plan = if n <= 1 {
-                halftone::ScanPlan::cell_centres(lines)
-            } else {
-                halftone::ScanPlan::per_row(lines, n)
-            };
-            let spans = halftone::render_threads(model, view, &plan, threads);
-            tone_mesh(&spans, &MeshOptions::for_samples(tones, n))
-        }
+        Samples::PerRow(n) => sampled_tone_mesh(model, view, n, tones, threads, None),
+    }
+}
+
+/// Rows of the mesh scanned together on a large scene
+/// ([`sampled_tone_mesh`]).
+pub const ROWS_AT_ONCE: u32 = 12;
+
+/// From this many front faces in view the sampled mesh is scanned
+/// [`ROWS_AT_ONCE`] rows at a time; below it, all at once.
+pub const ROWS_AT_ONCE_MIN_FACES: usize = 20_000;
+
+/// The tone mesh from `n` scanlines a row: the renderer built for the
+/// plan ([`halftone::render::Renderer::for_plan`]), its spans turned into
+/// tones. On a large scene the rows are scanned [`ROWS_AT_ONCE`] at a
+/// time (`rows_at_once` overrides it, for tests), each batch's spans
+/// turned into its rows and dropped: a row's tones depend only on its own
+/// scanlines and a scanline's spans only on the line, so the mesh is the
+/// one [`tone_mesh`] makes of the whole plan's spans, cell for cell, and
+/// the spans of the whole frame (54 MB for 1 M boxes) are never all held.
+fn sampled_tone_mesh(
+    model: &halftone::Model,
+    view: &halftone::View,
+    n: u32,
+    tones: u32,
+    threads: usize,
+    rows_at_once: Option<u32>,
+) -> ToneMesh {
+    let lines = frame_size(view.frame.height);
+    let per = n.max(1);
+    let plan = if n <= 1 {
+        halftone::ScanPlan::cell_centres(lines)
+    } else {
+        halftone::ScanPlan::per_row(lines, n)
+    };
+    let options = MeshOptions::for_samples(tones, n);
+    let renderer = halftone::render::Renderer::for_plan(model, view, &plan, threads);
+    let at_once = rows_at_once.unwrap_or(if renderer.counts().0 >= ROWS_AT_ONCE_MIN_FACES {
+        ROWS_AT_ONCE
+    } else {
+        lines
+    });
+    let at_once = at_once.clamp(1, lines.max(1));
+    if at_once >= lines {
+        return tone_mesh(&renderer.scan_threads(&plan, threads), &options);
+    }
+    let tones = options.tones.clamp(2, 64);
+    let columns = frame_size(view.frame.width);
+    let w = columns as usize;
+    let mut cells = vec![0u8; w * lines as usize];
+    let mut r0 = 0;
+    while r0 < lines {
+        let r1 = (r0 + at_once).min(lines);
+        // `per_row` and `cell_centres` give each row `per` lines, in order.
+        let batch = halftone::ScanPlan {
+            lines: plan.lines[(r0 * per) as usize..(r1 * per) as usize].to_vec(),
+        };
+        let spans = renderer.scan_threads(&batch, threads);
+        fill_rows(
+            &spans,
+            &options,
+            lines,
+            r0 as usize..r1 as usize,
+            &mut cells[r0 as usize * w..r1 as usize * w],
+        );
+        r0 = r1;
+    }
+    ToneMesh {
+        mesh: Mesh {
+            columns,
+            lines,
+            cells,
+        },
+        tones,
     }
 }
 
@@ -272,36 +336,11 @@ pub fn darkness_mesh(spans: &Spans, sampling: Sampling) -> DarknessMesh {
 /// two steps.
 pub fn tone_mesh(spans: &Spans, options: &MeshOptions) -> ToneMesh {
     let tones = options.tones.clamp(2, 64);
-    let (t, top) = (tones as f64, tones - 1);
     let columns = frame_size(spans.width);
     let lines = frame_size(spans.height);
     let w = columns as usize;
     let mut cells = vec![0u8; w * lines as usize];
-    if !spans.is_empty() && w > 0 {
-        let rows = Rows::new(spans, lines);
-        match options.sampling {
-            Sampling::Centre => {
-                for (r, out) in cells.chunks_exact_mut(w).enumerate() {
-                    let line = spans.line(rows.centre_line(r)).1;
-                    sample_centres(line, out, |d| tone_unclamped(d, t, top));
-                }
-            }
-            Sampling::Area => {
-                let mut scratch = Scratch::default();
-                for (r, out) in cells.chunks_exact_mut(w).enumerate() {
-                    rows.area(r, &mut scratch, |c0, c1, sum, n| {
-                        let tone = tone_unclamped((sum / n).clamp(0.0, 1.0), t, top);
-                        // Most runs are one cell: no memset call for them.
-                        if c1 == c0 + 1 {
-                            out[c0] = tone;
-                        } else {
-                            out[c0..c1].fill(tone);
-                        }
-                    });
-                }
-            }
-        }
-    }
+    fill_rows(spans, options, lines, 0..lines as usize, &mut cells);
     ToneMesh {
         mesh: Mesh {
             columns,
@@ -309,6 +348,47 @@ pub fn tone_mesh(spans: &Spans, options: &MeshOptions) -> ToneMesh {
             cells,
         },
         tones,
+    }
+}
+
+/// The tones of rows `rows` (of `lines`) from `spans` into `out` (those
+/// rows' cells), as [`tone_mesh`] takes them.
+fn fill_rows(
+    spans: &Spans,
+    options: &MeshOptions,
+    lines: u32,
+    rows: std::ops::Range<usize>,
+    out: &mut [u8],
+) {
+    let tones = options.tones.clamp(2, 64);
+    let (t, top) = (tones as f64, tones - 1);
+    let w = frame_size(spans.width) as usize;
+    if spans.is_empty() || w == 0 {
+        return;
+    }
+    let all = Rows::new(spans, lines);
+    let cells = rows.zip(out.chunks_exact_mut(w));
+    match options.sampling {
+        Sampling::Centre => {
+            for (r, out) in cells {
+                let line = spans.line(all.centre_line(r)).1;
+                sample_centres(line, out, |d| tone_unclamped(d, t, top));
+            }
+        }
+        Sampling::Area => {
+            let mut scratch = Scratch::default();
+            for (r, out) in cells {
+                all.area(r, &mut scratch, |c0, c1, sum, n| {
+                    let tone = tone_unclamped((sum / n).clamp(0.0, 1.0), t, top);
+                    // Most runs are one cell: no memset call for them.
+                    if c1 == c0 + 1 {
+                        out[c0] = tone;
+                    } else {
+                        out[c0..c1].fill(tone);
+                    }
+                });
+            }
+        }
     }
 }
 
@@ -606,6 +686,56 @@ pub(crate) mod tests {
     use halftone::{Light, Surface};
     use proptest::prelude::*;
     use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+
+    /// Scanned a few rows at a time, the mesh is the one made of the whole
+    /// plan's spans, cell for cell: the paper's fixtures, a box grid and
+    /// the grazing forest (more than `ROWS_AT_ONCE_MIN_FACES` faces in
+    /// view, so that `umbra print` batches them), one and four lines a
+    /// row, batches of 1, 5 and 12 rows (the last one shorter), one and
+    /// two threads.
+    #[test]
+    fn rows_scanned_in_batches_make_the_same_mesh() {
+        let model = |path: &str| {
+            let path = format!("{}/../../fixtures/{path}", env!("CARGO_MANIFEST_DIR"));
+            let scene = halftone::parse_file(std::path::Path::new(&path)).unwrap();
+            let frame = halftone::Frame::PRINTER;
+            halftone::resolve(&scene, &halftone::ResolveOptions { frame, tones: 20 }).unwrap()
+        };
+        let mut batched_large = false;
+        for path in [
+            "paper/fig7e.scene",
+            "paper/fig7c.scene",
+            "scale/boxes-10k.scene",
+            "scale/forest-grazing-1k.scene",
+        ] {
+            let m = model(path);
+            let view = halftone::View::new(&m.camera, halftone::Frame::PRINTER);
+            for n in [1, 4] {
+                let whole = sampled_tone_mesh(&m, &view, n, 20, 1, Some(u32::MAX));
+                let plan = halftone::ScanPlan::per_row(180, n);
+                let direct = tone_mesh(
+                    &halftone::render(&m, &view, &plan),
+                    &MeshOptions::for_samples(20, n),
+                );
+                assert_eq!(whole, direct, "{path}: the renderer for the plan");
+                for (at_once, threads) in [(1, 1), (5, 2), (12, 1), (12, 2)] {
+                    let batched = sampled_tone_mesh(&m, &view, n, 20, threads, Some(at_once));
+                    assert_eq!(
+                        batched, whole,
+                        "{path}: {n} a row, {at_once} rows at once, {threads} threads"
+                    );
+                }
+                let r = halftone::render::Renderer::for_plan(&m, &view, &plan, 1);
+                batched_large |= r.counts().0 >= ROWS_AT_ONCE_MIN_FACES;
+                assert_eq!(
+                    sampled_tone_mesh(&m, &view, n, 20, 2, None),
+                    whole,
+                    "{path}: default"
+                );
+            }
+        }
+        assert!(batched_large, "no scene is batched by default");
+    }
 
     /// Spans from per-scanline lists of (x1, darkness); x0 follows.
     pub(crate) fn spans_from(width: f64, height: f64, lines: &[(f64, Vec<(f64, f64)>)]) -> Spans {

@@ -275,7 +275,7 @@ fn resolve_scene(
                 polyhedra[i].name, polyhedra[j].name, polyhedra[j].name, leaves[j].site
             ),
         )
-        .object(&polyhedra[i].name)
+        .object(&*polyhedra[i].name)
         .at(leaves[i].site.clone()));
     }
     let mut figure_list = Vec::new();

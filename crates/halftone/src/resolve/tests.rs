@@ -102,7 +102,7 @@ fn one_box_resolves_with_defaults() {
         }
     );
     let p = &m.polyhedra[0];
-    assert_eq!(p.name, "box@1:1");
+    assert_eq!(&*p.name, "box@1:1");
     assert_eq!(p.k, crate::scene::DEFAULT_K);
     assert_eq!((p.min, p.max), (v(-1.0, -1.0, 0.0), v(1.0, 1.0, 2.0)));
     assert_eq!(
@@ -319,7 +319,7 @@ fn repeat_and_grid_counts_and_names() {
         1,
     );
     let m = run(&scene(vec![r])).unwrap();
-    let names: Vec<&str> = m.polyhedra.iter().map(|p| p.name.as_str()).collect();
+    let names: Vec<&str> = m.polyhedra.iter().map(|p| &*p.name).collect();
     assert_eq!(names, ["box@2:5[0]", "box@2:5[1]", "box@2:5[2]"]);
     assert_eq!(m.polyhedra[2].min.x, 3.5);
     let g = named(
@@ -332,7 +332,7 @@ fn repeat_and_grid_counts_and_names() {
     );
     let m = run(&scene(vec![g])).unwrap();
     assert_eq!(m.polyhedra.len(), 6);
-    assert_eq!(m.polyhedra[5].name, "g[1,2]");
+    assert_eq!(&*m.polyhedra[5].name, "g[1,2]");
     assert_eq!(m.polyhedra[5].min, v(1.5, 3.5, 0.0));
     // Groups and nesting.
     let grp = named(
@@ -355,7 +355,7 @@ fn repeat_and_grid_counts_and_names() {
         body: Box::new(rep),
     });
     let m = run(&scene(vec![outer])).unwrap();
-    let names: Vec<&str> = m.polyhedra.iter().map(|p| p.name.as_str()).collect();
+    let names: Vec<&str> = m.polyhedra.iter().map(|p| &*p.name).collect();
     assert_eq!(
         names,
         [
@@ -425,7 +425,7 @@ fn definitions_and_use() {
         ..Default::default()
     };
     let m = run(&s).unwrap();
-    assert_eq!(m.polyhedra[0].name, "pillar@5:1");
+    assert_eq!(&*m.polyhedra[0].name, "pillar@5:1");
     assert_eq!((m.polyhedra[0].k, m.polyhedra[0].vertices.len()), (0.3, 16));
     assert_eq!(m.polyhedra[0].min.x, 2.5);
     assert_eq!((m.polyhedra[1].k, m.polyhedra[1].vertices.len()), (0.9, 24));
@@ -903,7 +903,7 @@ fn use_of_a_group_and_chained_uses() {
         ..s
     };
     let m = run(&s).unwrap();
-    let got: Vec<(&str, f64)> = m.polyhedra.iter().map(|p| (p.name.as_str(), p.k)).collect();
+    let got: Vec<(&str, f64)> = m.polyhedra.iter().map(|p| (&*p.name, p.k)).collect();
     assert_eq!(
         got,
         [
@@ -1025,7 +1025,7 @@ fn hundred_thousand_boxes() {
             lines: 0
         }
     );
-    assert_eq!(m.polyhedra[99_999].name, "box@1:1[99,99,9]");
+    assert_eq!(&*m.polyhedra[99_999].name, "box@1:1[99,99,9]");
 }
 
 // ---- properties -----------------------------------------------------------
@@ -1208,7 +1208,7 @@ fn parsed_scenes_resolve() {
          repeat { count 3 step 0 3 0 cylinder { radius 0.5 height 1 detail 12 } at 0 3 0 }\n",
     );
     let m = run(&s).unwrap();
-    let names: Vec<&str> = m.polyhedra.iter().map(|p| p.name.as_str()).collect();
+    let names: Vec<&str> = m.polyhedra.iter().map(|p| &*p.name).collect();
     assert_eq!(names[..2], ["sphere@1:1", "slab"]);
     assert!(
         names[2].starts_with("cylinder@3:") && names[2].ends_with("[0]"),

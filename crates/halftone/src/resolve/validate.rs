@@ -72,7 +72,7 @@ pub fn check_ground(p: &Polyhedron) -> Result<()> {
                 Num(v.x), Num(v.y), Num(v.z)
             ),
         )
-        .object(&p.name));
+        .object(&*p.name));
     }
     Ok(())
 }
@@ -101,7 +101,7 @@ pub fn check_eye(eye: Vec3, polyhedra: &[Polyhedron]) -> Result<()> {
                     Num(eye.z)
                 ),
             )
-            .object(&p.name));
+            .object(&*p.name));
         }
     }
     Ok(())
@@ -120,7 +120,7 @@ pub fn check_interpenetration(polyhedra: &[Polyhedron]) -> Result<()> {
                     first.name, second.name
                 ),
             )
-            .object(&first.name))
+            .object(&*first.name))
         }
     }
 }
