@@ -1,4 +1,5 @@
-//! The renderer built for one scan plan ([`Renderer::for_plan`], what
+//! The renderer built for one scan plan ([`Renderer::for_plan`], a
+//! [`halftone::render::PlanRenderer`], what
 //! `render` and `umbra print` use) leaves out the front faces and ground
 //! shadows that no line of the plan meets, and the shadows on those faces.
 //! Scanning that plan must give the spans of the renderer that keeps them
@@ -74,7 +75,7 @@ fn same_spans(m: &Model, frame: Frame, what: &str) -> usize {
     for (name, plan) in plans {
         let cut = Renderer::for_plan(m, &view, &plan, 1);
         assert_eq!(
-            format!("{:?}", cut.scan(&plan)),
+            format!("{:?}", cut.scan(1)),
             format!("{:?}", all.scan(&plan)),
             "{what}, {name}: spans"
         );
@@ -171,7 +172,7 @@ fn level_edges_on_the_lines() {
                 let plan = ScanPlan { lines: vec![v] };
                 let cut = Renderer::for_plan(&m, &view, &plan, 1);
                 assert_eq!(
-                    format!("{:?}", cut.scan(&plan)),
+                    format!("{:?}", cut.scan(1)),
                     format!("{:?}", all.scan(&plan)),
                     "eye at z {eye_z}, line at {v}"
                 );

@@ -154,7 +154,7 @@ pub const ROWS_AT_ONCE: u32 = 12;
 pub const ROWS_AT_ONCE_MIN_FACES: usize = 20_000;
 
 /// The tone mesh from `n` scanlines a row: the renderer built for the
-/// plan ([`halftone::render::Renderer::for_plan`]), its spans turned into
+/// plan ([`halftone::render::PlanRenderer`]), its spans turned into
 /// tones. On a large scene the rows are scanned [`ROWS_AT_ONCE`] at a
 /// time (`rows_at_once` overrides it, for tests), each batch's spans
 /// turned into its rows and dropped: a row's tones depend only on its own
@@ -185,7 +185,7 @@ fn sampled_tone_mesh(
     });
     let at_once = at_once.clamp(1, lines.max(1));
     if at_once >= lines {
-        return tone_mesh(&renderer.scan_threads(&plan, threads), &options);
+        return tone_mesh(&renderer.scan(threads), &options);
     }
     let tones = options.tones.clamp(2, 64);
     let columns = frame_size(view.frame.width);
@@ -195,10 +195,7 @@ fn sampled_tone_mesh(
     while r0 < lines {
         let r1 = (r0 + at_once).min(lines);
         // `per_row` and `cell_centres` give each row `per` lines, in order.
-        let batch = halftone::ScanPlan {
-            lines: plan.lines[(r0 * per) as usize..(r1 * per) as usize].to_vec(),
-        };
-        let spans = renderer.scan_threads(&batch, threads);
+        let spans = renderer.scan_lines((r0 * per) as usize..(r1 * per) as usize, threads);
         fill_rows(
             &spans,
             &options,

@@ -43,14 +43,14 @@ pub const FAR_RELATIVE: f64 = 1e9;
 
 /// Renders `model` seen through `view` along the scanlines of `plan`.
 pub fn render(model: &Model, view: &View, plan: &ScanPlan) -> Spans {
-    Renderer::for_plan(model, view, plan, 1).scan(plan)
+    Renderer::for_plan(model, view, plan, 1).scan(1)
 }
 
 /// [`render`] with the scan on up to `threads` threads
 /// ([`Renderer::scan_threads`]): the same spans, bit for bit; one thread
 /// for scenes under [`PARALLEL_MIN_POLYHEDRA`] polyhedra in view.
 pub fn render_threads(model: &Model, view: &View, plan: &ScanPlan, threads: usize) -> Spans {
-    Renderer::for_plan(model, view, plan, threads).scan_threads(plan, threads)
+    Renderer::for_plan(model, view, plan, threads).scan(threads)
 }
 
 /// Renders `model` seen through `view` as exact bands of trapezoids, with
@@ -63,6 +63,53 @@ pub fn render_bands(model: &Model, view: &View, device_lines: &[f64]) -> Bands {
 /// trapezoids (see [`Renderer::trapezoids`]).
 pub fn render_trapezoids(model: &Model, view: &View) -> TrapezoidMap {
     Renderer::new(model, view).trapezoids()
+}
+
+/// A renderer built for the lines of one scan plan ([`Renderer::for_plan`],
+/// what [`render`], [`render_threads`] and `umbra print` use), which it
+/// alone scans: the front faces, the shadows on faces and the ground
+/// shadows that no line of the plan meets (their `v` range holds none)
+/// are left out; the shadows on a face left out are never computed, and a
+/// shadow left out still serves the light pass as a coverer (what it
+/// covers meets no line either). A line's spans depend only on the
+/// polygons it meets, and the polyhedra keep their `v` ranges (over all
+/// their front faces in the frame) and so their order: the spans are
+/// those of [`Renderer::for_scan_threads`], bit for bit
+/// (`tests/plan_renderer.rs`). At 1 M boxes on the printer's 720 lines
+/// most boxes are smaller than the space between two lines: 3.0 GB ->
+/// 1.0 GB (docs/performance.md, "Eleventh session").
+#[derive(Debug)]
+pub struct PlanRenderer<'m> {
+    renderer: Renderer<'m>,
+    plan: ScanPlan,
+}
+
+impl PlanRenderer<'_> {
+    /// The plan's lines scanned on up to `threads` threads
+    /// ([`Renderer::scan_threads`]).
+    pub fn scan(&self, threads: usize) -> Spans {
+        self.renderer.scan_threads(&self.plan, threads)
+    }
+
+    /// The plan's lines `range` (indices into the plan) scanned: their
+    /// spans as [`PlanRenderer::scan`] gives them, for a caller that takes
+    /// the lines a batch at a time.
+    pub fn scan_lines(&self, range: std::ops::Range<usize>, threads: usize) -> Spans {
+        let batch = ScanPlan {
+            lines: self.plan.lines[range].to_vec(),
+        };
+        self.renderer.scan_threads(&batch, threads)
+    }
+
+    /// The plan.
+    pub fn plan(&self) -> &ScanPlan {
+        &self.plan
+    }
+
+    /// [`Renderer::counts`] of what was kept.
+    pub fn counts(&self) -> (usize, usize, usize) {
+        self.renderer.counts()
+    }
 }
 
 /// A front face, clipped and projected.
@@ -166,34 +213,28 @@ impl<'m> Renderer<'m> {
         )
     }
 
-    /// [`Renderer::for_scan_threads`] for scanning the lines of `plan` (or
-    /// some of them) and no others: the front faces, the shadows on faces
-    /// and the ground shadows that no line of the plan meets (their `v`
-    /// range holds none) are left out; the shadows on a face left out are
-    /// never computed, and a shadow left out still serves the light pass
-    /// as a coverer (what it covers meets no line either). A line's spans depend only on the polygons it
-    /// meets, and the polyhedra keep their `v` ranges (over all their front
-    /// faces in the frame) and so their order: scanning `plan` gives the
-    /// spans of [`Renderer::for_scan_threads`], bit for bit
-    /// (`tests/plan_renderer.rs`). A line not in `plan` may miss polygons.
-    /// (1 M boxes on the printer's 720 lines: most boxes are smaller than
-    /// the space between two lines.)
+    /// A renderer for the lines of `plan` only ([`PlanRenderer`]), with
+    /// the light pass on up to `threads` threads where it is heavy (as
+    /// [`Renderer::for_scan_threads`]).
     pub fn for_plan(
         model: &'m Model,
         view: &View,
         plan: &ScanPlan,
         threads: usize,
-    ) -> Renderer<'m> {
+    ) -> PlanRenderer<'m> {
         let mut lines = plan.lines.clone();
         lines.sort_by(f64::total_cmp);
-        Renderer::build(
-            model,
-            view,
-            true,
-            true,
-            LightThreads::where_heavy(threads),
-            Some(&lines),
-        )
+        PlanRenderer {
+            renderer: Renderer::build(
+                model,
+                view,
+                true,
+                true,
+                LightThreads::where_heavy(threads),
+                Some(&lines),
+            ),
+            plan: plan.clone(),
+        }
     }
 
     /// [`Renderer::for_scan_threads`] with the light pass on `threads`
@@ -794,7 +835,7 @@ struct LightPass<'a> {
     drop_covered: bool,
     compact: bool,
     /// The plan's lines, sorted, when the renderer is for one plan
-    /// ([`Renderer::for_plan`]): the shadows that none of them meets are
+    /// ([`PlanRenderer`]): the shadows that none of them meets are
     /// left out (after they served as coverers).
     lines: Option<&'a [f64]>,
 }
