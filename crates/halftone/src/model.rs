@@ -170,7 +170,9 @@ impl Polyhedron {
 struct Draft {
     k: f64,
     vertices: Vec<Vec3>,
-    faces: Vec<FaceIndices>,
+    /// On the stack up to eight faces: a copy of a template keeps only
+    /// the planes (`Polyhedron::like`).
+    faces: SmallVec<[FaceIndices; 8]>,
     planes: Vec<Plane>,
     min: Vec3,
     max: Vec3,
@@ -208,7 +210,8 @@ impl Draft {
         let tol = SHAPE_TOLERANCE * size.max(f64::MIN_POSITIVE);
         // Repeated vertices: sort by x and compare neighbours within tol.
         {
-            let mut order: Vec<usize> = (0..vertices.len()).collect();
+            // On the stack for the usual polyhedron (a box has 8).
+            let mut order: SmallVec<[usize; 16]> = (0..vertices.len()).collect();
             order.sort_by(|&a, &b| vertices[a].x.total_cmp(&vertices[b].x));
             for (n, &i) in order.iter().enumerate() {
                 for &j in &order[n + 1..] {
@@ -229,7 +232,7 @@ impl Draft {
             )));
         }
         let centroid = vertices.iter().fold(Vec3::ZERO, |a, &v| a + v) / vertices.len() as f64;
-        let mut out_faces = Vec::with_capacity(faces.len());
+        let mut out_faces: SmallVec<[FaceIndices; 8]> = SmallVec::with_capacity(faces.len());
         let mut planes = Vec::with_capacity(faces.len());
         for (fi, f) in faces.iter().enumerate() {
             if f.len() < 3 {

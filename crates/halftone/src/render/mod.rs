@@ -23,6 +23,7 @@ mod scan;
 mod sweep;
 
 pub use bands::BAND_TOLERANCE;
+pub(crate) use order::PairHasher;
 pub use order::DEPTH_TOLERANCE;
 pub use scan::PARALLEL_MIN_POLYHEDRA;
 

@@ -62,6 +62,9 @@ impl Hasher for PairHasher {
     fn write_u32(&mut self, x: u32) {
         self.write_u64(x as u64);
     }
+    fn write_usize(&mut self, x: usize) {
+        self.write_u64(x as u64);
+    }
 }
 
 /// A hash map keyed by pairs of indices.

@@ -480,7 +480,14 @@ fn leaf_facets(
 /// convexity and edges from the template. A faceted sphere costs its
 /// convexity test once, not once per copy (issue 13: that test was 90 % of
 /// resolving a grid of spheres).
-type Templates = std::collections::HashMap<(usize, Facets), (primitives::Mesh, Option<Polyhedron>)>;
+/// Keyed by the object's address and its facets: one lookup a leaf (a
+/// million for a grid of a million boxes), so hashed as the renderer's
+/// pair caches are, not with SipHash (600 instructions a box).
+type Templates = std::collections::HashMap<
+    (usize, Facets),
+    (primitives::Mesh, Option<Polyhedron>),
+    std::hash::BuildHasherDefault<crate::render::PairHasher>,
+>;
 
 /// Builds one leaf's polyhedron in world coordinates.
 fn build(leaf: &Leaf, facets: Facets, templates: &mut Templates) -> Result<Polyhedron> {
