@@ -763,7 +763,7 @@ impl<'m> Renderer<'m> {
 }
 
 /// A scoped thread's result, its panic passed on as it was.
-pub(super) fn joined<T>(h: std::thread::ScopedJoinHandle<'_, T>) -> T {
+pub(crate) fn joined<T>(h: std::thread::ScopedJoinHandle<'_, T>) -> T {
     h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
 }
 

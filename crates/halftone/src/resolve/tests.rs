@@ -1748,3 +1748,63 @@ fn issue15_fit_camera_keeps_the_eye() {
     assert_eq!(fitted.eye, plain.eye);
     assert!(fitted.fov_deg < plain.fov_deg);
 }
+
+/// The polyhedra built on several threads (each a run of the leaves) are
+/// those one thread builds, in the same order, and the error is the one
+/// the serial loop meets first, wherever it lies among the runs; from
+/// `PARALLEL_BUILD_MIN_LEAVES` leaves `resolve` builds so.
+#[test]
+fn polyhedra_built_on_threads_are_the_serial_ones() {
+    let n = 3 * super::PARALLEL_BUILD_MIN_LEAVES / 2;
+    let build = |text: &str, threads: usize| {
+        let scene = parse(text);
+        let leaves = super::expand::Expander::new(&scene)
+            .unwrap()
+            .leaves()
+            .unwrap();
+        let facets = vec![
+            Facets {
+                around: 8,
+                bands: 4
+            };
+            leaves.len()
+        ];
+        super::build_polyhedra(&leaves, &facets, threads)
+    };
+    let text = format!("grid {{ count {n} 1  step 1.5 0 0  step 0 1.5 0  box {{ size 1 1 1 }} }}");
+    let serial = build(&text, 1).unwrap();
+    assert_eq!(serial.len(), n);
+    for threads in [2, 3, 7] {
+        assert!(
+            build(&text, threads).unwrap() == serial,
+            "{threads} threads"
+        );
+    }
+    assert!(run(&parse(&text)).unwrap().polyhedra == serial, "resolve");
+    // Copies past the coordinate limit from index `first` on: in the
+    // last run, or in the first (and so in every later one too).
+    for first in [n - 5, n / 4] {
+        let step = super::MAX_COORDINATE / first as f64;
+        let text =
+            format!("grid {{ count {n} 1  step {step} 0 0  step 0 1.5 0  box {{ size 1 1 1 }} }}");
+        let want = build(&text, 1).unwrap_err();
+        assert_eq!(want.kind, ErrorKind::BadNumber, "{want}");
+        assert!(
+            want.object
+                .as_deref()
+                .unwrap_or_default()
+                .ends_with(&format!("[{first},0]")),
+            "{want}"
+        );
+        for threads in [2, 3] {
+            let got = build(&text, threads).unwrap_err();
+            assert_eq!(got.to_string(), want.to_string(), "{threads} threads");
+        }
+        let e = run(&parse(&text)).unwrap_err();
+        assert_eq!(
+            (e.object, e.message),
+            (want.object, want.message),
+            "resolve"
+        );
+    }
+}
