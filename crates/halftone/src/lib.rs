@@ -112,7 +112,9 @@
 //! - `smallvec`: a face's vertex and edge indices kept in place up to four
 //!   ([`model::FaceIndices`]), so that a box is not twelve small heap
 //!   blocks (100 000 boxes: 431 -> 384 MB peak with the boxed
-//!   [`model::Curved`]; issue 13, "a compact model").
+//!   [`model::Curved`]; issue 13, "a compact model"); since then the faces
+//!   and edges of a shape's copies are one shared list
+//!   ([`Polyhedron::faces`] is an `Arc`), the planes a polyhedron's own.
 //! - `libc` (Unix only): the `O_NONBLOCK` flag, so that an included file is
 //!   opened without waiting on a FIFO put in its place.
 

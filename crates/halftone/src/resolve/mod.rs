@@ -481,8 +481,9 @@ fn leaf_facets(
 /// convexity and edges from the template. A faceted sphere costs its
 /// convexity test once, not once per copy (issue 13: that test was 90 % of
 /// resolving a grid of spheres).
-/// From this many leaves the polyhedra are built on the machine's cores
-/// ([`build_polyhedra`]).
+/// From this many leaves the polyhedra are built on the machine's cores,
+/// each thread a contiguous run of the leaves: the same polyhedra, in the
+/// same order, and the same first error as on one thread.
 pub const PARALLEL_BUILD_MIN_LEAVES: usize = 20_000;
 
 /// The leaves' polyhedra, in order; the first leaf's error in order if
