@@ -145,8 +145,9 @@ pub fn render_tone_mesh_threads(
     }
 }
 
-/// Rows of the mesh scanned together on a large scene
-/// ([`sampled_tone_mesh`]).
+/// Rows of the mesh scanned together on a large scene (see
+/// [`render_tone_mesh_threads`]): each batch's spans turned into its rows
+/// and dropped.
 pub const ROWS_AT_ONCE: u32 = 12;
 
 /// From this many front faces kept for the plan the sampled mesh is
