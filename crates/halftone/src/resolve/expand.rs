@@ -36,7 +36,6 @@ use crate::error::{Error, ErrorKind, Num, Result};
 use crate::geom::Vec3;
 use crate::scene::{Detail, Location, Object, Scene, Shape, DEFAULT_K};
 use std::collections::HashMap;
-use std::fmt::Write;
 
 use super::detail::{AUTO_AROUND_MIN, AUTO_BANDS_MIN};
 use super::primitives::{self, Facets};
@@ -388,8 +387,9 @@ impl<'a> Expander<'a> {
                     let shift = Affine::translate(offset).then(&world);
                     let mut l = String::with_capacity(base.len() + 4 * idx.len() + 2);
                     l.push_str(&base);
-                    for (a, i) in idx.iter().enumerate() {
-                        let _ = write!(l, "{}{i}", if a == 0 { '[' } else { ',' });
+                    for (a, &i) in idx.iter().enumerate() {
+                        l.push(if a == 0 { '[' } else { ',' });
+                        push_decimal(&mut l, i);
                     }
                     l.push(']');
                     self.expand(body, &inner(ctx.prefix.clone(), Some(l), shift), out)?;
@@ -404,7 +404,13 @@ impl<'a> Expander<'a> {
                 }
             }
             _ => out.push(Leaf {
-                name: format!("{}{own}", ctx.prefix),
+                // (The label itself when there is no prefix: a grid's
+                // million boxes, one string each, not two.)
+                name: if ctx.prefix.is_empty() {
+                    own
+                } else {
+                    format!("{}{own}", ctx.prefix)
+                },
                 object: obj,
                 k,
                 detail,
@@ -413,6 +419,24 @@ impl<'a> Expander<'a> {
             }),
         }
         Ok(())
+    }
+}
+
+/// Appends `i` in decimal, as `write!(s, "{i}")` does (a grid's indices,
+/// a million times for a million boxes: without the formatter).
+pub(crate) fn push_decimal(s: &mut String, mut i: u64) {
+    let mut digits = [0u8; 20];
+    let mut n = digits.len();
+    loop {
+        n -= 1;
+        digits[n] = b'0' + (i % 10) as u8;
+        i /= 10;
+        if i == 0 {
+            break;
+        }
+    }
+    for &d in &digits[n..] {
+        s.push(d as char);
     }
 }
 

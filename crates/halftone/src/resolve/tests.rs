@@ -1808,3 +1808,21 @@ fn polyhedra_built_on_threads_are_the_serial_ones() {
         );
     }
 }
+
+/// A grid copy's indices are written as `format!` writes them.
+#[test]
+fn grid_indices_are_written_in_decimal() {
+    let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut values = vec![0, 1, 9, 10, 11, 99, 100, 101, 999_999, 1_000_000, u64::MAX];
+    for _ in 0..1000 {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        values.push(x >> (x % 64));
+    }
+    for v in values {
+        let mut s = String::from("box[");
+        super::expand::push_decimal(&mut s, v);
+        assert_eq!(s, format!("box[{v}"));
+    }
+}
