@@ -469,18 +469,6 @@ fn leaf_facets(
     }
 }
 
-/// The primitives built so far, by object statement and facets: the mesh
-/// in the primitive's own frame, and the polyhedron checked there (`None`
-/// if it did not pass: each copy is then checked whole, for its error).
-///
-/// Copies of one primitive (`grid`, `repeat`, `use`) differ by their
-/// transforms only, affine maps with a positive determinant (rotations,
-/// translations, positive scales), which keep a convex polyhedron convex
-/// and its faces' windings and edges: a copy is built with
-/// [`Polyhedron::like`], which checks its vertices and faces but takes
-/// convexity and edges from the template. A faceted sphere costs its
-/// convexity test once, not once per copy (issue 13: that test was 90 % of
-/// resolving a grid of spheres).
 /// From this many leaves the polyhedra are built on the machine's cores,
 /// each thread a contiguous run of the leaves: the same polyhedra, in the
 /// same order, and the same first error as on one thread.
@@ -489,13 +477,13 @@ pub const PARALLEL_BUILD_MIN_LEAVES: usize = 20_000;
 /// The leaves' polyhedra, in order; the first leaf's error in order if
 /// any fails. On `threads` threads (the resolver gives as many as the
 /// machine has cores, at most 8, from [`PARALLEL_BUILD_MIN_LEAVES`]
-/// leaves), each building a
-/// contiguous run of the leaves into its part of the list with its own
-/// templates: every polyhedron is built from its own leaf alone (a
-/// template is the primitive's canonical mesh, whichever leaf builds it),
-/// so the list is the serial one, and the error the one the serial loop
-/// meets first (the runs' errors taken in order). 1 M boxes: 1.4 s of the
-/// scene's loading, halved in wall time.
+/// leaves), each building a contiguous run of the leaves into its part of
+/// the list with its own templates: every polyhedron is built from its
+/// own leaf alone (a template is the primitive's canonical mesh, whichever
+/// leaf builds it), so the list is the serial one, and the error the one
+/// the serial loop meets first (the runs' errors taken in order). `umbra check` of 1 M
+/// boxes: 2.43 -> 2.20 s wall (the expansion and the interpenetration test
+/// stay serial).
 fn build_polyhedra(leaves: &[Leaf], facets: &[Facets], threads: usize) -> Result<Vec<Polyhedron>> {
     let run = |leaves: &[Leaf], facets: &[Facets], out: &mut Vec<Polyhedron>| -> Result<()> {
         let mut templates = Templates::default();
@@ -535,6 +523,19 @@ fn build_polyhedra(leaves: &[Leaf], facets: &[Facets], threads: usize) -> Result
     Ok(polyhedra)
 }
 
+/// The primitives built so far, by object statement and facets: the mesh
+/// in the primitive's own frame, and the polyhedron checked there (`None`
+/// if it did not pass: each copy is then checked whole, for its error).
+///
+/// Copies of one primitive (`grid`, `repeat`, `use`) differ by their
+/// transforms only, affine maps with a positive determinant (rotations,
+/// translations, positive scales), which keep a convex polyhedron convex
+/// and its faces' windings and edges: a copy is built with
+/// [`Polyhedron::like`], which checks its vertices and faces but takes
+/// convexity and edges from the template. A faceted sphere costs its
+/// convexity test once, not once per copy (issue 13: that test was 90 % of
+/// resolving a grid of spheres).
+///
 /// Keyed by the object's address and its facets: one lookup a leaf (a
 /// million for a grid of a million boxes), so hashed as the renderer's
 /// pair caches are, not with SipHash (600 instructions a box).
