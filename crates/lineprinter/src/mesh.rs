@@ -175,11 +175,8 @@ fn sampled_tone_mesh(
 ) -> ToneMesh {
     let lines = frame_size(view.frame.height);
     let per = n.max(1);
-    let plan = if n <= 1 {
-        halftone::ScanPlan::cell_centres(lines)
-    } else {
-        halftone::ScanPlan::per_row(lines, n)
-    };
+    // (`cell_centres` is `per_row` with one line a row.)
+    let plan = halftone::ScanPlan::per_row(lines, per);
     let options = MeshOptions::for_samples(tones, n);
     let renderer = halftone::render::Renderer::for_plan(model, view, &plan, threads);
     let at_once = rows_at_once.unwrap_or(if renderer.counts().0 >= ROWS_AT_ONCE_MIN_FACES {
@@ -188,13 +185,9 @@ fn sampled_tone_mesh(
         lines
     });
     let at_once = at_once.clamp(1, lines.max(1));
-    if at_once >= lines {
-        return tone_mesh(&renderer.scan(threads), &options);
-    }
-    let tones = options.tones.clamp(2, 64);
-    let columns = frame_size(view.frame.width);
-    let w = columns as usize;
-    let mut cells = vec![0u8; w * lines as usize];
+    let mut mesh = ToneMesh::blank(frame_size(view.frame.width), lines, options.tones);
+    let w = mesh.columns() as usize;
+    let cells = &mut mesh.mesh.cells;
     let mut r0 = 0;
     while r0 < lines {
         let r1 = (r0 + at_once).min(lines);
@@ -209,14 +202,7 @@ fn sampled_tone_mesh(
         );
         r0 = r1;
     }
-    ToneMesh {
-        mesh: Mesh {
-            columns,
-            lines,
-            cells,
-        },
-        tones,
-    }
+    mesh
 }
 
 /// A mesh of values per cell, row-major, top row first.
@@ -257,6 +243,19 @@ pub struct ToneMesh {
 }
 
 impl ToneMesh {
+    /// `columns` x `lines` cells of tone 0, with `tones` tone steps
+    /// (clamped to 2..=64, as [`MeshOptions::tones`]).
+    fn blank(columns: u32, lines: u32, tones: u32) -> ToneMesh {
+        ToneMesh {
+            mesh: Mesh {
+                columns,
+                lines,
+                cells: vec![0; columns as usize * lines as usize],
+            },
+            tones: tones.clamp(2, 64),
+        }
+    }
+
     /// Columns.
     pub fn columns(&self) -> u32 {
         self.mesh.columns
@@ -336,20 +335,16 @@ pub fn darkness_mesh(spans: &Spans, sampling: Sampling) -> DarknessMesh {
 /// in spans and runs per row, no search per cell, results identical to the
 /// two steps.
 pub fn tone_mesh(spans: &Spans, options: &MeshOptions) -> ToneMesh {
-    let tones = options.tones.clamp(2, 64);
-    let columns = frame_size(spans.width);
     let lines = frame_size(spans.height);
-    let w = columns as usize;
-    let mut cells = vec![0u8; w * lines as usize];
-    fill_rows(spans, options, lines, 0..lines as usize, &mut cells);
-    ToneMesh {
-        mesh: Mesh {
-            columns,
-            lines,
-            cells,
-        },
-        tones,
-    }
+    let mut mesh = ToneMesh::blank(frame_size(spans.width), lines, options.tones);
+    fill_rows(
+        spans,
+        options,
+        lines,
+        0..lines as usize,
+        &mut mesh.mesh.cells,
+    );
+    mesh
 }
 
 /// The tones of rows `rows` (of `lines`) from `spans` into `out` (those
