@@ -259,7 +259,8 @@ impl Draft {
             let mut c = Vec3::ZERO;
             for (a, &i) in f.iter().enumerate() {
                 let p = vertices[i as usize];
-                let q = vertices[f[(a + 1) % f.len()] as usize];
+                // (Not `% f.len()`: a division, a tenth of the draft's time.)
+                let q = vertices[f[if a + 1 == f.len() { 0 } else { a + 1 }] as usize];
                 n = n + Vec3::new(
                     (p.y - q.y) * (p.z + q.z),
                     (p.z - q.z) * (p.x + q.x),

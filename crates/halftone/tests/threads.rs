@@ -72,9 +72,10 @@ fn random_scenes_scan_the_same_on_any_number_of_threads() {
     }
 }
 
-/// The light pass on several threads ([`Renderer::for_scan_light_threads`],
-/// every size) makes the one-thread renderer, edge for edge and shadow for
-/// shadow (its `Debug` form, every float included), and so the same spans.
+/// The view pass, the light pass and the ground shadows on several threads
+/// ([`Renderer::for_scan_light_threads`], every size) make the one-thread
+/// renderer, edge for edge and shadow for shadow (its `Debug` form, every
+/// float included), and so the same spans.
 fn same_light_pass_on_threads(model: &Model, frame: Frame, what: &str) {
     let view = View::new(&model.camera, frame);
     let serial = Renderer::for_scan(model, &view);

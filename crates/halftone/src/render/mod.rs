@@ -197,12 +197,13 @@ impl<'m> Renderer<'m> {
         Renderer::build(model, view, true, true, LightThreads::ONE, None)
     }
 
-    /// [`Renderer::for_scan`] with the light pass on up to `threads`
-    /// threads where it is heavy: its candidate pairs from
-    /// [`PAIRS_PARALLEL_MIN_POLYHEDRA`] polyhedra, its shadows from
-    /// [`LIGHT_PARALLEL_MIN_PAIRS`] candidate pairs and
-    /// [`LIGHT_PARALLEL_MIN_PAIRS_PER_RECEIVER`] a receiver. The same
-    /// renderer, edge for edge.
+    /// [`Renderer::for_scan`] on up to `threads` threads where a pass is
+    /// heavy: the view pass, the light boxes and the ground shadows from
+    /// [`VIEW_PARALLEL_MIN_POLYHEDRA`] polyhedra, the light pass's
+    /// candidate pairs from [`PAIRS_PARALLEL_MIN_POLYHEDRA`] polyhedra, its
+    /// shadows from [`LIGHT_PARALLEL_MIN_PAIRS`] candidate pairs and
+    /// [`LIGHT_PARALLEL_MIN_PAIRS_PER_RECEIVER`] a receiver, or
+    /// [`LIGHT_PARALLEL_MIN_PAIRS_ANY`]. The same renderer, edge for edge.
     pub fn for_scan_threads(model: &'m Model, view: &View, threads: usize) -> Renderer<'m> {
         Renderer::build(
             model,
@@ -238,7 +239,7 @@ impl<'m> Renderer<'m> {
         }
     }
 
-    /// [`Renderer::for_scan_threads`] with the light pass on `threads`
+    /// [`Renderer::for_scan_threads`] with every pass on `threads`
     /// threads whatever its size: for tests that check that it makes the
     /// same renderer.
     #[doc(hidden)]
@@ -264,7 +265,6 @@ impl<'m> Renderer<'m> {
     ) -> Renderer<'m> {
         let eye = view.camera.eye;
         let l = model.light;
-        let (w, h) = (view.frame.width, view.frame.height);
         // Scene scale: the bounding box of everything, and the eye.
         let mut lo = eye;
         let mut hi = eye;
@@ -291,107 +291,53 @@ impl<'m> Renderer<'m> {
             .min(NEAR_RELATIVE * dist)
             .max(1e-12 * scale);
 
+        // View pass: front faces (eq. 1, exact), near clipping, projection;
+        // on up to `threads` threads for a large scene, each doing a
+        // contiguous run of the polyhedra (numbering its faces and edges
+        // from 0), the runs appended in order: the serial lists.
+        let n = model.polyhedra.len();
+        let view_threads = if n >= threads.min_polyhedra_for_view {
+            threads.threads
+        } else {
+            1
+        };
+        let pass = ViewPass {
+            model,
+            view,
+            w_near,
+            lines,
+        };
+        // The first run's lists become the renderer's: room for all.
+        let mut parts = in_runs(
+            n,
+            view_threads,
+            |range| pass.run(range, 0..n),
+            |range| pass.run(range.clone(), range),
+        )
+        .into_iter();
+        let first = parts.next().unwrap_or_default();
         let mut r = Renderer {
             model,
             view: *view,
             w_near,
-            edges: Vec::with_capacity(model.polyhedra.iter().map(|p| p.edges.len() * 2).sum()),
-            faces: Vec::with_capacity(model.polyhedra.iter().map(|p| p.faces.len() / 2 + 1).sum()),
-            polys: Vec::with_capacity(model.polyhedra.len()),
+            edges: first.edges,
+            faces: first.faces,
+            polys: first.polys,
             shadows: Vec::new(),
-            ground_shadows: Vec::with_capacity(model.polyhedra.len()),
+            ground_shadows: Vec::with_capacity(n),
             ground: None,
         };
-        // Scratch, sized for the usual polyhedron so that it does not regrow.
-        let mut poly3: Vec<PVert> = Vec::with_capacity(16);
-        let mut tmp: Vec<PVert> = Vec::with_capacity(16);
-        let mut hv: Vec<[f64; 3]> = Vec::with_capacity(16);
-        let mut uv: Vec<(f64, f64)> = Vec::with_capacity(16);
-        let mut line_cache: Vec<Option<Option<Line2>>> = Vec::with_capacity(32);
-        let in_frame = |bb: [f64; 4]| bb[1] >= 0.0 && bb[0] <= w && bb[3] >= 0.0 && bb[2] <= h;
-        let on_a_line = |bb: [f64; 4]| on_a_line(lines, bb);
-
-        // View pass: front faces (eq. 1, exact), near clipping, projection.
-        for (pi, p) in model.polyhedra.iter().enumerate() {
-            let first = r.faces.len() as u32;
-            let (mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY);
-            let (mut umin, mut umax) = (f64::INFINITY, f64::NEG_INFINITY);
-            // Fast path: the whole polyhedron in front of the near plane;
-            // vertices projected and edge lines computed once.
-            hv.clear();
-            hv.extend(p.vertices.iter().map(|&x| view.project_h(x)));
-            let whole = hv.iter().all(|h| h[2] >= w_near);
-            if whole {
-                uv.clear();
-                uv.extend(hv.iter().map(|&h| project::from_h(h)));
-                line_cache.clear();
-                line_cache.resize(p.edges.len(), None);
-            }
-            for (fi, f) in p.faces.iter().enumerate() {
-                let [a, b, c] = order::face_triple(p, f);
-                if side_of_plane(a, b, c, eye) != Sign::Positive {
-                    continue;
-                }
-                let e0 = r.edges.len() as u32;
-                let bb = if whole {
-                    r.face_edges(p, f, &hv, &uv, &mut line_cache)
-                } else {
-                    clip::polygon(
-                        f.vertices.iter().map(|&i| p.vertices[i as usize]),
-                        &mut poly3,
-                    );
-                    project::project_polygon(view, w_near, &poly3, &mut tmp, &mut r.edges)
-                };
-                let Some(bb) = bb else {
-                    r.edges.truncate(e0 as usize);
-                    continue;
-                };
-                if !in_frame(bb) {
-                    r.edges.truncate(e0 as usize);
-                    continue;
-                }
-                // The polyhedron's ranges take in the faces that no line
-                // meets too, so that the polyhedra's order stays the same.
-                vmin = vmin.min(bb[2]);
-                vmax = vmax.max(bb[3]);
-                umin = umin.min(bb[0]);
-                umax = umax.max(bb[1]);
-                if !on_a_line(bb) {
-                    r.edges.truncate(e0 as usize);
-                    continue;
-                }
-                // Two unit vectors: |cos| <= 1 but for rounding, which must not push
-                // the darkness below 0.
-                let cos = p.planes[fi].normal.dot(l).min(1.0);
-                let (light, darkness) = if cos > 0.0 {
-                    (Light::Lit { cos }, 1.0 - p.k * cos)
-                } else {
-                    (Light::Shade, 1.0)
-                };
-                r.faces.push(VisFace {
-                    poly: pi as u32,
-                    face: fi as u32,
-                    edges: [e0, r.edges.len() as u32],
-                    vmin: bb[2],
-                    vmax: bb[3],
-                    umin: bb[0],
-                    umax: bb[1],
-                    light,
-                    darkness,
-                    shadows: [0, 0],
-                });
-            }
-            let last = r.faces.len() as u32;
-            if last > first {
-                r.polys.push(VisPoly {
-                    index: pi as u32,
-                    faces: [first, last],
-                    umin,
-                    umax,
-                    vmin,
-                    vmax,
-                });
-            }
+        for part in parts {
+            let (e, f) = (r.edges.len() as u32, r.faces.len() as u32);
+            r.edges.extend_from_slice(&part.edges);
+            r.faces.extend(part.faces.iter().map(|&vf| VisFace {
+                edges: [vf.edges[0] + e, vf.edges[1] + e],
+                ..vf
+            }));
+            r.polys.extend(part.polys.iter().map(|&vp| VisPoly {
+                faces: [vp.faces[0] + f, vp.faces[1] + f],
+                ..vp
+            }));
         }
 
         // Light pass: shadows on the visible lit faces.
@@ -419,27 +365,37 @@ impl<'m> Renderer<'m> {
             });
             if l.z > 0.0 {
                 let far = FAR_RELATIVE * scale;
-                let centre = Vec3::new(eye.x, eye.y, 0.0);
-                let mut pts = (Vec::with_capacity(16), Vec::with_capacity(16));
-                for (pi, p) in model.polyhedra.iter().enumerate() {
-                    light::ground_shadow(p, l, far, centre, &mut pts, &mut poly3, &mut tmp);
-                    if poly3.len() < 3 {
-                        continue;
-                    }
-                    let e0 = r.edges.len() as u32;
-                    match project::project_polygon(view, w_near, &poly3, &mut tmp, &mut r.edges) {
-                        Some(bb) if in_frame(bb) && on_a_line(bb) => {
-                            r.ground_shadows.push(ShadowPoly {
-                                caster: pi as u32,
-                                edges: [e0, r.edges.len() as u32],
-                                umin: bb[0],
-                                umax: bb[1],
-                                vmin: bb[2],
-                                vmax: bb[3],
-                            })
-                        }
-                        _ => r.edges.truncate(e0 as usize),
-                    }
+                // As the view pass: runs of the polyhedra on up to
+                // `view_threads` threads, the first appending to the
+                // renderer's edges, the others' appended in order.
+                let pass = GroundPass {
+                    model,
+                    view,
+                    w_near,
+                    lines,
+                    far,
+                };
+                let (edges, shadows) = (&mut r.edges, &mut r.ground_shadows);
+                let parts = in_runs(
+                    model.polyhedra.len(),
+                    view_threads,
+                    |range| {
+                        pass.run(range, edges, shadows);
+                        (Vec::new(), Vec::new())
+                    },
+                    |range| {
+                        let (mut edges, mut shadows) = (Vec::new(), Vec::new());
+                        pass.run(range, &mut edges, &mut shadows);
+                        (edges, shadows)
+                    },
+                );
+                for (edges, shadows) in parts.into_iter().skip(1) {
+                    let e = r.edges.len() as u32;
+                    r.edges.extend_from_slice(&edges);
+                    r.ground_shadows.extend(shadows.iter().map(|&s| ShadowPoly {
+                        edges: [s.edges[0] + e, s.edges[1] + e],
+                        ..s
+                    }));
                 }
                 r.ground_shadows.sort_by(|a, b| a.vmin.total_cmp(&b.vmin));
             }
@@ -501,48 +457,6 @@ impl<'m> Renderer<'m> {
         )
     }
 
-    /// The frame edges of face `f` of `p` (entirely in front of the near
-    /// plane) from the homogeneous images `hv` of its vertices and their
-    /// frame positions `uv`, with each
-    /// edge's line computed once per polyhedron (`cache`, by edge index).
-    fn face_edges(
-        &mut self,
-        p: &crate::model::Polyhedron,
-        f: &crate::model::Face,
-        hv: &[[f64; 3]],
-        uv: &[(f64, f64)],
-        cache: &mut [Option<Option<Line2>>],
-    ) -> Option<[f64; 4]> {
-        let n = f.vertices.len();
-        let start = self.edges.len();
-        let mut bb = project::EMPTY_BOX;
-        for i in 0..n {
-            let next = if i + 1 == n { 0 } else { i + 1 };
-            let (ia, ib) = (f.vertices[i] as usize, f.vertices[next] as usize);
-            let (u0, v0) = uv[ia];
-            let (u1, v1) = uv[ib];
-            bb = project::take_in(bb, u0, v0);
-            let line = *cache[f.edges[i] as usize].get_or_insert_with(|| {
-                let (pa, pb) = (p.vertices[ia], p.vertices[ib]);
-                if clip::lex_less(pb, pa) {
-                    project::line_h(hv[ib], hv[ia])
-                } else {
-                    project::line_h(hv[ia], hv[ib])
-                }
-            });
-            if let Some(line) = line.or_else(|| project::line_through(u0, v0, u1, v1)) {
-                self.edges.push(Edge2 {
-                    u0,
-                    v0,
-                    u1,
-                    v1,
-                    line,
-                });
-            }
-        }
-        (self.edges.len() - start >= 2).then_some(bb)
-    }
-
     fn face_shadows(
         &mut self,
         drop_covered: bool,
@@ -565,22 +479,37 @@ impl<'m> Renderer<'m> {
             return;
         }
         let basis = light::light_basis(l);
-        let boxes: Vec<light::LightBox> = polys
-            .iter()
-            .map(|p| light::light_box(p.vertices.iter().copied(), basis, l))
-            .collect();
+        let box_threads = if polys.len() >= threads.min_polyhedra_for_view {
+            threads.threads
+        } else {
+            1
+        };
+        let boxes_of = |range: std::ops::Range<usize>| -> Vec<light::LightBox> {
+            polys[range]
+                .iter()
+                .map(|p| light::light_box(p.vertices.iter().copied(), basis, l))
+                .collect()
+        };
+        let mut parts = in_runs(polys.len(), box_threads, boxes_of, boxes_of).into_iter();
+        let mut boxes = parts.next().unwrap_or_default();
+        for part in parts {
+            boxes.extend_from_slice(&part);
+        }
         // Scanning only, each receiver's casters nearest the receiver
         // first (by the low end of their light boxes along the light: see
         // `LightPass::run`), else by index.
         let nearest_first = compact && drop_covered;
         let by_distance = nearest_first.then(|| {
-            let mut by_distance: Vec<u32> = (0..polys.len() as u32).collect();
-            by_distance.sort_unstable_by(|&x, &y| {
-                boxes[x as usize].d[0]
-                    .total_cmp(&boxes[y as usize].d[0])
-                    .then(x.cmp(&y))
-            });
-            by_distance
+            // Sorted with their keys beside them (not looked up: a million
+            // boxes' lookups are cache misses); the order is total, so
+            // unique.
+            let mut keyed: Vec<(f64, u32)> = boxes
+                .iter()
+                .zip(0..polys.len() as u32)
+                .map(|(b, i)| (b.d[0], i))
+                .collect();
+            keyed.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+            keyed.into_iter().map(|(_, i)| i).collect::<Vec<u32>>()
         });
         // The pairs, receiver by receiver: on up to `threads` threads for
         // a large scene, each finding those of a contiguous range of the
@@ -656,8 +585,9 @@ impl<'m> Renderer<'m> {
             compact,
             lines,
         };
-        let parallel =
-            pair_count >= threads.min_pairs && pair_count >= threads.min_per_receiver * runs.len();
+        let parallel = pair_count >= threads.min_pairs_any
+            || (pair_count >= threads.min_pairs
+                && pair_count >= threads.min_per_receiver * runs.len());
         let threads = threads.threads.clamp(1, runs.len().max(1));
         let mut found = if threads > 1 && parallel {
             // Contiguous groups of runs with about as many pairs each, four
@@ -778,20 +708,38 @@ pub const LIGHT_PARALLEL_MIN_PAIRS: usize = 100_000;
 /// See [`LIGHT_PARALLEL_MIN_PAIRS`].
 pub const LIGHT_PARALLEL_MIN_PAIRS_PER_RECEIVER: usize = 16;
 
+/// The light pass on more than one thread from this many candidate pairs
+/// however few a receiver has: 1 M boxes have 1.94 M pairs, about 6 a
+/// receiver, and their shadows take 1.2 s on one thread; there the
+/// workers' set-up and the copies of their lists are a few per cent
+/// (docs/performance.md, "Twelfth session"). 100 k spheres (fewer pairs)
+/// took 8 % longer on two threads.
+pub const LIGHT_PARALLEL_MIN_PAIRS_ANY: usize = 1_000_000;
+
 /// From this many polyhedra the light pass finds its candidate pairs on
 /// all the threads it may take, whatever their number (each thread the
 /// pairs of a range of receivers, kept where they are: nothing to copy).
 /// Below, starting a thread costs more than the search.
 pub const PAIRS_PARALLEL_MIN_POLYHEDRA: usize = 4096;
 
-/// How many threads the light pass may take, and from what size.
+/// The view pass, the polyhedra's light boxes and their ground shadows on
+/// more than one thread from this many polyhedra: each costs about a
+/// microsecond a polyhedron, starting a thread some tens.
+pub const VIEW_PARALLEL_MIN_POLYHEDRA: usize = 4096;
+
+/// How many threads the renderer's passes may take, and from what size.
 #[derive(Clone, Copy, Debug)]
 struct LightThreads {
     threads: usize,
     min_pairs: usize,
     min_per_receiver: usize,
+    /// From how many pairs on `threads` however few a receiver has.
+    min_pairs_any: usize,
     /// From how many polyhedra the candidate pairs are found on `threads`.
     min_polyhedra_for_pairs: usize,
+    /// From how many polyhedra the view pass, the light boxes and the
+    /// ground shadows are found on `threads`.
+    min_polyhedra_for_view: usize,
 }
 
 impl LightThreads {
@@ -804,7 +752,9 @@ impl LightThreads {
             threads,
             min_pairs: LIGHT_PARALLEL_MIN_PAIRS,
             min_per_receiver: LIGHT_PARALLEL_MIN_PAIRS_PER_RECEIVER,
+            min_pairs_any: LIGHT_PARALLEL_MIN_PAIRS_ANY,
             min_polyhedra_for_pairs: PAIRS_PARALLEL_MIN_POLYHEDRA,
+            min_polyhedra_for_view: VIEW_PARALLEL_MIN_POLYHEDRA,
         }
     }
 
@@ -814,7 +764,9 @@ impl LightThreads {
             threads,
             min_pairs: 0,
             min_per_receiver: 0,
+            min_pairs_any: 0,
             min_polyhedra_for_pairs: 0,
+            min_polyhedra_for_view: 0,
         }
     }
 }
@@ -1226,6 +1178,266 @@ impl LightPass<'_> {
             }
         }
     }
+}
+
+/// `rest` over the contiguous runs of `0..n` after the first, one a
+/// thread, while `first` does the first run on this thread: up to
+/// `threads` runs of about equal length, their results in the runs'
+/// order. One run (`first` over `0..n`) when `threads` is 1 or `n` is
+/// under 2.
+pub(crate) fn in_runs<T: Send>(
+    n: usize,
+    threads: usize,
+    first: impl FnOnce(std::ops::Range<usize>) -> T,
+    rest: impl Fn(std::ops::Range<usize>) -> T + Sync,
+) -> Vec<T> {
+    let threads = threads.clamp(1, n.max(1));
+    if threads == 1 {
+        return vec![first(0..n)];
+    }
+    let per = n.div_ceil(threads);
+    std::thread::scope(|scope| {
+        let rest = &rest;
+        let handles: Vec<_> = (1..threads)
+            .map(|t| {
+                let range = (t * per).min(n)..((t + 1) * per).min(n);
+                scope.spawn(move || rest(range))
+            })
+            .collect();
+        let mut out = Vec::with_capacity(threads);
+        out.push(first(0..per.min(n)));
+        out.extend(handles.into_iter().map(joined));
+        out
+    })
+}
+
+/// What the view pass reads: a run of the polyhedra at a time.
+struct ViewPass<'a> {
+    model: &'a Model,
+    view: &'a View,
+    w_near: f64,
+    /// The plan's lines, sorted (`None`: every line).
+    lines: Option<&'a [f64]>,
+}
+
+/// The view pass's lists for a run of the polyhedra: faces numbered from
+/// the run's first, edges from 0.
+#[derive(Default)]
+struct ViewPart {
+    edges: Vec<Edge2>,
+    faces: Vec<VisFace>,
+    polys: Vec<VisPoly>,
+}
+
+impl ViewPass<'_> {
+    /// The front faces (eq. 1, exact) of polyhedra `range`, clipped at the
+    /// near plane and projected, with room in the lists for those of
+    /// polyhedra `room`.
+    fn run(&self, range: std::ops::Range<usize>, room: std::ops::Range<usize>) -> ViewPart {
+        let (model, view, w_near) = (self.model, self.view, self.w_near);
+        let sized = &model.polyhedra[room];
+        let mut part = ViewPart {
+            edges: Vec::with_capacity(sized.iter().map(|p| p.edges.len() * 2).sum()),
+            faces: Vec::with_capacity(sized.iter().map(|p| p.faces.len() / 2 + 1).sum()),
+            polys: Vec::with_capacity(sized.len()),
+        };
+        let eye = view.camera.eye;
+        let l = model.light;
+        // Scratch, sized for the usual polyhedron so that it does not regrow.
+        let mut poly3: Vec<PVert> = Vec::with_capacity(16);
+        let mut tmp: Vec<PVert> = Vec::with_capacity(16);
+        let mut hv: Vec<[f64; 3]> = Vec::with_capacity(16);
+        let mut uv: Vec<(f64, f64)> = Vec::with_capacity(16);
+        let mut line_cache: Vec<Option<Option<Line2>>> = Vec::with_capacity(32);
+        for pi in range {
+            let p = &model.polyhedra[pi];
+            let first = part.faces.len() as u32;
+            let (mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY);
+            let (mut umin, mut umax) = (f64::INFINITY, f64::NEG_INFINITY);
+            // Fast path: the whole polyhedron in front of the near plane;
+            // vertices projected and edge lines computed once.
+            hv.clear();
+            hv.extend(p.vertices.iter().map(|&x| view.project_h(x)));
+            let whole = hv.iter().all(|h| h[2] >= w_near);
+            if whole {
+                uv.clear();
+                uv.extend(hv.iter().map(|&h| project::from_h(h)));
+                line_cache.clear();
+                line_cache.resize(p.edges.len(), None);
+            }
+            for (fi, f) in p.faces.iter().enumerate() {
+                let [a, b, c] = order::face_triple(p, f);
+                if side_of_plane(a, b, c, eye) != Sign::Positive {
+                    continue;
+                }
+                let e0 = part.edges.len() as u32;
+                let bb = if whole {
+                    face_edges(p, f, &hv, &uv, &mut line_cache, &mut part.edges)
+                } else {
+                    clip::polygon(
+                        f.vertices.iter().map(|&i| p.vertices[i as usize]),
+                        &mut poly3,
+                    );
+                    project::project_polygon(view, w_near, &poly3, &mut tmp, &mut part.edges)
+                };
+                let Some(bb) = bb else {
+                    part.edges.truncate(e0 as usize);
+                    continue;
+                };
+                if !in_frame(view, bb) {
+                    part.edges.truncate(e0 as usize);
+                    continue;
+                }
+                // The polyhedron's ranges take in the faces that no line
+                // meets too, so that the polyhedra's order stays the same.
+                vmin = vmin.min(bb[2]);
+                vmax = vmax.max(bb[3]);
+                umin = umin.min(bb[0]);
+                umax = umax.max(bb[1]);
+                if !on_a_line(self.lines, bb) {
+                    part.edges.truncate(e0 as usize);
+                    continue;
+                }
+                // Two unit vectors: |cos| <= 1 but for rounding, which must not push
+                // the darkness below 0.
+                let cos = p.planes[fi].normal.dot(l).min(1.0);
+                let (light, darkness) = if cos > 0.0 {
+                    (Light::Lit { cos }, 1.0 - p.k * cos)
+                } else {
+                    (Light::Shade, 1.0)
+                };
+                part.faces.push(VisFace {
+                    poly: pi as u32,
+                    face: fi as u32,
+                    edges: [e0, part.edges.len() as u32],
+                    vmin: bb[2],
+                    vmax: bb[3],
+                    umin: bb[0],
+                    umax: bb[1],
+                    light,
+                    darkness,
+                    shadows: [0, 0],
+                });
+            }
+            let last = part.faces.len() as u32;
+            if last > first {
+                part.polys.push(VisPoly {
+                    index: pi as u32,
+                    faces: [first, last],
+                    umin,
+                    umax,
+                    vmin,
+                    vmax,
+                });
+            }
+        }
+        part
+    }
+}
+
+/// What the ground shadows' pass reads: a run of the polyhedra at a time.
+struct GroundPass<'a> {
+    model: &'a Model,
+    view: &'a View,
+    w_near: f64,
+    /// The plan's lines, sorted (`None`: every line).
+    lines: Option<&'a [f64]>,
+    /// How far the shadows are followed ([`FAR_RELATIVE`] of the scene).
+    far: f64,
+}
+
+impl GroundPass<'_> {
+    /// The ground shadows of polyhedra `range` that can show on a line,
+    /// projected: appended to `shadows`, their edges to `edges`.
+    fn run(
+        &self,
+        range: std::ops::Range<usize>,
+        edges: &mut Vec<Edge2>,
+        shadows: &mut Vec<ShadowPoly>,
+    ) {
+        let (model, view) = (self.model, self.view);
+        let eye = view.camera.eye;
+        let centre = Vec3::new(eye.x, eye.y, 0.0);
+        let mut pts = (Vec::with_capacity(16), Vec::with_capacity(16));
+        let mut poly3: Vec<PVert> = Vec::with_capacity(16);
+        let mut tmp: Vec<PVert> = Vec::with_capacity(16);
+        for pi in range {
+            let p = &model.polyhedra[pi];
+            light::ground_shadow(
+                p,
+                model.light,
+                self.far,
+                centre,
+                &mut pts,
+                &mut poly3,
+                &mut tmp,
+            );
+            if poly3.len() < 3 {
+                continue;
+            }
+            let e0 = edges.len() as u32;
+            match project::project_polygon(view, self.w_near, &poly3, &mut tmp, edges) {
+                Some(bb) if in_frame(view, bb) && on_a_line(self.lines, bb) => {
+                    shadows.push(ShadowPoly {
+                        caster: pi as u32,
+                        edges: [e0, edges.len() as u32],
+                        umin: bb[0],
+                        umax: bb[1],
+                        vmin: bb[2],
+                        vmax: bb[3],
+                    })
+                }
+                _ => edges.truncate(e0 as usize),
+            }
+        }
+    }
+}
+
+/// Whether frame box `bb` (`[umin, umax, vmin, vmax]`) meets the frame.
+fn in_frame(view: &View, bb: [f64; 4]) -> bool {
+    bb[1] >= 0.0 && bb[0] <= view.frame.width && bb[3] >= 0.0 && bb[2] <= view.frame.height
+}
+
+/// The frame edges of face `f` of `p` (entirely in front of the near
+/// plane), appended to `edges`, from the homogeneous images `hv` of its vertices and their
+/// frame positions `uv`, with each
+/// edge's line computed once per polyhedron (`cache`, by edge index).
+fn face_edges(
+    p: &crate::model::Polyhedron,
+    f: &crate::model::Face,
+    hv: &[[f64; 3]],
+    uv: &[(f64, f64)],
+    cache: &mut [Option<Option<Line2>>],
+    edges: &mut Vec<Edge2>,
+) -> Option<[f64; 4]> {
+    let n = f.vertices.len();
+    let start = edges.len();
+    let mut bb = project::EMPTY_BOX;
+    for i in 0..n {
+        let next = if i + 1 == n { 0 } else { i + 1 };
+        let (ia, ib) = (f.vertices[i] as usize, f.vertices[next] as usize);
+        let (u0, v0) = uv[ia];
+        let (u1, v1) = uv[ib];
+        bb = project::take_in(bb, u0, v0);
+        let line = *cache[f.edges[i] as usize].get_or_insert_with(|| {
+            let (pa, pb) = (p.vertices[ia], p.vertices[ib]);
+            if clip::lex_less(pb, pa) {
+                project::line_h(hv[ib], hv[ia])
+            } else {
+                project::line_h(hv[ia], hv[ib])
+            }
+        });
+        if let Some(line) = line.or_else(|| project::line_through(u0, v0, u1, v1)) {
+            edges.push(Edge2 {
+                u0,
+                v0,
+                u1,
+                v1,
+                line,
+            });
+        }
+    }
+    (edges.len() - start >= 2).then_some(bb)
 }
 
 /// Whether a line of `lines` (sorted; none given: every line) lies in the

@@ -143,8 +143,11 @@ fn sweep(polyhedra: &[Polyhedron]) -> std::result::Result<(), (usize, usize)> {
     let tols: Vec<f64> = polyhedra.iter().map(tolerance).collect();
     let axis = sweep_axis(&boxes);
     let (a1, a2) = ((axis + 1) % 3, (axis + 2) % 3);
-    let mut order: Vec<usize> = (0..boxes.len()).collect();
-    order.sort_by(|&a, &b| boxes[a][axis].total_cmp(&boxes[b][axis]));
+    // By start, ties by index (as a stable sort of the indices would give),
+    // sorted with the keys beside them rather than looked up.
+    let mut keyed: Vec<(f64, usize)> = boxes.iter().map(|b| b[axis]).zip(0..).collect();
+    keyed.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    let order: Vec<usize> = keyed.into_iter().map(|(_, i)| i).collect();
     // The active boxes (those whose interval on the sweep axis may still
     // overlap the next one's), bucketed by cells along a second axis so a
     // box meets only the active boxes near it there; a box spanning many
@@ -152,8 +155,8 @@ fn sweep(polyhedra: &[Polyhedron]) -> std::result::Result<(), (usize, usize)> {
     // only grow, so an entry that ended before the current start is
     // dropped when next seen.
     let mut extents: Vec<f64> = boxes.iter().map(|b| b[a1 + 3] - b[a1]).collect();
-    extents.sort_by(f64::total_cmp);
-    let median = extents[extents.len() / 2];
+    let half = extents.len() / 2;
+    let median = *extents.select_nth_unstable_by(half, f64::total_cmp).1;
     let cell = if median > 0.0 && median.is_finite() {
         median
     } else {
@@ -224,13 +227,16 @@ struct Entry {
 /// The axis along which the fewest pairs of boxes overlap (counted in
 /// O(n log n) from the sorted starts and ends), so the sweep meets the
 /// fewest candidate pairs.
+/// The three axes' counts are made on threads from
+/// [`PARALLEL_SWEEP_MIN_BOXES`] boxes (six sorts: 1 M boxes, 0.3 s).
 fn sweep_axis(boxes: &[[f64; 6]]) -> usize {
-    let mut best = (u128::MAX, 0);
-    for a in 0..3 {
+    let pairs_along = |a: usize| -> u128 {
         let mut starts: Vec<f64> = boxes.iter().map(|b| b[a]).collect();
         let mut ends: Vec<f64> = boxes.iter().map(|b| b[a + 3]).collect();
-        starts.sort_by(f64::total_cmp);
-        ends.sort_by(f64::total_cmp);
+        // Keys equal under `total_cmp` are the same bits: an unstable sort
+        // makes the same lists.
+        starts.sort_unstable_by(f64::total_cmp);
+        ends.sort_unstable_by(f64::total_cmp);
         // For each start, the boxes begun before it and not yet ended.
         let mut pairs: u128 = 0;
         let mut e = 0;
@@ -240,12 +246,31 @@ fn sweep_axis(boxes: &[[f64; 6]]) -> usize {
             }
             pairs += n.saturating_sub(e) as u128;
         }
+        pairs
+    };
+    let counts: [u128; 3] = if boxes.len() >= PARALLEL_SWEEP_MIN_BOXES {
+        std::thread::scope(|scope| {
+            let pairs_along = &pairs_along;
+            let y = scope.spawn(move || pairs_along(1));
+            let z = scope.spawn(move || pairs_along(2));
+            let x = pairs_along(0);
+            [x, crate::render::joined(y), crate::render::joined(z)]
+        })
+    } else {
+        [0, 1, 2].map(pairs_along)
+    };
+    let mut best = (u128::MAX, 0);
+    for (a, pairs) in counts.into_iter().enumerate() {
         if pairs < best.0 {
             best = (pairs, a);
         }
     }
     best.1
 }
+
+/// From this many polyhedra the interpenetration sweep counts the three
+/// axes' overlapping pairs on threads (see [`sweep_axis`]).
+pub const PARALLEL_SWEEP_MIN_BOXES: usize = 20_000;
 
 /// Whether a face plane of `a` has all of `b` on or outside it.
 fn separated_by_face(a: &Polyhedron, b: &Polyhedron, tol: f64) -> bool {
