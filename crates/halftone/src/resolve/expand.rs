@@ -104,7 +104,9 @@ type MemoKey = (usize, (u32, u32), Option<(u32, u32)>);
 pub struct Expander<'a> {
     scene: &'a Scene,
     defs: HashMap<&'a str, usize>,
-    memo: HashMap<MemoKey, Counts>,
+    /// Looked up once a copy (a million times for a grid of a million
+    /// boxes): hashed as the renderer's pair caches are, not with SipHash.
+    memo: HashMap<MemoKey, Counts, std::hash::BuildHasherDefault<crate::render::PairHasher>>,
     stack: Vec<usize>,
     default_k: f64,
     default_detail: Detail,
@@ -141,7 +143,7 @@ impl<'a> Expander<'a> {
         Ok(Expander {
             scene,
             defs,
-            memo: HashMap::new(),
+            memo: HashMap::default(),
             stack: Vec::new(),
             default_k,
             default_detail,
@@ -303,7 +305,10 @@ impl<'a> Expander<'a> {
     /// The leaves of the scene, in file order. Call after
     /// [`Expander::count_scene`] succeeded.
     pub fn leaves(&mut self) -> Result<Vec<Leaf<'a>>> {
-        let mut out = Vec::new();
+        // As many as counted (memoised: no second walk), so that the list
+        // never regrows (a million leaves: 160 MB copied on each doubling).
+        let total = self.count_scene()?.0;
+        let mut out = Vec::with_capacity(usize::try_from(total).unwrap_or(0));
         let k = self.default_k;
         let d = self.default_detail;
         for obj in &self.scene.objects {
