@@ -1272,7 +1272,31 @@ impl ViewPass<'_> {
                 }
                 let e0 = part.edges.len() as u32;
                 let bb = if whole {
-                    face_edges(p, f, &hv, &uv, &mut line_cache, &mut part.edges)
+                    // The box first (as `face_edges` finds it): a face no
+                    // line meets needs no edges, only to be known to have
+                    // the two that `face_edges` would keep. Two sides with
+                    // distinct ends have them (their `line_through`, if
+                    // not their projected line): 1 M boxes on the
+                    // printer's lines keep a fifth of their front faces.
+                    let bb = face_box(f, &uv);
+                    if !in_frame(view, bb) {
+                        continue;
+                    }
+                    if on_a_line(self.lines, bb) {
+                        face_edges(p, f, &hv, &uv, &mut line_cache, &mut part.edges)
+                    } else if two_sides(f, &uv)
+                        || face_edges(p, f, &hv, &uv, &mut line_cache, &mut part.edges).is_some()
+                    {
+                        part.edges.truncate(e0 as usize);
+                        vmin = vmin.min(bb[2]);
+                        vmax = vmax.max(bb[3]);
+                        umin = umin.min(bb[0]);
+                        umax = umax.max(bb[1]);
+                        continue;
+                    } else {
+                        part.edges.truncate(e0 as usize);
+                        continue;
+                    }
                 } else {
                     clip::polygon(
                         f.vertices.iter().map(|&i| p.vertices[i as usize]),
@@ -1396,6 +1420,34 @@ impl GroundPass<'_> {
 /// Whether frame box `bb` (`[umin, umax, vmin, vmax]`) meets the frame.
 fn in_frame(view: &View, bb: [f64; 4]) -> bool {
     bb[1] >= 0.0 && bb[0] <= view.frame.width && bb[3] >= 0.0 && bb[2] <= view.frame.height
+}
+
+/// The frame box of face `f` from its vertices' frame positions `uv`
+/// (the box [`face_edges`] returns).
+fn face_box(f: &crate::model::Face, uv: &[(f64, f64)]) -> [f64; 4] {
+    f.vertices.iter().fold(project::EMPTY_BOX, |bb, &i| {
+        let (u, v) = uv[i as usize];
+        project::take_in(bb, u, v)
+    })
+}
+
+/// Whether two sides of face `f` have distinct ends at their frame
+/// positions `uv`: then [`face_edges`] keeps at least two edges (each
+/// such side has a line, [`project::line_through`]'s at least, the
+/// positions being finite).
+fn two_sides(f: &crate::model::Face, uv: &[(f64, f64)]) -> bool {
+    let n = f.vertices.len();
+    let mut count = 0;
+    for i in 0..n {
+        let next = if i + 1 == n { 0 } else { i + 1 };
+        if uv[f.vertices[i] as usize] != uv[f.vertices[next] as usize] {
+            count += 1;
+            if count == 2 {
+                return true;
+            }
+        }
+    }
+    false
 }
 
 /// The frame edges of face `f` of `p` (entirely in front of the near
