@@ -185,7 +185,9 @@ fn resolve_scene(
         lines.push([l.from, l.to]);
     }
     let shadow_light = fit::shadow_light(ground.is_some(), light);
-    let bounds = bounds_of(&leaves, &lines);
+    // The objects' bounds only where a camera needs them: the default
+    // camera, or a fitted one without a look-at point (a pass over every
+    // leaf's corners: 6 % of loading 100 k boxes).
     let fit_spec = scene.camera.as_ref().filter(|s| s.fit);
     let auto = leaves.iter().any(|l| l.detail == Detail::Auto);
     // Lines in space are part of the subject where they are drawn: on the
@@ -197,7 +199,10 @@ fn resolve_scene(
     };
     let mut camera = match &scene.camera {
         Some(spec) => {
-            let centre = bounds.map_or(Vec3::ZERO, |(lo, hi)| (lo + hi) / 2.0);
+            let centre = match spec.look_at {
+                Some(_) => Vec3::ZERO,
+                None => bounds_of(&leaves, &lines).map_or(Vec3::ZERO, |(lo, hi)| (lo + hi) / 2.0),
+            };
             let c = camera::camera_from_spec(spec, centre)?;
             // A first fit, on the bounding boxes, for `detail auto` (which
             // the camera decides); without it the camera is not used
@@ -210,7 +215,7 @@ fn resolve_scene(
                 _ => c,
             }
         }
-        None => camera::default_camera(bounds, &frame),
+        None => camera::default_camera(bounds_of(&leaves, &lines), &frame),
     };
     // An eye the user set below the ground is refused here; the default
     // camera's eye is only below the ground when objects are, and those
