@@ -209,7 +209,17 @@ impl Draft {
         let size = (max - min).max_abs();
         let tol = SHAPE_TOLERANCE * size.max(f64::MIN_POSITIVE);
         // Repeated vertices: sort by x and compare neighbours within tol.
-        {
+        // A few vertices (a box's 8) are first compared pair by pair, which
+        // finds a repeat if and only if the sorted walk does (a pair within
+        // `tol` in every coordinate is within it in x): the walk, and its
+        // sort, only to name the pair it finds.
+        let few = vertices.len() <= 16;
+        let repeat = !few
+            || vertices
+                .iter()
+                .enumerate()
+                .any(|(i, &a)| vertices[i + 1..].iter().any(|&b| (b - a).max_abs() <= tol));
+        if repeat {
             // On the stack for the usual polyhedron (a box has 8).
             let mut order: SmallVec<[usize; 16]> = (0..vertices.len()).collect();
             order.sort_by(|&a, &b| vertices[a].x.total_cmp(&vertices[b].x));
@@ -687,5 +697,49 @@ mod tests {
         assert_eq!(e.kind, ErrorKind::BadPolyhedron);
         let e = Polyhedron::new("open", 0.5, c.vertices.to_vec(), f[..5].to_vec()).unwrap_err();
         assert!(e.message.contains("not closed"), "{}", e.message);
+    }
+
+    /// A repeated vertex is found pair by pair among a few vertices as
+    /// by the sorted walk, and named as the walk names it: every vertex of
+    /// a cube moved onto every other, within the tolerance and just beyond
+    /// it; and among 20 vertices (the walk alone).
+    #[test]
+    fn repeated_vertices_are_found_among_few_and_many() {
+        let c = unit_cube(false);
+        let f: Vec<Vec<u32>> = c.faces.iter().map(|f| f.vertices.to_vec()).collect();
+        let tol = SHAPE_TOLERANCE * 1.0;
+        for i in 0..8 {
+            for j in 0..8 {
+                if i == j {
+                    continue;
+                }
+                for (off, repeat) in [(0.5 * tol, true), (2.0 * tol, false)] {
+                    let mut v = c.vertices.to_vec();
+                    v[i] = v[j] + Vec3::new(off, -off, off);
+                    let (a, b) = (i.min(j), i.max(j));
+                    // (Beyond the tolerance the collapsed cube fails later
+                    // checks, not this one.)
+                    let named = match Draft::new("d", 0.5, v.clone(), &f) {
+                        Err(e) if e.message.contains("same point") => Some(e.message),
+                        _ => None,
+                    };
+                    let want = format!("vertices {a} and {b} are the same point");
+                    assert_eq!(named, repeat.then_some(want), "{i} on {j} + {off}");
+                }
+            }
+        }
+        // Twenty vertices on a circle, two of them repeated: beyond the
+        // pair-by-pair test's size.
+        let mut v: Vec<Vec3> = (0..20)
+            .map(|k| {
+                let t = k as f64 * std::f64::consts::TAU / 20.0;
+                Vec3::new(t.cos(), t.sin(), 0.0)
+            })
+            .collect();
+        v[13] = v[4];
+        let Err(e) = Draft::new("many", 0.5, v, &f) else {
+            panic!("the repeat among 20 vertices was not found");
+        };
+        assert_eq!(e.message, "vertices 4 and 13 are the same point");
     }
 }
