@@ -213,12 +213,17 @@ impl Draft {
         // finds a repeat if and only if the sorted walk does (a pair within
         // `tol` in every coordinate is within it in x): the walk, and its
         // sort, only to name the pair it finds.
+        // (Coordinate by coordinate: `max_abs() <= tol` for finite points,
+        // most pairs settled by `x`.)
         let few = vertices.len() <= 16;
+        let near = |a: Vec3, b: Vec3| {
+            (b.x - a.x).abs() <= tol && (b.y - a.y).abs() <= tol && (b.z - a.z).abs() <= tol
+        };
         let repeat = !few
             || vertices
                 .iter()
                 .enumerate()
-                .any(|(i, &a)| vertices[i + 1..].iter().any(|&b| (b - a).max_abs() <= tol));
+                .any(|(i, &a)| vertices[i + 1..].iter().any(|&b| near(a, b)));
         if repeat {
             // On the stack for the usual polyhedron (a box has 8).
             let mut order: SmallVec<[usize; 16]> = (0..vertices.len()).collect();
