@@ -6,7 +6,7 @@
 //! (`serve.rs`) only routes to [`render`] and [`save`].
 //!
 //! Nothing here parses the scene text: the server keeps the last parsed
-//! [`Scene`] and its resolution for both frames ([`Resolved`]). Without a
+//! [`Scene`](halftone::Scene) and its resolution for both frames ([`Resolved`]). Without a
 //! camera, light or tone change the cached model is drawn as it is (with
 //! its `k` changed, if asked); otherwise the overrides are applied to the
 //! parsed scene, which is resolved again, so every check of resolution

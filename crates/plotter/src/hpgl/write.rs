@@ -21,7 +21,7 @@ pub const MAX_PAIRS: usize = 32;
 pub const MAX_BYTES: usize = 250;
 
 /// Writes `drawing` as HPGL, placed on the paper by `placement` (in
-/// pieces of about [`CHUNK`] bytes: a big plot is not held whole).
+/// pieces of about 64 KiB: a big plot is not held whole).
 pub fn write<W: Write>(mut w: W, drawing: &Drawing, placement: &Placement) -> io::Result<()> {
     emit(drawing, placement, &mut |b| w.write_all(b))
 }
