@@ -1006,6 +1006,16 @@ impl Cdp {
     }
 }
 
+/// Replaces the file at `path` with `text` in one step (a temporary file
+/// renamed over it, as editors save): written in place, the watcher could
+/// see the truncated file between the two steps and render twice, and the
+/// page's version would count both (a busy CI machine saw 4 for 3).
+fn replace(path: &std::path::Path, text: &str) {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, text).unwrap();
+    std::fs::rename(&tmp, path).unwrap();
+}
+
 #[test]
 fn chromium_reloads_the_served_page_after_a_scene_edit() {
     let Some(exe) = client("chromium") else {
@@ -1046,7 +1056,7 @@ fn chromium_reloads_the_served_page_after_a_scene_edit() {
     let before = loads(&cdp);
     let mut text = std::fs::read_to_string(&scene).unwrap();
     text.push_str("box \"new\" { size 1  at 3 -3 0 }\n");
-    std::fs::write(&scene, text).unwrap();
+    replace(&scene, &text);
     cdp.wait_event("Page.loadEventFired", before + 1, Duration::from_secs(30));
     assert_eq!(
         cdp.eval(&session, "document.body.dataset.version"),
@@ -1059,7 +1069,7 @@ fn chromium_reloads_the_served_page_after_a_scene_edit() {
     );
     // A broken edit: the page reloads, shows the error, keeps the picture.
     let before = loads(&cdp);
-    std::fs::write(&scene, "box { size 1 at 0 0 }\n").unwrap();
+    replace(&scene, "box { size 1 at 0 0 }\n");
     cdp.wait_event("Page.loadEventFired", before + 1, Duration::from_secs(30));
     assert_eq!(cdp.eval(&session, "document.body.dataset.version"), "3");
     let error = cdp.eval(&session, "document.getElementById('error').textContent");
