@@ -490,38 +490,27 @@ pub const PARALLEL_BUILD_MIN_LEAVES: usize = 20_000;
 /// boxes: 2.43 -> 2.20 s wall (the expansion and the interpenetration test
 /// stay serial).
 fn build_polyhedra(leaves: &[Leaf], facets: &[Facets], threads: usize) -> Result<Vec<Polyhedron>> {
-    let run = |leaves: &[Leaf], facets: &[Facets], out: &mut Vec<Polyhedron>| -> Result<()> {
-        let mut templates = Templates::default();
-        for (leaf, &f) in leaves.iter().zip(facets) {
-            out.push(build(leaf, f, &mut templates)?);
-        }
-        Ok(())
-    };
-    let mut polyhedra = Vec::with_capacity(leaves.len());
-    if threads <= 1 || leaves.len() < 2 {
-        run(leaves, facets, &mut polyhedra)?;
-        return Ok(polyhedra);
-    }
-    // The first run into the list itself, the others into their own
+    let run =
+        |range: std::ops::Range<usize>, mut out: Vec<Polyhedron>| -> Result<Vec<Polyhedron>> {
+            let mut templates = Templates::default();
+            for (leaf, &f) in leaves[range.clone()].iter().zip(&facets[range]) {
+                out.push(build(leaf, f, &mut templates)?);
+            }
+            Ok(out)
+        };
+    // The first run into the whole list, the others into their own
     // (appended in order: each is moved, not rebuilt).
-    let per = leaves.len().div_ceil(threads);
-    let parts: Vec<Result<Vec<Polyhedron>>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = leaves
-            .chunks(per)
-            .zip(facets.chunks(per))
-            .skip(1)
-            .map(|(l, f)| {
-                scope.spawn(move || {
-                    let mut out = Vec::with_capacity(l.len());
-                    run(l, f, &mut out).map(|()| out)
-                })
-            })
-            .collect();
-        let first = run(&leaves[..per], &facets[..per], &mut polyhedra);
-        let mut parts = vec![first.map(|()| Vec::new())];
-        parts.extend(handles.into_iter().map(crate::render::joined));
-        parts
-    });
+    let mut parts = crate::render::in_runs(
+        leaves.len(),
+        threads,
+        |range| run(range, Vec::with_capacity(leaves.len())),
+        |range| {
+            let n = range.len();
+            run(range, Vec::with_capacity(n))
+        },
+    )
+    .into_iter();
+    let mut polyhedra = parts.next().unwrap_or_else(|| Ok(Vec::new()))?;
     for part in parts {
         polyhedra.extend(part?);
     }
