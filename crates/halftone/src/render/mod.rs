@@ -1271,7 +1271,7 @@ impl ViewPass<'_> {
                     continue;
                 }
                 let e0 = part.edges.len() as u32;
-                let bb = if whole {
+                let (bb, on_line) = if whole {
                     // The box first (as `face_edges` finds it): a face no
                     // line meets needs no edges, only to be known to have
                     // the two that `face_edges` would keep. Two sides with
@@ -1282,43 +1282,30 @@ impl ViewPass<'_> {
                     if !in_frame(view, bb) {
                         continue;
                     }
-                    if on_a_line(self.lines, bb) {
-                        face_edges(p, f, &hv, &uv, &mut line_cache, &mut part.edges)
-                    } else if two_sides(f, &uv)
-                        || face_edges(p, f, &hv, &uv, &mut line_cache, &mut part.edges).is_some()
-                    {
-                        part.edges.truncate(e0 as usize);
-                        vmin = vmin.min(bb[2]);
-                        vmax = vmax.max(bb[3]);
-                        umin = umin.min(bb[0]);
-                        umax = umax.max(bb[1]);
-                        continue;
-                    } else {
-                        part.edges.truncate(e0 as usize);
-                        continue;
-                    }
+                    let on_line = on_a_line(self.lines, bb);
+                    let shown = (!on_line && two_sides(f, &uv))
+                        || face_edges(p, f, &hv, &uv, &mut line_cache, &mut part.edges).is_some();
+                    (shown.then_some(bb), on_line)
                 } else {
                     clip::polygon(
                         f.vertices.iter().map(|&i| p.vertices[i as usize]),
                         &mut poly3,
                     );
-                    project::project_polygon(view, w_near, &poly3, &mut tmp, &mut part.edges)
+                    let bb =
+                        project::project_polygon(view, w_near, &poly3, &mut tmp, &mut part.edges);
+                    (bb, bb.is_some_and(|bb| on_a_line(self.lines, bb)))
                 };
-                let Some(bb) = bb else {
+                let Some(bb) = bb.filter(|&bb| in_frame(view, bb)) else {
                     part.edges.truncate(e0 as usize);
                     continue;
                 };
-                if !in_frame(view, bb) {
-                    part.edges.truncate(e0 as usize);
-                    continue;
-                }
                 // The polyhedron's ranges take in the faces that no line
                 // meets too, so that the polyhedra's order stays the same.
                 vmin = vmin.min(bb[2]);
                 vmax = vmax.max(bb[3]);
                 umin = umin.min(bb[0]);
                 umax = umax.max(bb[1]);
-                if !on_a_line(self.lines, bb) {
+                if !on_line {
                     part.edges.truncate(e0 as usize);
                     continue;
                 }
