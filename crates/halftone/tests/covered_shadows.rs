@@ -12,8 +12,9 @@
 mod common;
 
 use common::{low_sun, random_scene};
+use common::{random_shape, translated, Rng};
 use halftone::render::Renderer;
-use halftone::{Frame, Model, ScanPlan, View};
+use halftone::{Camera, Frame, Ground, Model, Polyhedron, ScanPlan, Vec3, View};
 use std::collections::HashMap;
 
 fn model(path: &str, frame: Frame) -> Model {
@@ -22,18 +23,11 @@ fn model(path: &str, frame: Frame) -> Model {
     halftone::resolve(&scene, &halftone::ResolveOptions { frame, tones: 20 }).unwrap()
 }
 
-/// Returns how many shadow polygons were dropped.
-fn same_picture(m: &Model, frame: Frame, what: &str) -> usize {
-    let view = View::new(&m.camera, frame);
-    let cut = Renderer::new(m, &view);
-    let all = Renderer::new_keeping_covered_shadows(m, &view);
-    let plan = ScanPlan::per_row(frame.height.ceil() as u32, 4);
-    let spans = format!("{:?}", cut.scan(&plan));
-    assert_eq!(spans, format!("{:?}", all.scan(&plan)), "{what}: spans");
-    // The scan-only renderer skips clipping the shadows it can tell are
-    // covered before clipping them: it must keep exactly the shadows the
-    // full renderer keeps after clipping them all, edge for edge.
-    let scan_only = Renderer::for_scan(m, &view);
+/// The scan-only renderer skips clipping the shadows it can tell are
+/// covered before clipping them: it must keep exactly the shadows the full
+/// renderer `cut` keeps after clipping them all, edge for edge.
+fn same_kept_shadows(m: &Model, view: &View, cut: &Renderer, what: &str) {
+    let scan_only = Renderer::for_scan(m, view);
     let (kept, want) = (scan_only.face_shadow_polygons(), cut.face_shadow_polygons());
     assert_eq!(kept.len(), want.len(), "{what}: shadows kept");
     for (a, b) in kept.iter().zip(&want) {
@@ -46,6 +40,17 @@ fn same_picture(m: &Model, frame: Frame, what: &str) -> usize {
             b.0
         );
     }
+}
+
+/// Returns how many shadow polygons were dropped.
+fn same_picture(m: &Model, frame: Frame, what: &str) -> usize {
+    let view = View::new(&m.camera, frame);
+    let cut = Renderer::new(m, &view);
+    let all = Renderer::new_keeping_covered_shadows(m, &view);
+    let plan = ScanPlan::per_row(frame.height.ceil() as u32, 4);
+    let spans = format!("{:?}", cut.scan(&plan));
+    assert_eq!(spans, format!("{:?}", all.scan(&plan)), "{what}: spans");
+    same_kept_shadows(m, &view, &cut, what);
     // The scan-only renderer, without the covered shadows' edges: the
     // same spans again.
     assert_eq!(
@@ -124,4 +129,78 @@ fn random_scenes_draw_the_same() {
         }
     }
     assert!(dropped > 0, "no random scene exercised the dropping");
+}
+
+/// A seeded forest: `side` x `side` random convex shapes, each stretched
+/// thin and tall to a random height, standing apart on a jittered grid
+/// under a sun `elevation` degrees high from a random azimuth, seen from
+/// above at a random bearing. A receiver here has dozens of casters whose
+/// shadows on it are not nested in order of distance (their heights and
+/// widths vary), so the scan-only renderer's bounds on the rest of a
+/// receiver's casters (`LightPass::done_with`) must hold for every one of
+/// them, not only for the next.
+fn random_forest(seed: u64, side: usize, elevation: f64) -> Model {
+    let mut rng = Rng(seed);
+    let cell = 0.3;
+    let mut polyhedra = Vec::new();
+    for i in 0..side {
+        for j in 0..side {
+            let name = format!("t{i}_{j}");
+            let s = random_shape(&mut rng, &name, 0.5);
+            let (sxy, sz) = (rng.range(0.1, 0.25), rng.range(1.0, 6.0));
+            let faces = s.faces.iter().map(|f| f.vertices.to_vec()).collect();
+            let verts = s
+                .vertices
+                .iter()
+                .map(|v| Vec3::new(v.x * sxy, v.y * sxy, v.z * sz))
+                .collect();
+            let s = Polyhedron::new(&name, s.k, verts, faces).expect("a stretched convex shape");
+            let at = Vec3::new(
+                i as f64 * cell + rng.range(-0.02, 0.02),
+                j as f64 * cell + rng.range(-0.02, 0.02),
+                -s.min.z,
+            );
+            polyhedra.push(translated(&s, at));
+        }
+    }
+    let azimuth = rng.range(0.0, std::f64::consts::TAU);
+    let e = elevation.to_radians();
+    let light = Vec3::new(azimuth.cos() * e.cos(), azimuth.sin() * e.cos(), e.sin());
+    let mid = side as f64 * cell * 0.5;
+    let bearing = rng.range(0.0, std::f64::consts::TAU);
+    let far = side as f64 * cell * 1.6;
+    Model {
+        polyhedra,
+        ground: Some(Ground { k: 0.6 }),
+        light,
+        camera: Camera {
+            eye: Vec3::new(
+                mid + far * bearing.cos(),
+                mid + far * bearing.sin(),
+                far * 0.8,
+            ),
+            target: Vec3::new(mid, mid, 0.5),
+            up: Vec3::Z,
+            fov_deg: 45.0,
+        },
+        lines: Vec::new(),
+        figures: Vec::new(),
+    }
+}
+
+#[test]
+fn random_forests_under_a_low_sun_draw_the_same() {
+    // The shadows kept only (the spans follow from them: `same_picture`
+    // checks that on the fixtures and the random scenes).
+    let mut dropped = 0;
+    for seed in 0..40 {
+        let m = random_forest(seed, 14, 3.0 + (seed % 12) as f64 * 0.5);
+        for frame in [Frame::PRINTER, Frame::PLOTTER] {
+            let view = View::new(&m.camera, frame);
+            let cut = Renderer::new(&m, &view);
+            same_kept_shadows(&m, &view, &cut, &format!("forest {seed}"));
+            dropped += Renderer::new_keeping_covered_shadows(&m, &view).counts().1 - cut.counts().1;
+        }
+    }
+    assert!(dropped > 5000, "dropped {dropped}");
 }

@@ -808,6 +808,8 @@ struct LightWork {
     cover_lines: Vec<[f64; 3]>,
     /// The run's kept shadow edges, laid out again.
     kept_edges: Vec<Edge2>,
+    /// The [`Tail`] of the run's casters from every [`TAIL_STEP`]-th on.
+    tails: Vec<Tail>,
 }
 
 /// A lit face of the receiver of a run: its index in `Renderer::faces`,
@@ -825,6 +827,9 @@ struct LitFace {
     last_cover: u32,
     first_cover: u32,
     nearest_far: f64,
+    /// No caster from here on in the run can leave a shadow on the face
+    /// that is kept ([`LightPass::done_with`]).
+    done: bool,
 }
 
 /// A shadow found in a receiver's run, as [`LightPass::covered_before_clipping`]
@@ -883,6 +888,103 @@ impl FaceMap {
     }
 }
 
+/// A caster's light box across the light, `[a0, a1, b0, b1]`, widened by
+/// 1e-9 of its size (see [`LightPass::covered_before_clipping`]).
+#[inline]
+fn slack_box(cb: &light::LightBox) -> [f64; 4] {
+    let slack = 1e-9
+        * (cb.a[1] - cb.a[0])
+            .max(cb.b[1] - cb.b[0])
+            .max(f64::MIN_POSITIVE);
+    [
+        cb.a[0] - slack,
+        cb.a[1] + slack,
+        cb.b[0] - slack,
+        cb.b[1] + slack,
+    ]
+}
+
+/// The lowest value over the box `bx` (`[a0, a1, b0, b1]`) of the affine
+/// function `c[0] + c[1] a + c[2] b`: at one of its corners. Monotone in
+/// the box, in floating point too (each product and sum rounds
+/// monotonically): over a box inside `bx` it is not lower.
+#[inline]
+fn lowest_over(c: &[f64; 3], bx: &[f64; 4]) -> f64 {
+    let [a0, a1, b0, b1] = *bx;
+    c[0] + (c[1] * a0).min(c[1] * a1) + (c[2] * b0).min(c[2] * b1)
+}
+
+/// What the casters of a receiver's run from some place on have in common
+/// ([`LightPass::run`], which tests whether a lit face has anything left
+/// to gain from them): the union of their light boxes that have no NaN
+/// (one with a NaN shadows nothing by [`light::may_shadow`]), the union
+/// of their widened boxes ([`slack_box`]) and the least near end of their
+/// boxes along the light, `None` when some caster's widened box is not
+/// finite or its near end is NaN (its covered test then fails, so no
+/// bound can stand for it).
+#[derive(Clone, Copy, Debug)]
+struct Tail {
+    boxes: light::LightBox,
+    widened: Option<([f64; 4], f64)>,
+}
+
+impl Tail {
+    /// Of no caster.
+    const EMPTY: Tail = Tail {
+        boxes: light::LightBox {
+            a: [f64::INFINITY, f64::NEG_INFINITY],
+            b: [f64::INFINITY, f64::NEG_INFINITY],
+            d: [f64::INFINITY, f64::NEG_INFINITY],
+        },
+        widened: Some((
+            [
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ],
+            f64::INFINITY,
+        )),
+    };
+
+    /// With the caster whose light box is `cb` too.
+    #[inline]
+    fn with(mut self, cb: &light::LightBox) -> Tail {
+        let clean = [cb.a[0], cb.a[1], cb.b[0], cb.b[1], cb.d[1]]
+            .iter()
+            .all(|x| !x.is_nan());
+        if clean {
+            let u = &mut self.boxes;
+            u.a = [u.a[0].min(cb.a[0]), u.a[1].max(cb.a[1])];
+            u.b = [u.b[0].min(cb.b[0]), u.b[1].max(cb.b[1])];
+            u.d[1] = u.d[1].max(cb.d[1]);
+        }
+        self.widened = self.widened.and_then(|(w, near)| {
+            let bx = slack_box(cb);
+            (bx.iter().all(|x| x.is_finite()) && !cb.d[0].is_nan()).then(|| {
+                (
+                    [
+                        w[0].min(bx[0]),
+                        w[1].max(bx[1]),
+                        w[2].min(bx[2]),
+                        w[3].max(bx[3]),
+                    ],
+                    near.min(cb.d[0]),
+                )
+            })
+        });
+        self
+    }
+}
+
+/// A receiver's runs of at least this many casters are bounded by
+/// [`Tail`]s, one every [`TAIL_STEP`] casters: fewer are tried one by
+/// one as cheaply.
+const TAIL_MIN_CASTERS: usize = 16;
+
+/// The casters between two [`Tail`] bounds of a run.
+const TAIL_STEP: usize = 8;
+
 impl LightWork {
     fn new(polyhedra: usize) -> LightWork {
         LightWork {
@@ -895,6 +997,7 @@ impl LightWork {
             coverers: Vec::new(),
             cover_lines: Vec::new(),
             kept_edges: Vec::new(),
+            tails: Vec::new(),
         }
     }
 }
@@ -939,20 +1042,11 @@ impl LightPass<'_> {
         let Some(map) = map else {
             return false;
         };
-        let slack = 1e-9
-            * (cb.a[1] - cb.a[0])
-                .max(cb.b[1] - cb.b[0])
-                .max(f64::MIN_POSITIVE);
-        let (a0, a1, b0, b1) = (
-            cb.a[0] - slack,
-            cb.a[1] + slack,
-            cb.b[0] - slack,
-            cb.b[1] + slack,
-        );
-        if ![a0, a1, b0, b1].iter().all(|x| x.is_finite()) {
+        let bx = slack_box(cb);
+        if !bx.iter().all(|x| x.is_finite()) {
             return false;
         }
-        let lowest = |c: &[f64; 3]| c[0] + (c[1] * a0).min(c[1] * a1) + (c[2] * b0).min(c[2] * b1);
+        let lowest = |c: &[f64; 3]| lowest_over(c, &bx);
         // Every corner in front of the near plane (`w >= w_near`).
         let w = [map.h0[2], map.ha[2], map.hb[2]];
         if !(w.iter().all(|x| x.is_finite()) && lowest(&w) >= self.w_near) {
@@ -986,6 +1080,40 @@ impl LightPass<'_> {
             }
             None => false,
         }
+    }
+
+    /// Whether every caster of the tail `t` of a run is, for the lit face
+    /// `lit`, one that [`light::may_shadow`] rules out or that
+    /// [`LightPass::covered_before_clipping`] finds covered: so that the
+    /// face can skip them all with the same result. The first holds for
+    /// all when it holds for the union of their boxes; the second when the
+    /// shadow that last covered one on the face covers their widened
+    /// boxes' union, which holds each widened box (`lowest_over` is
+    /// monotone in the box), with its caster wholly nearer than the
+    /// least near end among them.
+    fn done_with(&self, lit: &LitFace, t: &Tail, coverers: &[Coverer], lines: &[[f64; 3]]) -> bool {
+        if !light::may_shadow(&t.boxes, &lit.bounds) {
+            return true;
+        }
+        let (Some((bx, near)), Some(map)) = (t.widened, lit.map.as_ref()) else {
+            return false;
+        };
+        if lit.nearest_far.partial_cmp(&near) != Some(std::cmp::Ordering::Less) {
+            return false;
+        }
+        let w = [map.h0[2], map.ha[2], map.hb[2]];
+        if !(w.iter().all(|x| x.is_finite()) && lowest_over(&w, &bx) >= self.w_near) {
+            return false;
+        }
+        coverers.get(lit.last_cover as usize).is_some_and(|c| {
+            c.face == lit.g
+                && c.far < near
+                && c.sides.is_some_and(|[a, b]| {
+                    lines[a as usize..b as usize]
+                        .iter()
+                        .all(|l| lowest_over(l, &bx) >= 0.0)
+                })
+        })
     }
 
     /// The shadows of run `run` (one receiver's pairs) on the receiver's
@@ -1035,17 +1163,56 @@ impl LightPass<'_> {
                     last_cover: u32::MAX,
                     first_cover: u32::MAX,
                     nearest_far: f64::INFINITY,
+                    done: false,
                 });
             }
         }
         w.coverers.clear();
         w.cover_lines.clear();
-        for &(caster, _) in receiver_pairs {
+        // A long run (a thin receiver under a low sun has a hundred
+        // casters and more, most of them covered by the first few's
+        // shadows) is bounded every few casters by what the rest have in
+        // common, so that a face none of them can gain a kept shadow on
+        // skips them, and the run stops when every face does.
+        let bounded = skip_covered && receiver_pairs.len() >= TAIL_MIN_CASTERS;
+        if bounded {
+            w.tails.clear();
+            w.tails
+                .resize(receiver_pairs.len().div_ceil(TAIL_STEP), Tail::EMPTY);
+            let mut t = Tail::EMPTY;
+            for (i, &(caster, _)) in receiver_pairs.iter().enumerate().rev() {
+                t = t.with(&self.boxes[caster as usize]);
+                if i % TAIL_STEP == 0 {
+                    w.tails[i / TAIL_STEP] = t;
+                }
+            }
+        }
+        for (i, &(caster, _)) in receiver_pairs.iter().enumerate() {
+            if bounded && i > 0 && i % TAIL_STEP == 0 {
+                let t = &w.tails[i / TAIL_STEP];
+                let mut open = false;
+                for k in 0..w.lit.len() {
+                    if !w.lit[k].done {
+                        let done = self.done_with(&w.lit[k], t, &w.coverers, &w.cover_lines);
+                        w.lit[k].done = done;
+                        open |= !done;
+                    }
+                }
+                if !open {
+                    break;
+                }
+            }
             let c = &polys[caster as usize];
             let cb = &self.boxes[caster as usize];
             for k in 0..w.lit.len() {
-                let LitFace { g, bounds, map, .. } = w.lit[k];
-                if !light::may_shadow(cb, &bounds) {
+                let LitFace {
+                    g,
+                    bounds,
+                    map,
+                    done,
+                    ..
+                } = w.lit[k];
+                if done || !light::may_shadow(cb, &bounds) {
                     continue;
                 }
                 let vf = self.faces[g as usize];
