@@ -319,9 +319,17 @@ pub(crate) struct PairGrid<'b> {
     gx: usize,
     gy: usize,
     /// Compressed cell lists, each in four parts: part `k` of cell `c` is
-    /// `items[count[4 c + k]..count[4 c + k + 1]]`.
+    /// `items[count[4 c + k]..count[4 c + k + 1]]`, in the casters' order
+    /// (rank, else index).
     count: Vec<u32>,
     items: Vec<u32>,
+    /// When the ranks follow the near ends of the boxes along the light
+    /// (`d[0]`, all finite: the light pass's nearest-first order), a bound
+    /// on how far below a receiver's near end a caster's can lie and still
+    /// reach beyond it (`d[1] > d[0]` of the receiver): twice the deepest
+    /// box, and some. A part's casters below it are skipped by a binary
+    /// search, none tried.
+    reach: Option<f64>,
 }
 
 impl<'b> PairGrid<'b> {
@@ -347,6 +355,7 @@ impl<'b> PairGrid<'b> {
             gy: 1,
             count: Vec::new(),
             items: Vec::new(),
+            reach: None,
         };
         // Few boxes: one cell, every pair tried.
         if boxes.len() > ALL_PAIRS_MAX {
@@ -434,6 +443,28 @@ impl<'b> PairGrid<'b> {
                 }
             }
         }
+        // Each part in the casters' order (filled in index order).
+        if let Some((rank, _)) = &g.rank {
+            for w in count.windows(2) {
+                items[w[0] as usize..w[1] as usize].sort_unstable_by_key(|&i| rank[i as usize]);
+            }
+        }
+        g.reach = g.rank.as_ref().and_then(|(_, by_rank)| {
+            let finite = boxes
+                .iter()
+                .all(|b| b.d[0].is_finite() && b.d[1].is_finite());
+            let by_near = by_rank
+                .windows(2)
+                .all(|w| boxes[w[0] as usize].d[0] <= boxes[w[1] as usize].d[0]);
+            (finite && by_near).then(|| {
+                let (mut deepest, mut scale) = (0.0f64, 0.0f64);
+                for b in boxes {
+                    deepest = deepest.max(b.d[1] - b.d[0]);
+                    scale = scale.max(b.d[0].abs()).max(b.d[1].abs());
+                }
+                2.0 * deepest + 1e-9 * scale
+            })
+        });
         g.count = count;
         g.items = items;
         g
@@ -488,9 +519,19 @@ impl<'b> PairGrid<'b> {
                     (false, true) => (c + 1, c + 3),
                     (true, true) => (c + 1, c + 2),
                 };
-                for &i in &self.items[self.count[lo] as usize..self.count[hi] as usize] {
-                    if i as usize != j && may_shadow(&self.boxes[i as usize], bj) {
-                        casters.push(i);
+                for k in lo..hi {
+                    let mut part = &self.items[self.count[k] as usize..self.count[k + 1] as usize];
+                    if let Some(reach) = self.reach {
+                        // Those lying wholly farther from the light than
+                        // the receiver begins cannot shadow it.
+                        let below = bj.d[0] - reach;
+                        let skip = part.partition_point(|&i| self.boxes[i as usize].d[0] < below);
+                        part = &part[skip..];
+                    }
+                    for &i in part {
+                        if i as usize != j && may_shadow(&self.boxes[i as usize], bj) {
+                            casters.push(i);
+                        }
                     }
                 }
             }
@@ -602,7 +643,21 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             order.swap(k, ((seed >> 33) % (k as u64 + 1)) as usize);
         }
-        want.sort_by_key(|&(c, p)| (p, order.iter().position(|&x| x == c)));
-        assert_eq!(candidate_pairs(boxes, &wanted, Some(order)), want);
+        let mut by_order = want.clone();
+        by_order.sort_by_key(|&(c, p)| (p, order.iter().position(|&x| x == c)));
+        assert_eq!(candidate_pairs(boxes, &wanted, Some(order)), by_order);
+        // By receiver, then the casters' near ends along the light (the
+        // light pass's order): parts searched for where their casters can
+        // reach the receiver.
+        let mut near: Vec<u32> = (0..n as u32).collect();
+        near.sort_by(|&x, &y| {
+            boxes[x as usize].d[0]
+                .total_cmp(&boxes[y as usize].d[0])
+                .then(x.cmp(&y))
+        });
+        let grid = PairGrid::new(boxes, Some(near.clone()));
+        assert!(n <= ALL_PAIRS_MAX || grid.reach.is_some());
+        want.sort_by_key(|&(c, p)| (p, near.iter().position(|&x| x == c)));
+        assert_eq!(candidate_pairs(boxes, &wanted, Some(near)), want);
     }
 }
