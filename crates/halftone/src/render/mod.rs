@@ -917,7 +917,9 @@ fn lowest_over(c: &[f64; 3], bx: &[f64; 4]) -> f64 {
 /// What the casters of a receiver's run from some place on have in common
 /// ([`LightPass::run`], which tests whether a lit face has anything left
 /// to gain from them): the union of their light boxes that have no NaN
-/// (one with a NaN shadows nothing by [`light::may_shadow`]), the union
+/// (one with a NaN shadows nothing by [`light::may_shadow`]; the union
+/// only of what that test reads of a caster: its extent across the light
+/// and its end nearest the light, `d[1]`), the union
 /// of their widened boxes ([`slack_box`]) and the least near end of their
 /// boxes along the light, `None` when some caster's widened box is not
 /// finite or its near end is NaN (its covered test then fails, so no
