@@ -17,15 +17,12 @@ use crate::geom::{max_num, min_num, orient2d, Point2, Sign, Vec3};
 use crate::model::Polyhedron;
 
 /// One bounding plane of a shadow volume: inside is `n.x - off <= 0`.
-/// (48 bytes: a volume's planes are read one after the other by every
-/// face that may be in its shadow, `misses_volume`.)
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SvPlane {
     pub n: Vec3,
     pub off: f64,
-    /// For a silhouette plane, the silhouette edge it goes through: its
-    /// ends, indices of the caster's vertices.
-    pub edge: Option<[u32; 2]>,
+    /// For a silhouette plane, the silhouette edge it goes through.
+    pub edge: Option<[Vec3; 2]>,
 }
 
 /// The shadow volume of one polyhedron.
@@ -87,7 +84,7 @@ pub(crate) fn shadow_volume(p: &Polyhedron, cos: &[f64], l: Vec3) -> ShadowVolum
         planes.push(SvPlane {
             n,
             off: n.dot(a),
-            edge: Some(e.vertices),
+            edge: Some([a, b]),
         });
     }
     ShadowVolume { planes }
@@ -123,14 +120,12 @@ pub(crate) fn misses_volume(sv: &ShadowVolume, verts: &[Vec3], idx: &[u32]) -> b
     })
 }
 
-/// Clips `poly` (a polygon on the receiver) to the shadow volume of the
-/// caster whose vertices are `caster`, in place; returns whether anything
-/// is left. `tmp` is scratch space.
+/// Clips `poly` (a polygon on the receiver) to the shadow volume, in
+/// place; returns whether anything is left. `tmp` is scratch space.
 pub(crate) fn clip_to_volume(
     poly: &mut Vec<PVert>,
     tmp: &mut Vec<PVert>,
     sv: &ShadowVolume,
-    caster: &[Vec3],
     l: Vec3,
     receiver: &Receiver,
 ) -> bool {
@@ -140,7 +135,6 @@ pub(crate) fn clip_to_volume(
             continue;
         }
         let src = pl.edge.and_then(|[a, b]| {
-            let (a, b) = (caster[a as usize], caster[b as usize]);
             let (pa, pb) = (receiver.project(a, l)?, receiver.project(b, l)?);
             (pa != pb).then_some([pa, pb])
         });

@@ -1251,14 +1251,7 @@ impl LightPass<'_> {
                     off: p.planes[vf.face as usize].offset,
                     on_plane: &on_plane,
                 };
-                if !light::clip_to_volume(
-                    &mut w.poly3,
-                    &mut w.tmp,
-                    sv,
-                    &c.vertices,
-                    l,
-                    &receiver_plane,
-                ) {
+                if !light::clip_to_volume(&mut w.poly3, &mut w.tmp, sv, l, &receiver_plane) {
                     continue;
                 }
                 let e0 = edges.len() as u32;
