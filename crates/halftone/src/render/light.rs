@@ -656,7 +656,7 @@ mod tests {
                 .then(x.cmp(&y))
         });
         let grid = PairGrid::new(boxes, Some(near.clone()));
-        assert!(n <= ALL_PAIRS_MAX || grid.reach.is_some());
+        assert!(grid.reach.is_some());
         want.sort_by_key(|&(c, p)| (p, near.iter().position(|&x| x == c)));
         assert_eq!(candidate_pairs(boxes, &wanted, Some(near)), want);
     }
