@@ -914,6 +914,21 @@ fn lowest_over(c: &[f64; 3], bx: &[f64; 4]) -> f64 {
     c[0] + (c[1] * a0).min(c[1] * a1) + (c[2] * b0).min(c[2] * b1)
 }
 
+/// Whether the earlier shadow `c` covers, on face `g`, the shadow of a
+/// caster whose widened box is `bx` and near end `near`: on the same face,
+/// its caster wholly nearer the face, and the box inside each of its sides
+/// not along the face's edges (`lines`, the work's `cover_lines`).
+#[inline]
+fn covered_by(c: &Coverer, g: u32, near: f64, bx: &[f64; 4], lines: &[[f64; 3]]) -> bool {
+    c.face == g
+        && c.far < near
+        && c.sides.is_some_and(|[a, b]| {
+            lines[a as usize..b as usize]
+                .iter()
+                .all(|l| lowest_over(l, bx) >= 0.0)
+        })
+}
+
 /// What the casters of a receiver's run from some place on have in common
 /// ([`LightPass::run`], which tests whether a lit face has anything left
 /// to gain from them): the union of their light boxes that have no NaN
@@ -1026,46 +1041,14 @@ impl LightPass<'_> {
         cover_lines: &[[f64; 3]],
     ) -> bool {
         let cb = &self.boxes[caster as usize];
-        let near = cb.d[0];
-        // No earlier shadow on the face whose caster lies wholly nearer
-        // (a far end that is NaN is never the nearest, nor nearer).
-        if lit.nearest_far.partial_cmp(&near) != Some(std::cmp::Ordering::Less) {
+        let (g, near, bx) = (lit.g, cb.d[0], slack_box(cb));
+        if !self.coverable(lit, &bx, near) {
             return false;
         }
-        let (g, map) = (lit.g, lit.map.as_ref());
-        // The caster's light box across the light, put on the face's plane
-        // along the light: a parallelogram there that holds the shadow
-        // (and more, off the face: the sides along the face's own edges are
-        // not tested, and the rest holds for the part on the face). Its
-        // corners are inside a side of the shadow with twice the margin
-        // where that side's affine function ([`inward_sides`]) is not
-        // negative at all four corners of the box, which is where its
-        // lowest value over the box is: no corner is projected.
-        let Some(map) = map else {
-            return false;
-        };
-        let bx = slack_box(cb);
-        if !bx.iter().all(|x| x.is_finite()) {
-            return false;
-        }
-        let lowest = |c: &[f64; 3]| lowest_over(c, &bx);
-        // Every corner in front of the near plane (`w >= w_near`).
-        let w = [map.h0[2], map.ha[2], map.hb[2]];
-        if !(w.iter().all(|x| x.is_finite()) && lowest(&w) >= self.w_near) {
-            return false;
-        }
-        let covered_by = |c: &Coverer| {
-            c.face == g
-                && c.far < near
-                && c.sides.is_some_and(|[a, b]| {
-                    cover_lines[a as usize..b as usize]
-                        .iter()
-                        .all(|l| lowest(l) >= 0.0)
-                })
-        };
+        let covers = |c: &Coverer| covered_by(c, g, near, &bx, cover_lines);
         // The shadow that covered the last one on this face first: one
         // near caster's shadow usually covers many.
-        if earlier.get(lit.last_cover as usize).is_some_and(covered_by) {
+        if earlier.get(lit.last_cover as usize).is_some_and(covers) {
             return true;
         }
         // (Those before the face's first are on other faces.)
@@ -1074,7 +1057,7 @@ impl LightPass<'_> {
             .get(first..)
             .unwrap_or_default()
             .iter()
-            .position(covered_by)
+            .position(covers)
         {
             Some(i) => {
                 lit.last_cover = (first + i) as u32;
@@ -1097,25 +1080,42 @@ impl LightPass<'_> {
         if !light::may_shadow(&t.boxes, &lit.bounds) {
             return true;
         }
-        let (Some((bx, near)), Some(map)) = (t.widened, lit.map.as_ref()) else {
+        let Some((bx, near)) = t.widened else {
             return false;
         };
+        self.coverable(lit, &bx, near)
+            && coverers
+                .get(lit.last_cover as usize)
+                .is_some_and(|c| covered_by(c, lit.g, near, &bx, lines))
+    }
+
+    /// Whether a shadow on the lit face `lit` from a caster whose widened
+    /// box is `bx` and near end `near` can be found covered, before it is
+    /// clipped, by an earlier one ([`LightPass::covered_before_clipping`],
+    /// which then looks for one with [`covered_by`]).
+    fn coverable(&self, lit: &LitFace, bx: &[f64; 4], near: f64) -> bool {
+        // No earlier shadow on the face whose caster lies wholly nearer
+        // (a far end that is NaN is never the nearest, nor nearer).
         if lit.nearest_far.partial_cmp(&near) != Some(std::cmp::Ordering::Less) {
             return false;
         }
-        let w = [map.h0[2], map.ha[2], map.hb[2]];
-        if !(w.iter().all(|x| x.is_finite()) && lowest_over(&w, &bx) >= self.w_near) {
+        // The caster's light box across the light, put on the face's plane
+        // along the light: a parallelogram there that holds the shadow
+        // (and more, off the face: the sides along the face's own edges are
+        // not tested, and the rest holds for the part on the face). Its
+        // corners are inside a side of the shadow with twice the margin
+        // where that side's affine function ([`inward_sides`]) is not
+        // negative at all four corners of the box, which is where its
+        // lowest value over the box is: no corner is projected.
+        let Some(map) = lit.map.as_ref() else {
+            return false;
+        };
+        if !bx.iter().all(|x| x.is_finite()) {
             return false;
         }
-        coverers.get(lit.last_cover as usize).is_some_and(|c| {
-            c.face == lit.g
-                && c.far < near
-                && c.sides.is_some_and(|[a, b]| {
-                    lines[a as usize..b as usize]
-                        .iter()
-                        .all(|l| lowest_over(l, &bx) >= 0.0)
-                })
-        })
+        // Every corner in front of the near plane (`w >= w_near`).
+        let w = [map.h0[2], map.ha[2], map.hb[2]];
+        w.iter().all(|x| x.is_finite()) && lowest_over(&w, bx) >= self.w_near
     }
 
     /// The shadows of run `run` (one receiver's pairs) on the receiver's
