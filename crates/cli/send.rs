@@ -134,7 +134,16 @@ impl Link for Port {
         self.0.set_timeout(timeout.max(Duration::from_millis(1)))?;
         match self.0.read(buf) {
             Ok(n) => Ok(n),
-            Err(e) if e.kind() == io::ErrorKind::TimedOut => Ok(0),
+            // A wait cut short by a signal (Ctrl-C, which the sender then
+            // sees between instructions) is a wait in which nothing came.
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::TimedOut | io::ErrorKind::Interrupted
+                ) =>
+            {
+                Ok(0)
+            }
             Err(e) => Err(e),
         }
     }
