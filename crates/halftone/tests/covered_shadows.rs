@@ -14,7 +14,7 @@ mod common;
 use common::{low_sun, random_scene};
 use common::{random_shape, translated, Rng};
 use halftone::render::Renderer;
-use halftone::{Camera, Frame, Ground, Model, Polyhedron, ScanPlan, Vec3, View};
+use halftone::{Camera, Frame, Ground, Light, Model, Polyhedron, ScanPlan, Surface, Vec3, View};
 use std::collections::HashMap;
 
 fn model(path: &str, frame: Frame) -> Model {
@@ -62,13 +62,18 @@ fn same_picture(m: &Model, frame: Frame, what: &str) -> usize {
     // dropped shadows' corners no longer cut bands (they cut nothing that
     // changes). So: the same area of every surface in every light, and the
     // same surface and light at sample points away from region borders.
+    // (The ground's shadows are one tone and the bands name one of their
+    // casters, not always the nearest: `Region::light`.)
     let (a, b) = (cut.trapezoids(), all.trapezoids());
     let tol = halftone::render::BAND_TOLERANCE * frame.width.max(frame.height);
+    let key = |r: &halftone::Region| match (r.surface, r.light) {
+        (Surface::Ground, Light::Shadow { .. }) => "Ground Shadow".to_string(),
+        (s, l) => format!("{s:?} {l:?}"),
+    };
     let areas = |m: &halftone::TrapezoidMap| {
         let mut by: HashMap<String, f64> = HashMap::new();
         for r in &m.regions {
-            *by.entry(format!("{:?} {:?}", r.surface, r.light))
-                .or_default() += r.area();
+            *by.entry(key(r)).or_default() += r.area();
         }
         by
     };
@@ -87,7 +92,7 @@ fn same_picture(m: &Model, frame: Frame, what: &str) -> usize {
                 return None;
             }
             let (lo, hi) = r.at(v);
-            (u > lo + tol && u < hi - tol).then(|| format!("{:?} {:?}", r.surface, r.light))
+            (u > lo + tol && u < hi - tol).then(|| key(r))
         })
     };
     let n = 60;
