@@ -311,20 +311,11 @@ impl UGrid {
     /// columns from `lo` to `hi`, each once, in order.
     pub(super) fn query_box(&mut self, lo: f64, hi: f64, v0: f64, v1: f64, out: &mut Vec<u32>) {
         out.clear();
-        self.stamp = self.stamp.wrapping_add(1);
-        if self.stamp == 0 {
-            self.seen.fill(0);
-            self.stamp = 1;
-        }
+        self.next_stamp();
         let (a, b) = (self.col(lo), self.col(hi));
         for rv in self.row(v0)..=self.row(v1) {
             for cu in a..=b {
-                for &i in &self.cells[rv * self.nu + cu] {
-                    if self.seen[i as usize] != self.stamp {
-                        self.seen[i as usize] = self.stamp;
-                        out.push(i);
-                    }
-                }
+                self.take_cell(rv, cu, out);
             }
         }
         out.sort_unstable();
@@ -335,11 +326,7 @@ impl UGrid {
     /// hundredth), each once, in order.
     pub(super) fn query_segment(&mut self, e: &Edge2, out: &mut Vec<u32>) {
         out.clear();
-        self.stamp = self.stamp.wrapping_add(1);
-        if self.stamp == 0 {
-            self.seen.fill(0);
-            self.stamp = 1;
-        }
+        self.next_stamp();
         let ((ua, va), (ub, vb)) = if e.v0 <= e.v1 {
             ((e.u0, e.v0), (e.u1, e.v1))
         } else {
@@ -360,15 +347,30 @@ impl UGrid {
             let margin = 0.01 * cw;
             let (a, b) = (self.col(x0.min(x1) - margin), self.col(x0.max(x1) + margin));
             for cu in a..=b {
-                for &i in &self.cells[rv * self.nu + cu] {
-                    if self.seen[i as usize] != self.stamp {
-                        self.seen[i as usize] = self.stamp;
-                        out.push(i);
-                    }
-                }
+                self.take_cell(rv, cu, out);
             }
         }
         out.sort_unstable();
+    }
+
+    /// A new mark for the items a query has seen (all cleared when it
+    /// wraps round).
+    fn next_stamp(&mut self) {
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            self.seen.fill(0);
+            self.stamp = 1;
+        }
+    }
+
+    /// Pushes the items of cell `(rv, cu)` not seen by this query yet.
+    fn take_cell(&mut self, rv: usize, cu: usize, out: &mut Vec<u32>) {
+        for &i in &self.cells[rv * self.nu + cu] {
+            if self.seen[i as usize] != self.stamp {
+                self.seen[i as usize] = self.stamp;
+                out.push(i);
+            }
+        }
     }
 
     /// A grid for `n` items with nothing in it: about two items a cell.
@@ -407,20 +409,11 @@ impl UGrid {
     /// once, in increasing index, into `out`.
     pub(super) fn query(&mut self, lo: f64, hi: f64, v: f64, out: &mut Vec<u32>) {
         out.clear();
-        self.stamp = self.stamp.wrapping_add(1);
-        if self.stamp == 0 {
-            self.seen.fill(0);
-            self.stamp = 1;
-        }
+        self.next_stamp();
         let rv = self.row(v);
         let (a, b) = (self.col(lo), self.col(hi));
         for cu in a..=b {
-            for &i in &self.cells[rv * self.nu + cu] {
-                if self.seen[i as usize] != self.stamp {
-                    self.seen[i as usize] = self.stamp;
-                    out.push(i);
-                }
-            }
+            self.take_cell(rv, cu, out);
         }
         out.sort_unstable();
     }
