@@ -296,6 +296,9 @@ impl Burial {
         }
         let mut list = Vec::new();
         let mut found: Vec<(f64, f64)> = Vec::new();
+        // The shadow that held the last dead edge: the next edge of the
+        // same polygon most often lies in it too.
+        let mut holder: Option<u32> = None;
         for (k, &own) in owner_of.iter().enumerate() {
             b.start[k] = b.spans.len() as u32;
             if own == u32::MAX {
@@ -304,24 +307,21 @@ impl Burial {
             let e = r.edges[k];
             let p0 = robust::Coord { x: e.u0, y: e.v0 };
             let p1 = robust::Coord { x: e.u1, y: e.v1 };
-            grid.query_segment(&e, &mut list);
-            found.clear();
-            let mut flags = 0u8;
-            for &t in &list {
+            // The part of the segment strictly inside shadow `t`, as a
+            // range of its parameter, and whether that is all of it: exact
+            // signs (`robust::orient2d`), computed ends.
+            let clip = |t: u32| -> Option<(f64, f64, bool)> {
                 let q = &r.ground_shadows[t as usize];
                 let sign = winding[t as usize];
-                if t == own || sign == 0.0 {
-                    continue;
-                }
-                if e.u0.max(e.u1) <= q.umin
+                if t == own
+                    || sign == 0.0
+                    || e.u0.max(e.u1) <= q.umin
                     || e.u0.min(e.u1) >= q.umax
                     || e.v0.max(e.v1) <= q.vmin
                     || e.v0.min(e.v1) >= q.vmax
                 {
-                    continue;
+                    return None;
                 }
-                // The part of the segment strictly inside `q`: exact signs
-                // (`robust::orient2d`), computed ends.
                 let (mut lo, mut hi) = (0.0f64, 1.0f64);
                 let mut inside = true;
                 for f in &r.edges[q.edges[0] as usize..q.edges[1] as usize] {
@@ -331,15 +331,13 @@ impl Burial {
                     );
                     let o0 = sign * robust::orient2d(fa, fb, p0);
                     let o1 = sign * robust::orient2d(fa, fb, p1);
-                    inside &= o0 > 0.0 && o1 > 0.0;
                     if o0 <= 0.0 && o1 <= 0.0 {
-                        lo = 1.0;
-                        hi = 0.0;
-                        break;
+                        return None;
                     }
                     if o0 > 0.0 && o1 > 0.0 {
                         continue;
                     }
+                    inside = false;
                     let t = o0 / (o0 - o1);
                     if o0 > 0.0 {
                         hi = hi.min(t);
@@ -347,10 +345,27 @@ impl Burial {
                         lo = lo.max(t);
                     }
                 }
-                if inside {
-                    flags |= DEAD;
-                }
-                if lo < hi {
+                (lo < hi).then_some((lo, hi, inside))
+            };
+            found.clear();
+            let mut flags = 0u8;
+            let whole = (e.v0.min(e.v1), e.v0.max(e.v1));
+            if holder.is_some_and(|t| clip(t).is_some_and(|c| c.2)) {
+                flags |= DEAD;
+                found.push(whole);
+            } else {
+                grid.query_segment(&e, &mut list);
+                for &t in &list {
+                    let Some((lo, hi, inside)) = clip(t) else {
+                        continue;
+                    };
+                    if inside {
+                        flags |= DEAD;
+                        holder = Some(t);
+                        found.clear();
+                        found.push(whole);
+                        break;
+                    }
                     let (va, vb) = (e.v0 + lo * (e.v1 - e.v0), e.v0 + hi * (e.v1 - e.v0));
                     found.push((va.min(vb), va.max(vb)));
                 }
