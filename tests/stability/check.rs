@@ -283,12 +283,6 @@ pub struct Agreement {
     /// state, and the oracle's light state changes when the light turns by
     /// [`LIGHT_TURN`] ([`near_light_boundary`]): excused.
     pub near_light_boundary: usize,
-    /// Points on the ground in shadow where the bands name another caster
-    /// than the oracle's nearest, with the same darkness: the bands name
-    /// a caster of the ground's shadows only where the sweep last scanned
-    /// the region (`Region::light`), so these are counted, not excused as
-    /// errors.
-    pub ground_named_other: usize,
 }
 
 impl Agreement {
@@ -298,7 +292,6 @@ impl Agreement {
         self.near_boundary += other.near_boundary;
         self.near_oracle_boundary += other.near_oracle_boundary;
         self.near_light_boundary += other.near_light_boundary;
-        self.ground_named_other += other.ground_named_other;
     }
 
     /// All points not compared.
@@ -540,18 +533,6 @@ pub fn agree_bands(
             (Light::Lit { cos: a }, Light::Lit { cos: c }) => (a - c).abs() <= 1e-9,
             (a, c) => a == c,
         };
-        let ground_shadows = o.surface == Surface::Ground
-            && z.surface == Surface::Ground
-            && matches!(
-                (o.light, z.light),
-                (Light::Shadow { .. }, Light::Shadow { .. })
-            )
-            && (o.darkness - z.darkness).abs() <= 1e-9;
-        if !same_light && ground_shadows {
-            tally.ground_named_other += 1;
-            tally.checked += 1;
-            continue;
-        }
         if o.surface != z.surface || !same_light || (o.darkness - z.darkness).abs() > 1e-9 {
             if near_oracle_boundary(model, view, u, v) {
                 tally.near_oracle_boundary += 1;

@@ -228,12 +228,7 @@ pub struct Region {
     /// the sweep finds no change there), the region keeps the first name.
     /// Measured: 472 of 160 000 sample points on one face of
     /// `fixtures/scale/forest-grazing-1k.scene`, where the spans of
-    /// [`crate::render()`] (and the ray caster) name the nearest. On the
-    /// ground, the caster named is the nearest where the sweep last
-    /// scanned the region: the sweep does not follow a ground shadow's
-    /// edge where it lies inside another ground shadow (no boundary of
-    /// tone there), so a region of ground in shadow can reach from one
-    /// caster's shadow into another's under the first name.
+    /// [`crate::render()`] (and the ray caster) name the nearest.
     pub light: Light,
     /// The paper's H / Hmax.
     pub darkness: f64,

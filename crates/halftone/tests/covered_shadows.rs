@@ -11,10 +11,9 @@
 
 mod common;
 
-use common::{low_sun, random_scene};
-use common::{random_shape, translated, Rng};
+use common::{low_sun, random_forest, random_scene};
 use halftone::render::Renderer;
-use halftone::{Camera, Frame, Ground, Light, Model, Polyhedron, ScanPlan, Surface, Vec3, View};
+use halftone::{Frame, Model, ScanPlan, View};
 use std::collections::HashMap;
 
 fn model(path: &str, frame: Frame) -> Model {
@@ -62,18 +61,13 @@ fn same_picture(m: &Model, frame: Frame, what: &str) -> usize {
     // dropped shadows' corners no longer cut bands (they cut nothing that
     // changes). So: the same area of every surface in every light, and the
     // same surface and light at sample points away from region borders.
-    // (The ground's shadows are one tone and the bands name one of their
-    // casters, not always the nearest: `Region::light`.)
     let (a, b) = (cut.trapezoids(), all.trapezoids());
     let tol = halftone::render::BAND_TOLERANCE * frame.width.max(frame.height);
-    let key = |r: &halftone::Region| match (r.surface, r.light) {
-        (Surface::Ground, Light::Shadow { .. }) => "Ground Shadow".to_string(),
-        (s, l) => format!("{s:?} {l:?}"),
-    };
     let areas = |m: &halftone::TrapezoidMap| {
         let mut by: HashMap<String, f64> = HashMap::new();
         for r in &m.regions {
-            *by.entry(key(r)).or_default() += r.area();
+            *by.entry(format!("{:?} {:?}", r.surface, r.light))
+                .or_default() += r.area();
         }
         by
     };
@@ -92,7 +86,7 @@ fn same_picture(m: &Model, frame: Frame, what: &str) -> usize {
                 return None;
             }
             let (lo, hi) = r.at(v);
-            (u > lo + tol && u < hi - tol).then(|| key(r))
+            (u > lo + tol && u < hi - tol).then(|| format!("{:?} {:?}", r.surface, r.light))
         })
     };
     let n = 60;
@@ -134,63 +128,6 @@ fn random_scenes_draw_the_same() {
         }
     }
     assert!(dropped > 0, "no random scene exercised the dropping");
-}
-
-/// A seeded forest: `side` x `side` random convex shapes, each stretched
-/// thin and tall to a random height, standing apart on a jittered grid
-/// under a sun `elevation` degrees high from a random azimuth, seen from
-/// above at a random bearing. A receiver here has dozens of casters whose
-/// shadows on it are not nested in order of distance (their heights and
-/// widths vary), so the scan-only renderer's bounds on the rest of a
-/// receiver's casters (`LightPass::done_with`) must hold for every one of
-/// them, not only for the next.
-fn random_forest(seed: u64, side: usize, elevation: f64) -> Model {
-    let mut rng = Rng(seed);
-    let cell = 0.3;
-    let mut polyhedra = Vec::new();
-    for i in 0..side {
-        for j in 0..side {
-            let name = format!("t{i}_{j}");
-            let s = random_shape(&mut rng, &name, 0.5);
-            let (sxy, sz) = (rng.range(0.1, 0.25), rng.range(1.0, 6.0));
-            let faces = s.faces.iter().map(|f| f.vertices.to_vec()).collect();
-            let verts = s
-                .vertices
-                .iter()
-                .map(|v| Vec3::new(v.x * sxy, v.y * sxy, v.z * sz))
-                .collect();
-            let s = Polyhedron::new(&name, s.k, verts, faces).expect("a stretched convex shape");
-            let at = Vec3::new(
-                i as f64 * cell + rng.range(-0.02, 0.02),
-                j as f64 * cell + rng.range(-0.02, 0.02),
-                -s.min.z,
-            );
-            polyhedra.push(translated(&s, at));
-        }
-    }
-    let azimuth = rng.range(0.0, std::f64::consts::TAU);
-    let e = elevation.to_radians();
-    let light = Vec3::new(azimuth.cos() * e.cos(), azimuth.sin() * e.cos(), e.sin());
-    let mid = side as f64 * cell * 0.5;
-    let bearing = rng.range(0.0, std::f64::consts::TAU);
-    let far = side as f64 * cell * 1.6;
-    Model {
-        polyhedra,
-        ground: Some(Ground { k: 0.6 }),
-        light,
-        camera: Camera {
-            eye: Vec3::new(
-                mid + far * bearing.cos(),
-                mid + far * bearing.sin(),
-                far * 0.8,
-            ),
-            target: Vec3::new(mid, mid, 0.5),
-            up: Vec3::Z,
-            fov_deg: 45.0,
-        },
-        lines: Vec::new(),
-        figures: Vec::new(),
-    }
 }
 
 #[test]

@@ -307,72 +307,6 @@ impl UGrid {
         g
     }
 
-    /// The items in the cells of the rows from `v0` to `v1` and the
-    /// columns from `lo` to `hi`, each once, in order.
-    pub(super) fn query_box(&mut self, lo: f64, hi: f64, v0: f64, v1: f64, out: &mut Vec<u32>) {
-        out.clear();
-        self.next_stamp();
-        let (a, b) = (self.col(lo), self.col(hi));
-        for rv in self.row(v0)..=self.row(v1) {
-            for cu in a..=b {
-                self.take_cell(rv, cu, out);
-            }
-        }
-        out.sort_unstable();
-    }
-
-    /// The items in the cells that the segment `e` passes through (row by
-    /// row, its `u` range across each row with a margin of a cell's
-    /// hundredth), each once, in order.
-    pub(super) fn query_segment(&mut self, e: &Edge2, out: &mut Vec<u32>) {
-        out.clear();
-        self.next_stamp();
-        let ((ua, va), (ub, vb)) = if e.v0 <= e.v1 {
-            ((e.u0, e.v0), (e.u1, e.v1))
-        } else {
-            ((e.u1, e.v1), (e.u0, e.v0))
-        };
-        let (rh, cw) = (self.h / self.nv as f64, self.w / self.nu as f64);
-        let at = |v: f64| {
-            if vb > va {
-                ua + (ub - ua) * ((v - va) / (vb - va)).clamp(0.0, 1.0)
-            } else {
-                ua
-            }
-        };
-        for rv in self.row(va)..=self.row(vb) {
-            let top = (rv as f64 * rh).max(va);
-            let bottom = ((rv + 1) as f64 * rh).min(vb);
-            let (x0, x1) = (at(top), at(bottom));
-            let margin = 0.01 * cw;
-            let (a, b) = (self.col(x0.min(x1) - margin), self.col(x0.max(x1) + margin));
-            for cu in a..=b {
-                self.take_cell(rv, cu, out);
-            }
-        }
-        out.sort_unstable();
-    }
-
-    /// A new mark for the items a query has seen (all cleared when it
-    /// wraps round).
-    fn next_stamp(&mut self) {
-        self.stamp = self.stamp.wrapping_add(1);
-        if self.stamp == 0 {
-            self.seen.fill(0);
-            self.stamp = 1;
-        }
-    }
-
-    /// Pushes the items of cell `(rv, cu)` not seen by this query yet.
-    fn take_cell(&mut self, rv: usize, cu: usize, out: &mut Vec<u32>) {
-        for &i in &self.cells[rv * self.nu + cu] {
-            if self.seen[i as usize] != self.stamp {
-                self.seen[i as usize] = self.stamp;
-                out.push(i);
-            }
-        }
-    }
-
     /// A grid for `n` items with nothing in it: about two items a cell.
     fn empty(w: f64, h: f64, n: usize) -> UGrid {
         let side = ((n / 2) as f64).sqrt().ceil().clamp(1.0, 512.0) as usize;
@@ -409,11 +343,20 @@ impl UGrid {
     /// once, in increasing index, into `out`.
     pub(super) fn query(&mut self, lo: f64, hi: f64, v: f64, out: &mut Vec<u32>) {
         out.clear();
-        self.next_stamp();
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            self.seen.fill(0);
+            self.stamp = 1;
+        }
         let rv = self.row(v);
         let (a, b) = (self.col(lo), self.col(hi));
         for cu in a..=b {
-            self.take_cell(rv, cu, out);
+            for &i in &self.cells[rv * self.nu + cu] {
+                if self.seen[i as usize] != self.stamp {
+                    self.seen[i as usize] = self.stamp;
+                    out.push(i);
+                }
+            }
         }
         out.sort_unstable();
     }

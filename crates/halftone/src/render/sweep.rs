@@ -213,233 +213,6 @@ pub(super) struct Sweep<'r, 'm> {
     /// The `v` of the crossings of ground shadow edges with the frame's
     /// sides, in order.
     frame_cuts: Vec<f64>,
-    /// Where the ground's shadows bury each other's edges.
-    burial: Burial,
-    /// Where the buried edges come out (`v`, edge; `Pending::side`
-    /// unused), taken in order, and a grid of the live pieces of the
-    /// ground shadows' edges ([`Burial`]).
-    wakes: BinaryHeap<Reverse<Pending>>,
-    live_grid: Option<super::scan::UGrid>,
-}
-
-/// How far (in sweep tolerances) a buried span of an edge is shrunk at
-/// each end: the edge is followed that much before it goes in and after it
-/// comes out, so that the crossing where it comes out lies below the `v`
-/// where it is checked again ([`Burial`]).
-const BURIAL_MARGIN: f64 = 16.0;
-
-/// The whole edge lies strictly inside one other ground shadow: ground
-/// in shadow on both sides of it wherever it shows, so it is never a
-/// boundary of tone, and the sweep does not follow it (it is a region
-/// side only where a rescan's spans name another caster on each side).
-const DEAD: u8 = 1;
-
-/// Where the ground's shadows bury each other's edges: per edge, the
-/// [`DEAD`] flag, and the `v`
-/// intervals over which it lies strictly inside another ground shadow
-/// (`spans[start[k]..start[k + 1]]`, in order, each shrunk by `margin` at
-/// both ends and kept only when longer than `margin`). Along such an
-/// interval the ground is in shadow on both sides of the edge wherever it
-/// shows, so it is no boundary of tone there: the sweep does not follow it
-/// along it (nor queue its crossings there), and takes it up again where
-/// it comes out, an event like a vertex (`Sweep::wakes`). Under a grazing
-/// sun the shadows overlap many deep and nearly all of their edges' length
-/// is buried (99.7 % in the 1 k grazing forest): followed, each would be
-/// checked against every prism it passes behind (docs/performance.md,
-/// "Why the forests' plots grow"). The spans are computed (the ends of
-/// exact containment), so the margin keeps them inside the truth; a
-/// region of ground in shadow may then keep the name of a caster whose
-/// shadow it has left for another's (`Region::light`).
-struct Burial {
-    flags: Vec<u8>,
-    start: Vec<u32>,
-    spans: Vec<(f64, f64)>,
-    /// The rest of each ground shadow edge (within the frame's `v`): the
-    /// edge and its `v` range, and the box of each (for a grid).
-    live: Vec<(EdgeRef, f64, f64)>,
-    live_boxes: Vec<[f64; 4]>,
-}
-
-impl Burial {
-    fn none(edges: usize) -> Burial {
-        Burial {
-            flags: vec![0; edges],
-            start: vec![0; edges + 1],
-            spans: Vec::new(),
-            live: Vec::new(),
-            live_boxes: Vec::new(),
-        }
-    }
-
-    fn new(r: &Renderer, grid: &mut super::scan::UGrid, margin: f64) -> Burial {
-        let n = r.edges.len();
-        let mut b = Burial::none(n);
-        // Each ground shadow's winding (+1 or -1; 0 when it has no area).
-        let winding: Vec<f64> = r
-            .ground_shadows
-            .iter()
-            .map(|sp| {
-                let es = &r.edges[sp.edges[0] as usize..sp.edges[1] as usize];
-                let area: f64 = es.iter().map(|e| e.u0 * e.v1 - e.u1 * e.v0).sum();
-                if area > 0.0 {
-                    1.0
-                } else if area < 0.0 {
-                    -1.0
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        let mut owner_of = vec![u32::MAX; n];
-        for (si, sp) in r.ground_shadows.iter().enumerate() {
-            owner_of[sp.edges[0] as usize..sp.edges[1] as usize].fill(si as u32);
-        }
-        let mut list = Vec::new();
-        let mut found: Vec<(f64, f64)> = Vec::new();
-        // The shadow that held the last dead edge: the next edge of the
-        // same polygon most often lies in it too.
-        let mut holder: Option<u32> = None;
-        for (k, &own) in owner_of.iter().enumerate() {
-            b.start[k] = b.spans.len() as u32;
-            if own == u32::MAX {
-                continue;
-            }
-            let e = r.edges[k];
-            let p0 = robust::Coord { x: e.u0, y: e.v0 };
-            let p1 = robust::Coord { x: e.u1, y: e.v1 };
-            // The part of the segment strictly inside shadow `t`, as a
-            // range of its parameter, and whether that is all of it: exact
-            // signs (`robust::orient2d`), computed ends.
-            let clip = |t: u32| -> Option<(f64, f64, bool)> {
-                let q = &r.ground_shadows[t as usize];
-                let sign = winding[t as usize];
-                if t == own
-                    || sign == 0.0
-                    || e.u0.max(e.u1) <= q.umin
-                    || e.u0.min(e.u1) >= q.umax
-                    || e.v0.max(e.v1) <= q.vmin
-                    || e.v0.min(e.v1) >= q.vmax
-                {
-                    return None;
-                }
-                let (mut lo, mut hi) = (0.0f64, 1.0f64);
-                let mut inside = true;
-                for f in &r.edges[q.edges[0] as usize..q.edges[1] as usize] {
-                    let (fa, fb) = (
-                        robust::Coord { x: f.u0, y: f.v0 },
-                        robust::Coord { x: f.u1, y: f.v1 },
-                    );
-                    let o0 = sign * robust::orient2d(fa, fb, p0);
-                    let o1 = sign * robust::orient2d(fa, fb, p1);
-                    if o0 <= 0.0 && o1 <= 0.0 {
-                        return None;
-                    }
-                    if o0 > 0.0 && o1 > 0.0 {
-                        continue;
-                    }
-                    inside = false;
-                    let t = o0 / (o0 - o1);
-                    if o0 > 0.0 {
-                        hi = hi.min(t);
-                    } else {
-                        lo = lo.max(t);
-                    }
-                }
-                (lo < hi).then_some((lo, hi, inside))
-            };
-            found.clear();
-            let mut flags = 0u8;
-            let whole = (e.v0.min(e.v1), e.v0.max(e.v1));
-            if holder.is_some_and(|t| clip(t).is_some_and(|c| c.2)) {
-                flags |= DEAD;
-                found.push(whole);
-            } else {
-                grid.query_segment(&e, &mut list);
-                for &t in &list {
-                    let Some((lo, hi, inside)) = clip(t) else {
-                        continue;
-                    };
-                    if inside {
-                        flags |= DEAD;
-                        holder = Some(t);
-                        found.clear();
-                        found.push(whole);
-                        break;
-                    }
-                    let (va, vb) = (e.v0 + lo * (e.v1 - e.v0), e.v0 + hi * (e.v1 - e.v0));
-                    found.push((va.min(vb), va.max(vb)));
-                }
-            }
-            b.flags[k] = flags;
-            // Merged where they overlap (not where they only touch: the
-            // edge shows at such a point), then shrunk.
-            found.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
-            let mut cur: Option<(f64, f64)> = None;
-            for &(a, z) in &found {
-                match cur {
-                    Some((ca, cz)) if a < cz => cur = Some((ca, cz.max(z))),
-                    _ => {
-                        if let Some((ca, cz)) = cur {
-                            if cz - ca > 3.0 * margin {
-                                b.spans.push((ca + margin, cz - margin));
-                            }
-                        }
-                        cur = Some((a, z));
-                    }
-                }
-            }
-            if let Some((ca, cz)) = cur {
-                if cz - ca > 3.0 * margin {
-                    b.spans.push((ca + margin, cz - margin));
-                }
-            }
-        }
-        b.start[n] = b.spans.len() as u32;
-        // The live pieces: each edge's `v` range less its buried spans.
-        let h = r.view.frame.height;
-        for (k, &own) in owner_of.iter().enumerate() {
-            if own == u32::MAX || b.flags[k] & DEAD != 0 {
-                continue;
-            }
-            let e = r.edges[k];
-            let (lo, hi) = (e.v0.min(e.v1), e.v0.max(e.v1));
-            let spans = &b.spans[b.start[k] as usize..b.start[k + 1] as usize];
-            let mut piece = |p0: f64, p1: f64| {
-                let (q0, q1) = (p0.max(0.0), p1.min(h));
-                if q1 < q0 {
-                    return;
-                }
-                let (u0, u1) = if lo == hi {
-                    (e.u0, e.u1)
-                } else {
-                    (edge_u(&e, q0), edge_u(&e, q1))
-                };
-                b.live.push((k as EdgeRef, q0, q1));
-                b.live_boxes.push([u0.min(u1), u0.max(u1), q0, q1]);
-            };
-            let mut at = lo;
-            for &(a, z) in spans {
-                piece(at, a);
-                at = z;
-            }
-            piece(at, hi);
-        }
-        b
-    }
-
-    /// The end of the buried interval of edge `e` that holds `v`, if one
-    /// does.
-    fn until(&self, e: EdgeRef, v: f64) -> Option<f64> {
-        let k = e as usize;
-        if k + 1 >= self.start.len() {
-            return None;
-        }
-        let spans = &self.spans[self.start[k] as usize..self.start[k + 1] as usize];
-        let i = spans.partition_point(|s| s.1 <= v);
-        spans
-            .get(i)
-            .and_then(|&(a, z)| (a <= v && v < z).then_some(z))
-    }
 }
 
 impl<'r, 'm> Sweep<'r, 'm> {
@@ -526,20 +299,12 @@ impl<'r, 'm> Sweep<'r, 'm> {
             }
         }
         ends.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
-        // One line's spans at a time (each rescan clears them): sized for
-        // one line, not for every event (2 per end: 1.7 GB reserved for
-        // 1 k spheres at the plotter's detail).
-        let mut scan = Scan::new(r, 16, true);
-        let lit_ground = r
-            .ground
-            .is_some_and(|g| matches!(g.light, Light::Lit { .. }));
-        let burial = match scan.ground_grid.as_mut() {
-            Some(grid) if lit_ground => Burial::new(r, grid, BURIAL_MARGIN * tol),
-            _ => Burial::none(r.edges.len()),
-        };
         let mut s = Sweep {
             r,
-            scan,
+            // One line's spans at a time (each rescan clears them): sized
+            // for one line, not for every event (2 per end: 1.7 GB
+            // reserved for 1 k spheres at the plotter's detail).
+            scan: Scan::new(r, 16, true),
             tol,
             w,
             h,
@@ -568,41 +333,21 @@ impl<'r, 'm> Sweep<'r, 'm> {
             spare: Vec::new(),
             window_bracket: Vec::new(),
             going: Vec::new(),
-            ground_lit: lit_ground,
+            ground_lit: r
+                .ground
+                .is_some_and(|g| matches!(g.light, Light::Lit { .. })),
             ground_list: Vec::new(),
             watchers: vec![Vec::new(); r.edges.len() + 1],
             pieces: Vec::with_capacity(ends.len()),
             extra: 0,
             frame_cuts: Vec::new(),
-            burial,
-            wakes: BinaryHeap::new(),
-            live_grid: None,
         };
-        let margin = BURIAL_MARGIN * tol;
-        if s.ground_lit {
-            s.live_grid = Some(super::scan::UGrid::new(w, h, &s.burial.live_boxes));
-            for k in 0..r.edges.len() {
-                let b = &s.burial;
-                let end = s.range[k].1;
-                for &(_, z) in &b.spans[b.start[k] as usize..b.start[k + 1] as usize] {
-                    // (Not where it is buried up to its end: the vertex
-                    // there is an event.)
-                    if z > 0.0 && z < end.min(h) - 2.0 * margin {
-                        s.wakes.push(Reverse(Pending {
-                            v: z,
-                            e: k as EdgeRef,
-                            side: NO_EDGE,
-                        }));
-                    }
-                }
-            }
-        }
         // The ground's shadow edges that cross the frame's sides (which
         // never change) there: queued once, so that a band ends where one
         // comes in or goes out.
         if s.ground_lit {
             for (k, o) in s.owner.iter().enumerate() {
-                if !matches!(o, Owner::Ground(_)) || s.burial.flags[k] & DEAD != 0 {
+                if !matches!(o, Owner::Ground(_)) {
                     continue;
                 }
                 let f = s.forms[k];
@@ -612,9 +357,6 @@ impl<'r, 'm> Sweep<'r, 'm> {
                         continue;
                     }
                     let v = (u - f.at0) / f.slope;
-                    if s.burial.until(k as EdgeRef, v).is_some() {
-                        continue;
-                    }
                     if v > a.max(0.0) && v < b.min(h) && s.queued.insert((k as u32, side)) {
                         s.frame_cuts.push(v);
                         s.queue.push(Reverse(Pending {
@@ -629,7 +371,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
         s.frame_cuts.sort_unstable_by(f64::total_cmp);
         // Edges crossing the first band start at its top.
         for (k, &(a, b)) in s.range.iter().enumerate() {
-            if a <= 0.0 && b > 0.0 && s.burial.flags[k] & DEAD == 0 {
+            if a <= 0.0 && b > 0.0 {
                 s.ev_edges.push(k as u32);
             }
         }
@@ -656,7 +398,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
                 taken[slot] = event;
                 s.ev_owners.push((o, k));
             }
-            if starts && s.burial.flags[k as usize] & DEAD == 0 {
+            if starts {
                 s.ev_edges.push(k);
             }
         }
@@ -881,27 +623,29 @@ impl<'r, 'm> Sweep<'r, 'm> {
     /// (lit ground, ground in another shadow, behind a face). Those outside
     /// the frame come in across its sides at queued crossings
     /// ([`Sweep::new`]).
-    fn ground_edges(&mut self, top: f64, v: f64, (lo, hi): (f64, f64)) {
+    fn ground_edges(&mut self, v: f64, (lo, hi): (f64, f64)) {
         if !self.ground_lit {
             return;
         }
+        let r = self.r;
         let (lo, hi) = (lo - self.tol, hi + self.tol);
-        let Some(grid) = self.live_grid.as_mut() else {
-            return;
-        };
         let mut list = std::mem::take(&mut self.ground_list);
-        grid.query_box(lo, hi, top - self.tol, v + self.tol, &mut list);
-        for &i in &list {
-            let (e, a, z) = self.burial.live[i as usize];
-            // The live piece over the band down to `v`, and its `u` range
-            // there.
-            let (a, z) = (a.max(top - self.tol), z.min(v + self.tol));
-            if a > z {
+        if let Some(grid) = self.scan.ground_grid.as_mut() {
+            grid.query(lo, hi, v, &mut list);
+        }
+        for &gi in &list {
+            let s = &r.ground_shadows[gi as usize];
+            if v < s.vmin || v > s.vmax || s.umax < lo || s.umin > hi {
                 continue;
             }
-            let (x0, x1) = (self.u(e, a), self.u(e, z));
-            if x0.max(x1) >= lo && x0.min(x1) <= hi {
-                self.bracket.push(e);
+            let es = &r.edges[s.edges[0] as usize..s.edges[1] as usize];
+            let kept = &mut self.scan.ground_crossing[gi as usize];
+            if let Some((x0, i0, x1, i1)) = interval_kept(es, v, kept) {
+                for (x, i) in [(x0, i0), (x1, i1)] {
+                    if x >= lo && x <= hi {
+                        self.bracket.push(s.edges[0] + i as u32);
+                    }
+                }
             }
         }
         self.ground_list = list;
@@ -970,14 +714,6 @@ impl<'r, 'm> Sweep<'r, 'm> {
             // next to it when they became neighbours (the neighbouring
             // sides above, in this rescan or the one that made them so).
             if self.end(e) <= m || self.is_side(e) {
-                continue;
-            }
-            if self
-                .burial
-                .until(e, top)
-                .is_some_and(|z| z > top + self.tol)
-            {
-                // Bracketed again where it comes out.
                 continue;
             }
             // The sides it passes between `top` and `m`, and the two
@@ -1077,13 +813,6 @@ impl<'r, 'm> Sweep<'r, 'm> {
         let n = self.cells.len();
         if self.is_side(p.e) {
             return true;
-        }
-        if self
-            .burial
-            .until(p.e, p.v)
-            .is_some_and(|z| z > p.v + self.tol)
-        {
-            return false;
         }
         let Some(k) = self.side_index(p.side, p.v) else {
             return true;
@@ -1379,7 +1108,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
             // Where the rescan changed the regions (its window and a
             // neighbour each side).
             let changed = (self.u(self.side(a), m), self.u(self.side(b), m));
-            self.ground_edges(top, m, changed);
+            self.ground_edges(m, changed);
             // The edges that waited on a side that is gone look again
             // (kept through a retry: checking them again does no harm).
             self.orphans();
@@ -1460,10 +1189,6 @@ impl<'r, 'm> Sweep<'r, 'm> {
                 Some(p) if p.v < vert - self.tol => p.v,
                 _ => vert,
             };
-            let bottom = match self.wakes.peek() {
-                Some(&Reverse(w)) if w.v < bottom - self.tol => w.v.max(top),
-                _ => bottom,
-            };
             if bottom >= h {
                 break;
             }
@@ -1492,22 +1217,6 @@ impl<'r, 'm> Sweep<'r, 'm> {
                 for i in a..b {
                     let e = self.ev_edges[i];
                     self.bracket.push(e);
-                }
-            }
-            // Buried edges that come out here (out of another ground
-            // shadow: ground that turns lit, where it shows): a vertex of
-            // the shadows' union, so each is an event like a vertex, with
-            // the window of its edge down to the band's bottom.
-            while let Some(&Reverse(w)) = self.wakes.peek() {
-                if w.v > bottom + self.tol {
-                    break;
-                }
-                self.wakes.pop();
-                self.bracket.push(w.e);
-                let u = self.u(w.e, bottom);
-                if !self.hidden(self.owner[w.e as usize], u, bottom) {
-                    let x = self.u(w.e, band_bottom.min(self.end(w.e)));
-                    self.windows.push((u.min(x), u.max(x)));
                 }
             }
             while let Some(&Reverse(p)) = self.queue.peek() {

@@ -512,3 +512,60 @@ pub fn random_figures(model: &mut Model, seed: u64) {
         }
     }
 }
+
+/// A seeded forest: `side` x `side` random convex shapes, each stretched
+/// thin and tall to a random height, standing apart on a jittered grid
+/// under a sun `elevation` degrees high from a random azimuth, seen from
+/// above at a random bearing. A receiver here has dozens of casters whose
+/// shadows on it are not nested in order of distance (their heights and
+/// widths vary), so the scan-only renderer's bounds on the rest of a
+/// receiver's casters (`LightPass::done_with`) must hold for every one of
+/// them, not only for the next.
+pub fn random_forest(seed: u64, side: usize, elevation: f64) -> Model {
+    let mut rng = Rng(seed);
+    let cell = 0.3;
+    let mut polyhedra = Vec::new();
+    for i in 0..side {
+        for j in 0..side {
+            let name = format!("t{i}_{j}");
+            let s = random_shape(&mut rng, &name, 0.5);
+            let (sxy, sz) = (rng.range(0.1, 0.25), rng.range(1.0, 6.0));
+            let faces = s.faces.iter().map(|f| f.vertices.to_vec()).collect();
+            let verts = s
+                .vertices
+                .iter()
+                .map(|v| Vec3::new(v.x * sxy, v.y * sxy, v.z * sz))
+                .collect();
+            let s = Polyhedron::new(&name, s.k, verts, faces).expect("a stretched convex shape");
+            let at = Vec3::new(
+                i as f64 * cell + rng.range(-0.02, 0.02),
+                j as f64 * cell + rng.range(-0.02, 0.02),
+                -s.min.z,
+            );
+            polyhedra.push(translated(&s, at));
+        }
+    }
+    let azimuth = rng.range(0.0, std::f64::consts::TAU);
+    let e = elevation.to_radians();
+    let light = Vec3::new(azimuth.cos() * e.cos(), azimuth.sin() * e.cos(), e.sin());
+    let mid = side as f64 * cell * 0.5;
+    let bearing = rng.range(0.0, std::f64::consts::TAU);
+    let far = side as f64 * cell * 1.6;
+    Model {
+        polyhedra,
+        ground: Some(Ground { k: 0.6 }),
+        light,
+        camera: Camera {
+            eye: Vec3::new(
+                mid + far * bearing.cos(),
+                mid + far * bearing.sin(),
+                far * 0.8,
+            ),
+            target: Vec3::new(mid, mid, 0.5),
+            up: Vec3::Z,
+            fov_deg: 45.0,
+        },
+        lines: Vec::new(),
+        figures: Vec::new(),
+    }
+}
