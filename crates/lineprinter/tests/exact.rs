@@ -117,30 +117,17 @@ fn forest_cells_agree_with_the_ray_caster() {
 }
 
 /// Seeded forests of thin random shapes under a sun 3 to 8.5 degrees
-/// high (`common::random_forest`): their ground shadows overlap many deep
-/// and cross at small angles. The exact mesh against the brute-force
-/// reference, cell for cell. **Known fault** (found by this test, not
-/// yet mended): for the seeds in `KNOWN` the sweep's mesh has a cell off
-/// the reference's by 2.8e-5 to 7.7e-3 of darkness (seeds 2, 10, 19, 23:
-/// cells (44, 99), (83, 110), (73, 116), (54, 114)); the sweep misses a
-/// region there. The test fails if any other seed disagrees, or if a
-/// known one comes right (then take it out of the list).
+/// high (`common::random_forest`): their ground shadows are long, overlap
+/// many deep and cross the prisms' outlines at small angles. The exact
+/// mesh against the brute-force reference, cell for cell. Four of these
+/// seeds (2, 10, 19, 23) found a fault: a ground shadow's edge that came
+/// into a rescan's changed regions from beside them between the band's
+/// top and its middle line was not checked (cells 2.8e-5 to 7.7e-3 of
+/// darkness off); `Sweep::ground_edges` now looks at both lines.
 #[test]
 fn low_sun_forests_match_the_reference_cell_for_cell() {
-    const KNOWN: &[u64] = &[2, 10, 19, 23];
-    let mut wrong = Vec::new();
     for seed in 0..24u64 {
         let model = common::random_forest(seed, 5, 3.0 + (seed % 12) as f64 * 0.5);
-        let ok = std::panic::catch_unwind(|| {
-            compare(&model, Frame::PRINTER, 20, &format!("forest {seed}"));
-        })
-        .is_ok();
-        if !ok {
-            wrong.push(seed);
-        }
+        compare(&model, Frame::PRINTER, 20, &format!("forest {seed}"));
     }
-    assert_eq!(
-        wrong, KNOWN,
-        "seeds whose exact mesh disagrees with the reference"
-    );
 }

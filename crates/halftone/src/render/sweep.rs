@@ -623,27 +623,34 @@ impl<'r, 'm> Sweep<'r, 'm> {
     /// (lit ground, ground in another shadow, behind a face). Those outside
     /// the frame come in across its sides at queued crossings
     /// ([`Sweep::new`]).
-    fn ground_edges(&mut self, v: f64, (lo, hi): (f64, f64)) {
+    fn ground_edges(&mut self, lines: [f64; 2], (lo, hi): (f64, f64)) {
         if !self.ground_lit {
             return;
         }
         let r = self.r;
         let (lo, hi) = (lo - self.tol, hi + self.tol);
         let mut list = std::mem::take(&mut self.ground_list);
-        if let Some(grid) = self.scan.ground_grid.as_mut() {
-            grid.query(lo, hi, v, &mut list);
-        }
-        for &gi in &list {
-            let s = &r.ground_shadows[gi as usize];
-            if v < s.vmin || v > s.vmax || s.umax < lo || s.umin > hi {
-                continue;
+        for (n, v) in lines.into_iter().enumerate() {
+            if let Some(grid) = self.scan.ground_grid.as_mut() {
+                grid.query(lo, hi, v, &mut list);
             }
-            let es = &r.edges[s.edges[0] as usize..s.edges[1] as usize];
-            let kept = &mut self.scan.ground_crossing[gi as usize];
-            if let Some((x0, i0, x1, i1)) = interval_kept(es, v, kept) {
-                for (x, i) in [(x0, i0), (x1, i1)] {
-                    if x >= lo && x <= hi {
-                        self.bracket.push(s.edges[0] + i as u32);
+            for &gi in &list {
+                let s = &r.ground_shadows[gi as usize];
+                if v < s.vmin || v > s.vmax || s.umax < lo || s.umin > hi {
+                    continue;
+                }
+                let es = &r.edges[s.edges[0] as usize..s.edges[1] as usize];
+                // (The kept crossing follows the middle lines.)
+                let got = if n == 0 {
+                    interval_kept(es, v, &mut self.scan.ground_crossing[gi as usize])
+                } else {
+                    interval(es, v)
+                };
+                if let Some((x0, i0, x1, i1)) = got {
+                    for (x, i) in [(x0, i0), (x1, i1)] {
+                        if x >= lo && x <= hi {
+                            self.bracket.push(s.edges[0] + i as u32);
+                        }
                     }
                 }
             }
@@ -1107,8 +1114,14 @@ impl<'r, 'm> Sweep<'r, 'm> {
             let (a, b, m) = self.rescan(top, bottom, window, full);
             // Where the rescan changed the regions (its window and a
             // neighbour each side).
-            let changed = (self.u(self.side(a), m), self.u(self.side(b), m));
-            self.ground_edges(m, changed);
+            // (At `top` too: a ground shadow's edge can cross into the
+            // changed regions between `top` and `m` from beside them.)
+            let (sa, sb) = (self.side(a), self.side(b));
+            let changed = (
+                self.u(sa, m).min(self.u(sa, top)),
+                self.u(sb, m).max(self.u(sb, top)),
+            );
+            self.ground_edges([m, top], changed);
             // The edges that waited on a side that is gone look again
             // (kept through a retry: checking them again does no harm).
             self.orphans();
