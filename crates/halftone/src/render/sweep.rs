@@ -617,8 +617,10 @@ impl<'r, 'm> Sweep<'r, 'm> {
         }
     }
 
-    /// The edges of the ground's shadows that lie in `(lo, hi)` on the
-    /// line `v`, into `bracket`: after a rescan of that window, each is
+    /// The edges of the ground's shadows that lie in `(lo, hi)` on any of
+    /// the `lines` (a rescanned band's middle line and its top: an edge can
+    /// come into the window from beside it between the two), into
+    /// `bracket`: after a rescan of that window, each is
     /// checked against the sides around it, whatever region it lies in
     /// (lit ground, ground in another shadow, behind a face). Those outside
     /// the frame come in across its sides at queued crossings
