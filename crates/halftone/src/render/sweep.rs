@@ -28,6 +28,15 @@
 //! window's middle line means the window's regions do not hold up to it:
 //! the band is cut there and the window scanned again.
 //!
+//! Two rules keep a window's middle line honest. It lies above the next
+//! queued crossing (a change outside a window comes into it only after
+//! one: a side crosses its neighbour first, an edge inside a region that
+//! region's side). And a region dropped as narrower than the tolerance
+//! on it (contact, not picture) whose sides part below is looked at again
+//! where they are twice the tolerance apart (a wake-up): a long thin
+//! ground shadow that begins at a vertex is a sliver on the middle line
+//! of a band cut just below the vertex.
+//!
 //! Regions keep the `v` where they began: a region that goes on through
 //! an event with the same sides and surface is the same region, and the
 //! sweep's output is the picture's maximal trapezoids (each region from
@@ -176,6 +185,13 @@ pub(super) struct Sweep<'r, 'm> {
     queue: BinaryHeap<Reverse<Pending>>,
     /// The pairs in the queue (a pair's crossing is one `v`: queued once).
     queued: std::collections::HashSet<(EdgeRef, EdgeRef), BuildHasherDefault<PairHasher>>,
+    /// Wake-ups: where a region dropped as narrower than the tolerance
+    /// (its left and right sides as `e` and `side`) has widened to twice
+    /// it, the `v` at which its window is scanned again
+    /// ([`Sweep::widens`]); and those of the last rescan, kept only if
+    /// its band is not cut.
+    wakes: BinaryHeap<Reverse<Pending>>,
+    new_wakes: Vec<Pending>,
     /// The current band's regions, left to right.
     cells: Vec<Cell>,
     /// Per edge: how many regions have it as their left side (and for the
@@ -320,6 +336,8 @@ impl<'r, 'm> Sweep<'r, 'm> {
             ev_edges: Vec::new(),
             queue: BinaryHeap::new(),
             queued: Default::default(),
+            wakes: BinaryHeap::new(),
+            new_wakes: Vec::new(),
             cells: Vec::new(),
             side_mark: vec![0; r.edges.len()],
             horizon_sides: 0,
@@ -987,11 +1005,23 @@ impl<'r, 'm> Sweep<'r, 'm> {
         }
         let left_side = self.side(kl);
         let spans = self.scan.out.len();
+        self.new_wakes.clear();
         for i in 0..spans {
             let sp = self.scan.out[i];
             // Narrower than the tolerance on the middle line: contact, not
-            // picture; the region on its left takes it.
+            // picture; the region on its left takes it (until it widens).
             if sp.x1 - sp.x0 <= self.tol && !(self.window.is_empty() && i + 1 == spans) {
+                let l = if i == 0 {
+                    left_side
+                } else {
+                    self.scan.out_edges[i]
+                };
+                let r = if i + 1 < spans {
+                    self.scan.out_edges[i + 1]
+                } else {
+                    self.side(kr)
+                };
+                self.widens(l, r, top, m);
                 continue;
             }
             let edge = if i == 0 {
@@ -1080,6 +1110,30 @@ impl<'r, 'm> Sweep<'r, 'm> {
         (a, a + len, m)
     }
 
+    /// A region between the sides `l` and `r` that a rescan of the band
+    /// from `top` dropped as narrower than the tolerance on its middle
+    /// line `m`: if the two sides part below, a wake-up where they are
+    /// twice the tolerance apart (at least that far below `top`), before
+    /// either ends. Dropped, a region that opens from a vertex would
+    /// otherwise stay lost until some other event rescans it: a band cut
+    /// just below a vertex (a crossing found a few tolerances below it)
+    /// sees a long thin ground shadow that begins at the vertex as a
+    /// sliver, and nothing below looks at it again.
+    fn widens(&mut self, l: EdgeRef, r: EdgeRef, top: f64, m: f64) {
+        if self.extra >= MAX_EXTRA {
+            return;
+        }
+        let dw = self.form(r).slope - self.form(l).slope;
+        if !(dw > 0.0) {
+            return;
+        }
+        let w = self.u(r, m) - self.u(l, m);
+        let v = (m + (2.0 * self.tol - w) / dw).max(top + 2.0 * self.tol);
+        if v < self.end(l).min(self.end(r)) && v < self.h {
+            self.new_wakes.push(Pending { v, e: l, side: r });
+        }
+    }
+
     /// Appends a region to the window, merged with the last one when both
     /// show the same surface in the same light.
     fn push_window(&mut self, c: Cell) {
@@ -1113,6 +1167,19 @@ impl<'r, 'm> Sweep<'r, 'm> {
     /// regions that ended at `top` become pieces.
     fn rebuild(&mut self, top: f64, mut bottom: f64, window: (f64, f64), full: bool) {
         loop {
+            // Not past the next queued crossing: what changes outside the
+            // window comes into it only after one (a side crosses its
+            // neighbour first, an edge inside a region that region's
+            // side), so that the middle line must lie above it. (A ground
+            // shadow's edge that was a side right of a prism, taken behind
+            // it by a crossing above the middle line and out into the
+            // window on its left before that line: the window's region
+            // there was scanned lit below the edge and kept lit above it.)
+            if let Some(p) = self.next_crossing(top) {
+                if p.v < bottom {
+                    bottom = p.v;
+                }
+            }
             let (a, b, m) = self.rescan(top, bottom, window, full);
             // Where the rescan changed the regions (its window and a
             // neighbour each side).
@@ -1134,6 +1201,9 @@ impl<'r, 'm> Sweep<'r, 'm> {
                     bottom = v;
                 }
                 _ => {
+                    for i in 0..self.new_wakes.len() {
+                        self.wakes.push(Reverse(self.new_wakes[i]));
+                    }
                     // The replaced regions that did not go on end here (a
                     // region goes on with its side and where it began).
                     let mut going = std::mem::take(&mut self.going);
@@ -1204,6 +1274,10 @@ impl<'r, 'm> Sweep<'r, 'm> {
                 Some(p) if p.v < vert - self.tol => p.v,
                 _ => vert,
             };
+            let bottom = match self.wakes.peek() {
+                Some(Reverse(w)) if w.v < bottom - self.tol => w.v,
+                _ => bottom,
+            };
             if bottom >= h {
                 break;
             }
@@ -1252,6 +1326,27 @@ impl<'r, 'm> Sweep<'r, 'm> {
                 let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
                 for e in [p.e, p.side] {
                     for v in [bottom, band_bottom.min(self.end(e))] {
+                        let u = self.u(e, v);
+                        lo = lo.min(u);
+                        hi = hi.max(u);
+                    }
+                }
+                self.windows.push((lo, hi));
+            }
+            // The wake-ups due: the windows of their two sides.
+            while let Some(&Reverse(p)) = self.wakes.peek() {
+                if p.v > bottom + self.tol {
+                    break;
+                }
+                self.wakes.pop();
+                self.extra += 1;
+                let end = self.end(p.e).min(self.end(p.side));
+                if end <= bottom {
+                    continue;
+                }
+                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                for e in [p.e, p.side] {
+                    for v in [bottom, band_bottom.min(end)] {
                         let u = self.u(e, v);
                         lo = lo.min(u);
                         hi = hi.max(u);
