@@ -1124,7 +1124,8 @@ impl<'r, 'm> Sweep<'r, 'm> {
             return;
         }
         let dw = self.form(r).slope - self.form(l).slope;
-        if !(dw > 0.0) {
+        // (Parting, and not NaN.)
+        if dw.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             return;
         }
         let w = self.u(r, m) - self.u(l, m);
