@@ -156,3 +156,20 @@ fn varied_low_sun_forests_match_the_reference_cell_for_cell() {
         compare(&model, Frame::PRINTER, 20, &format!("forest {seed}"));
     }
 }
+
+/// Larger forests (36 to 64 prisms, a sun 3 to 12 degrees high). Seed
+/// 2037 found a fault: a shadow's edge on a face that crossed the outline
+/// of a prism in front of that face (a queued crossing of two sides that
+/// changed the picture) was no longer a side below it, and nothing checked
+/// it again, so it never came out on the prism's other side (cells up to
+/// 0.44 of darkness off). Now both lines of such a crossing are checked
+/// against the sides around them. (Few seeds: the reference takes long on
+/// 64 prisms.)
+#[test]
+fn larger_low_sun_forests_match_the_reference_cell_for_cell() {
+    for seed in 2036..2039u64 {
+        let elevation = 3.0 + 9.0 * common::Rng(seed * 7919 + 13).f();
+        let model = common::random_forest(seed, 6 + (seed % 3) as usize, elevation);
+        compare(&model, Frame::PRINTER, 20, &format!("forest {seed}"));
+    }
+}

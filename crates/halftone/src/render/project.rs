@@ -293,12 +293,8 @@ pub(crate) fn interval_kept(
     v: f64,
     crossing: &mut Crossing,
 ) -> Option<(f64, usize, f64, usize)> {
-    let [a, b] = crossing.0.map(usize::from);
-    if a != b && b < edges.len() {
-        let (lo, hi) = between(&edges[a], &edges[b]);
-        if lo < v && v < hi {
-            return interval_of_two(edges, v, a, b);
-        }
+    if let Some(got) = interval_if_kept(edges, v, crossing) {
+        return got;
     }
     // The nearest vertex levels above and below the line, and the edges
     // that reach it (as `interval` takes them).
@@ -335,6 +331,25 @@ pub(crate) fn interval_kept(
         *crossing = Crossing([a as u8, b as u8]);
     }
     interval_of_two(edges, v, a, b)
+}
+
+/// [`interval`] on the line `v` from the edges `crossing` keeps, when
+/// they hold there (`None` when they do not): the same, bit for bit (see
+/// [`Crossing`]). The kept edges are not changed.
+#[inline]
+pub(crate) fn interval_if_kept(
+    edges: &[Edge2],
+    v: f64,
+    crossing: &Crossing,
+) -> Option<Option<(f64, usize, f64, usize)>> {
+    let [a, b] = crossing.0.map(usize::from);
+    if a != b && b < edges.len() {
+        let (lo, hi) = between(&edges[a], &edges[b]);
+        if lo < v && v < hi {
+            return Some(interval_of_two(edges, v, a, b));
+        }
+    }
+    None
 }
 
 /// [`interval`] when edges `a < b` alone reach the line `v` (not NaN),

@@ -339,6 +339,12 @@ impl UGrid {
         }
     }
 
+    /// Whether the lines `v` and `w` lie in one row of cells (so that
+    /// [`UGrid::query`] gives the same items on both).
+    pub(super) fn same_row(&self, v: f64, w: f64) -> bool {
+        self.row(v) == self.row(w)
+    }
+
     /// The items in the cells that `lo..hi` on the line `v` meets, each
     /// once, in increasing index, into `out`.
     pub(super) fn query(&mut self, lo: f64, hi: f64, v: f64, out: &mut Vec<u32>) {

@@ -19,7 +19,8 @@
 //!   is still a boundary rescans a window around the two lines.
 //!
 //! A pair is checked when it becomes relevant — a new region side, a new
-//! edge at a vertex, a region that now shows a surface — for its crossing
+//! edge at a vertex, a region that now shows a surface, a line that stops
+//! being a side where two sides cross — for its crossing
 //! anywhere below, not only in the current band; so each pair is computed
 //! once, and a band costs only what changes in it. An edge that is not a
 //! side is checked against the two sides around it (it can cross no other
@@ -46,7 +47,7 @@
 use super::bands::BAND_TOLERANCE;
 use super::order::entry;
 use super::order::PairHasher;
-use super::project::{edge_u, interval, interval_kept, Crossing};
+use super::project::{edge_u, interval, interval_if_kept, interval_kept, Crossing};
 use super::scan::{EdgeRef, Scan, HORIZON, NO_EDGE, NO_FACE};
 use super::Renderer;
 use crate::geom::Vec3;
@@ -643,33 +644,53 @@ impl<'r, 'm> Sweep<'r, 'm> {
     /// (lit ground, ground in another shadow, behind a face). Those outside
     /// the frame come in across its sides at queued crossings
     /// ([`Sweep::new`]).
-    fn ground_edges(&mut self, lines: [f64; 2], (lo, hi): (f64, f64)) {
+    fn ground_edges(&mut self, [m, top]: [f64; 2], (lo, hi): (f64, f64)) {
         if !self.ground_lit {
             return;
         }
         let r = self.r;
         let (lo, hi) = (lo - self.tol, hi + self.tol);
         let mut list = std::mem::take(&mut self.ground_list);
-        for (n, v) in lines.into_iter().enumerate() {
+        // The shadows in the window on `m`, then those on `top` (the same
+        // list when the two lines lie in one row of the grid: one query,
+        // both lines read from it).
+        let one_row = self
+            .scan
+            .ground_grid
+            .as_ref()
+            .is_none_or(|g| g.same_row(m, top));
+        let passes: &[&[f64]] = if one_row {
+            &[&[m, top]]
+        } else {
+            &[&[m], &[top]]
+        };
+        for lines in passes {
             if let Some(grid) = self.scan.ground_grid.as_mut() {
-                grid.query(lo, hi, v, &mut list);
+                grid.query(lo, hi, lines[0], &mut list);
             }
             for &gi in &list {
                 let s = &r.ground_shadows[gi as usize];
-                if v < s.vmin || v > s.vmax || s.umax < lo || s.umin > hi {
+                if s.umax < lo || s.umin > hi {
                     continue;
                 }
                 let es = &r.edges[s.edges[0] as usize..s.edges[1] as usize];
-                // (The kept crossing follows the middle lines.)
-                let got = if n == 0 {
-                    interval_kept(es, v, &mut self.scan.ground_crossing[gi as usize])
-                } else {
-                    interval(es, v)
-                };
-                if let Some((x0, i0, x1, i1)) = got {
-                    for (x, i) in [(x0, i0), (x1, i1)] {
-                        if x >= lo && x <= hi {
-                            self.bracket.push(s.edges[0] + i as u32);
+                for &v in lines.iter() {
+                    if v < s.vmin || v > s.vmax {
+                        continue;
+                    }
+                    // The kept crossing follows the middle lines; on the
+                    // top line it serves where it holds.
+                    let kept = &mut self.scan.ground_crossing[gi as usize];
+                    let got = if v == m {
+                        interval_kept(es, v, kept)
+                    } else {
+                        interval_if_kept(es, v, kept).unwrap_or_else(|| interval(es, v))
+                    };
+                    if let Some((x0, i0, x1, i1)) = got {
+                        for (x, i) in [(x0, i0), (x1, i1)] {
+                            if x >= lo && x <= hi {
+                                self.bracket.push(s.edges[0] + i as u32);
+                            }
                         }
                     }
                 }
@@ -1323,6 +1344,21 @@ impl<'r, 'm> Sweep<'r, 'm> {
                     // again against the sides around it.
                     self.bracket.push(p.e);
                     continue;
+                }
+                // Either line may stop being a side here (a shadow's edge
+                // on a face that goes behind a prism in front of it): then
+                // it is checked against the sides around it, as an edge
+                // that is not a side (a side is left out of those checks).
+                // (Not the ground's shadow edges: a rescan looks for those
+                // in its window anyway, `Sweep::ground_edges`.)
+                for e in [p.e, p.side] {
+                    if self
+                        .owner
+                        .get(e as usize)
+                        .is_some_and(|o| !matches!(o, Owner::Ground(_)))
+                    {
+                        self.bracket.push(e);
+                    }
                 }
                 let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
                 for e in [p.e, p.side] {
