@@ -173,3 +173,85 @@ fn larger_low_sun_forests_match_the_reference_cell_for_cell() {
         compare(&model, Frame::PRINTER, 20, &format!("forest {seed}"));
     }
 }
+
+/// The longer campaign that found the three faults above, for whoever
+/// changes the sweep (`cargo test --release -p lineprinter --test exact
+/// -- --ignored`, about 21 minutes: one thread): 150 varied and 150
+/// lower-sun forests, 80 larger ones, 260 towns of touching blocks with
+/// roofs (`common::random_town`), 180 scenes of curved solids
+/// (`common::random_curved_scene`) and 950 random scenes, 650 of them
+/// under a low sun. The bound here is 2.5e-6
+/// of darkness, not 1e-6: where the reference's vertex hull places a
+/// long ground-shadow edge some 7e-5 from the planes' (a very low sun
+/// magnifies the planes' tolerance), 12 of these differ by 1.02-2.13e-6
+/// and the ray caster sides with the sweep each time it was asked.
+#[test]
+#[ignore]
+fn low_sun_campaign_matches_the_reference() {
+    let near = |model: &Model, what: &str| {
+        let view = View::new(&model.camera, Frame::PRINTER);
+        let bands =
+            halftone::render_bands(model, &view, &row_borders(Frame::PRINTER.height as u32));
+        let got = darkness_mesh_exact(&bands);
+        let want = darkness_mesh_exact(&halftone::reference::trapezoids(model, &view));
+        for (i, (g, r)) in got.cells.iter().zip(&want.cells).enumerate() {
+            assert!(
+                (g - r).abs() <= 2.5e-6,
+                "{what}: cell {i}: {g} against the reference's {r}"
+            );
+        }
+    };
+    let lift = |s: u64, lo: f64, span: f64| lo + span * common::Rng(s * 7919 + 13).f();
+    for s in 24..174u64 {
+        near(
+            &common::random_forest(s, 4 + (s % 3) as usize, 1.5 + (s % 17) as f64 * 0.5),
+            &format!("forest {s}"),
+        );
+    }
+    for s in 1000..1150u64 {
+        near(
+            &common::random_forest(s, 4 + (s % 4) as usize, lift(s, 0.5, 2.5)),
+            &format!("forest {s}"),
+        );
+    }
+    for s in 2000..2080u64 {
+        near(
+            &common::random_forest(s, 6 + (s % 3) as usize, lift(s, 3.0, 9.0)),
+            &format!("forest {s}"),
+        );
+    }
+    for s in 0..260u64 {
+        near(&common::random_town(s), &format!("town {s}"));
+    }
+    for s in 0..180u64 {
+        let text = common::random_curved_scene(s);
+        let scene = halftone::parse_str(&text, std::path::Path::new("curved.scene")).unwrap();
+        let model = halftone::resolve(
+            &scene,
+            &ResolveOptions {
+                frame: Frame::PRINTER,
+                tones: 20,
+            },
+        )
+        .unwrap();
+        near(&model, &format!("curved {s}"));
+    }
+    let scenes = [
+        (0..300u64, 0),
+        (300..600, 1),
+        (1000..1150, 2),
+        (3000..3200, 3),
+    ];
+    for (range, kind) in scenes {
+        for s in range {
+            let m = common::random_scene(s);
+            let m = match kind {
+                0 => common::low_sun(&m, 2.0 + (s % 9) as f64),
+                1 => m,
+                2 => common::low_sun(&m, lift(s, 0.5, 2.5)),
+                _ => common::low_sun(&m, lift(s, 1.0, 14.0)),
+            };
+            near(&m, &format!("scene {s}"));
+        }
+    }
+}

@@ -569,3 +569,128 @@ pub fn random_forest(seed: u64, side: usize, elevation: f64) -> Model {
         figures: Vec::new(),
     }
 }
+
+/// A seeded town under a low sun (1.5 to 12 degrees): a 3 x 3 to 5 x 5
+/// grid of blocks, most touching their neighbours face to face, half of
+/// them with a wedge roof on their top face and some with a smaller
+/// block on it (shared planes everywhere), seen from 0.15 to 1 of the
+/// distance up.
+pub fn random_town(seed: u64) -> Model {
+    let mut r = Rng(seed * 31 + 7);
+    let n = 3 + r.below(3);
+    let mut polyhedra = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            let name = format!("b{i}_{j}");
+            let (x0, y0) = (i as f64, j as f64);
+            let w = if r.f() < 0.6 { 1.0 } else { r.range(0.5, 0.95) };
+            let d = if r.f() < 0.6 { 1.0 } else { r.range(0.5, 0.95) };
+            let h = r.range(0.3, 2.5);
+            if r.f() < 0.1 {
+                continue;
+            }
+            polyhedra.push(cuboid(
+                &name,
+                Vec3::new(x0, y0, 0.0),
+                Vec3::new(x0 + w, y0 + d, h),
+            ));
+            if r.f() < 0.5 {
+                let rh = r.range(0.2, 0.8);
+                let v = vec![
+                    Vec3::new(x0, y0, h),
+                    Vec3::new(x0 + w, y0, h),
+                    Vec3::new(x0 + w, y0 + d, h),
+                    Vec3::new(x0, y0 + d, h),
+                    Vec3::new(x0, y0 + d / 2.0, h + rh),
+                    Vec3::new(x0 + w, y0 + d / 2.0, h + rh),
+                ];
+                let f = vec![
+                    vec![0, 1, 2, 3],
+                    vec![0, 1, 5, 4],
+                    vec![3, 2, 5, 4],
+                    vec![0, 4, 3],
+                    vec![1, 2, 5],
+                ];
+                polyhedra.push(Polyhedron::new(&format!("{name}r"), 0.7, v, f).expect("a wedge"));
+            } else if r.f() < 0.3 {
+                polyhedra.push(cuboid(
+                    &format!("{name}t"),
+                    Vec3::new(x0 + 0.1, y0 + 0.1, h),
+                    Vec3::new(x0 + w * 0.6, y0 + d * 0.7, h + r.range(0.2, 0.9)),
+                ));
+            }
+        }
+    }
+    let e = r.range(1.5, 12.0).to_radians();
+    let az = r.range(0.0, std::f64::consts::TAU);
+    let mid = n as f64 * 0.5;
+    let b = r.range(0.0, std::f64::consts::TAU);
+    let far = n as f64 * r.range(1.3, 2.5);
+    let up = r.range(0.15, 1.0);
+    Model {
+        polyhedra,
+        ground: Some(Ground { k: 0.6 }),
+        light: Vec3::new(az.cos() * e.cos(), az.sin() * e.cos(), e.sin()),
+        camera: Camera {
+            eye: Vec3::new(mid + far * b.cos(), mid + far * b.sin(), far * up),
+            target: Vec3::new(mid, mid, 0.5),
+            up: Vec3::Z,
+            fov_deg: 50.0,
+        },
+        lines: Vec::new(),
+        figures: Vec::new(),
+    }
+}
+
+/// The text of a seeded scene of curved solids (spheres, cylinders and
+/// cones at `detail auto` or 5 to 18 facets) in a 2 x 2 to 4 x 4 grid
+/// under a sun 1.5 to 15 degrees high.
+pub fn random_curved_scene(seed: u64) -> String {
+    let mut r = Rng(seed * 131 + 5);
+    let n = 2 + r.below(3);
+    let el = r.range(1.5, 15.0).to_radians();
+    let az = r.range(0.0, std::f64::consts::TAU);
+    let mid = n as f64 * 1.1 * 0.5;
+    let b = r.range(0.0, std::f64::consts::TAU);
+    let far = n as f64 * 1.1 * r.range(1.4, 2.5);
+    let mut t = format!(
+        "camera {{ eye {} {} {}  look_at {mid} {mid} 0.3  fov 50 }}\n",
+        mid + far * b.cos(),
+        mid + far * b.sin(),
+        far * r.range(0.2, 0.9)
+    );
+    t += &format!(
+        "light {{ direction {} {} {} }}\nground {{ k 0.5 }}\n",
+        az.cos() * el.cos(),
+        az.sin() * el.cos(),
+        el.sin()
+    );
+    for i in 0..n {
+        for j in 0..n {
+            let (x, y) = (i as f64 * 1.1, j as f64 * 1.1);
+            let d = if r.f() < 0.5 {
+                "detail auto".to_string()
+            } else {
+                format!("detail {}", 5 + r.below(14))
+            };
+            t += &match r.below(3) {
+                0 => format!(
+                    "sphere {{ radius {:.3}  {d}  at {x} {y} {:.3} }}\n",
+                    r.range(0.2, 0.5),
+                    r.range(0.5, 0.9)
+                ),
+                1 => format!(
+                    "cylinder {{ radius {:.3} height {:.3}  {d}  at {x} {y} 0 }}\n",
+                    r.range(0.1, 0.5),
+                    r.range(0.3, 2.5)
+                ),
+                _ => format!(
+                    "cone {{ radius {:.3} height {:.3}  {d}  at {x} {y} 0 }}\n",
+                    r.range(0.2, 0.5),
+                    r.range(0.3, 2.0)
+                ),
+            };
+        }
+    }
+    t
+}
