@@ -1031,25 +1031,20 @@ impl<'r, 'm> Sweep<'r, 'm> {
             let sp = self.scan.out[i];
             // Narrower than the tolerance on the middle line: contact, not
             // picture; the region on its left takes it (until it widens).
-            if sp.x1 - sp.x0 <= self.tol && !(self.window.is_empty() && i + 1 == spans) {
-                let l = if i == 0 {
-                    left_side
-                } else {
-                    self.scan.out_edges[i]
-                };
-                let r = if i + 1 < spans {
-                    self.scan.out_edges[i + 1]
-                } else {
-                    self.side(kr)
-                };
-                self.widens(l, r, top, m);
-                continue;
-            }
             let edge = if i == 0 {
                 left_side
             } else {
                 self.scan.out_edges[i]
             };
+            if sp.x1 - sp.x0 <= self.tol && !(self.window.is_empty() && i + 1 == spans) {
+                let right = if i + 1 < spans {
+                    self.scan.out_edges[i + 1]
+                } else {
+                    self.side(kr)
+                };
+                self.widens(edge, right, top, m);
+                continue;
+            }
             let f = self.form(edge);
             let c = Cell {
                 edge,
@@ -1156,6 +1151,20 @@ impl<'r, 'm> Sweep<'r, 'm> {
         }
     }
 
+    /// The `u` range of the lines `es` from `top` down to their `ends`:
+    /// the window a crossing or a wake-up of the two rescans.
+    fn pair_window(&self, es: [EdgeRef; 2], top: f64, ends: [f64; 2]) -> (f64, f64) {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (e, end) in es.into_iter().zip(ends) {
+            for v in [top, end] {
+                let u = self.u(e, v);
+                lo = lo.min(u);
+                hi = hi.max(u);
+            }
+        }
+        (lo, hi)
+    }
+
     /// Appends a region to the window, merged with the last one when both
     /// show the same surface in the same light.
     fn push_window(&mut self, c: Cell) {
@@ -1223,9 +1232,8 @@ impl<'r, 'm> Sweep<'r, 'm> {
                     bottom = v;
                 }
                 _ => {
-                    for i in 0..self.new_wakes.len() {
-                        self.wakes.push(Reverse(self.new_wakes[i]));
-                    }
+                    self.wakes
+                        .extend(self.new_wakes.iter().map(|&p| Reverse(p)));
                     // The replaced regions that did not go on end here (a
                     // region goes on with its side and where it began).
                     let mut going = std::mem::take(&mut self.going);
@@ -1360,15 +1368,9 @@ impl<'r, 'm> Sweep<'r, 'm> {
                         self.bracket.push(e);
                     }
                 }
-                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-                for e in [p.e, p.side] {
-                    for v in [bottom, band_bottom.min(self.end(e))] {
-                        let u = self.u(e, v);
-                        lo = lo.min(u);
-                        hi = hi.max(u);
-                    }
-                }
-                self.windows.push((lo, hi));
+                let ends = [p.e, p.side].map(|e| band_bottom.min(self.end(e)));
+                let w = self.pair_window([p.e, p.side], bottom, ends);
+                self.windows.push(w);
             }
             // The wake-ups due: the windows of their two sides.
             while let Some(&Reverse(p)) = self.wakes.peek() {
@@ -1381,15 +1383,8 @@ impl<'r, 'm> Sweep<'r, 'm> {
                 if end <= bottom {
                     continue;
                 }
-                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-                for e in [p.e, p.side] {
-                    for v in [bottom, band_bottom.min(end)] {
-                        let u = self.u(e, v);
-                        lo = lo.min(u);
-                        hi = hi.max(u);
-                    }
-                }
-                self.windows.push((lo, hi));
+                let w = self.pair_window([p.e, p.side], bottom, [band_bottom.min(end); 2]);
+                self.windows.push(w);
             }
             // Overlapping windows are one.
             self.windows.sort_by(|a, b| a.0.total_cmp(&b.0));

@@ -551,19 +551,32 @@ pub fn random_forest(seed: u64, side: usize, elevation: f64) -> Model {
     let mid = side as f64 * cell * 0.5;
     let bearing = rng.range(0.0, std::f64::consts::TAU);
     let far = side as f64 * cell * 1.6;
+    let eye = Vec3::new(
+        mid + far * bearing.cos(),
+        mid + far * bearing.sin(),
+        far * 0.8,
+    );
+    on_ground(polyhedra, light, eye, Vec3::new(mid, mid, 0.5), 45.0)
+}
+
+/// A scene of `polyhedra` on a ground of k 0.6, under `light`, seen from
+/// `eye` towards `target` (z up) with a field of view of `fov_deg`.
+fn on_ground(
+    polyhedra: Vec<Polyhedron>,
+    light: Vec3,
+    eye: Vec3,
+    target: Vec3,
+    fov_deg: f64,
+) -> Model {
     Model {
         polyhedra,
         ground: Some(Ground { k: 0.6 }),
         light,
         camera: Camera {
-            eye: Vec3::new(
-                mid + far * bearing.cos(),
-                mid + far * bearing.sin(),
-                far * 0.8,
-            ),
-            target: Vec3::new(mid, mid, 0.5),
+            eye,
+            target,
             up: Vec3::Z,
-            fov_deg: 45.0,
+            fov_deg,
         },
         lines: Vec::new(),
         figures: Vec::new(),
@@ -627,19 +640,9 @@ pub fn random_town(seed: u64) -> Model {
     let b = r.range(0.0, std::f64::consts::TAU);
     let far = n as f64 * r.range(1.3, 2.5);
     let up = r.range(0.15, 1.0);
-    Model {
-        polyhedra,
-        ground: Some(Ground { k: 0.6 }),
-        light: Vec3::new(az.cos() * e.cos(), az.sin() * e.cos(), e.sin()),
-        camera: Camera {
-            eye: Vec3::new(mid + far * b.cos(), mid + far * b.sin(), far * up),
-            target: Vec3::new(mid, mid, 0.5),
-            up: Vec3::Z,
-            fov_deg: 50.0,
-        },
-        lines: Vec::new(),
-        figures: Vec::new(),
-    }
+    let light = Vec3::new(az.cos() * e.cos(), az.sin() * e.cos(), e.sin());
+    let eye = Vec3::new(mid + far * b.cos(), mid + far * b.sin(), far * up);
+    on_ground(polyhedra, light, eye, Vec3::new(mid, mid, 0.5), 50.0)
 }
 
 /// The text of a seeded scene of curved solids (spheres, cylinders and
