@@ -132,30 +132,46 @@ fn broken_pipe(e: &anyhow::Error) -> bool {
 }
 
 /// Has glibc's allocator give freed memory at the top of its heaps back
-/// to the system at once (`M_TRIM_THRESHOLD` 0; glibc's default keeps up
-/// to 128 kB, raised as far as 64 MB by each large block freed, and every
-/// thread has heaps of its own). A large scene's render frees big blocks
-/// as it goes (the light pass's transient lists, the scan's second part
-/// copied after the first in pieces), and the next ones touched fresh
-/// pages while the freed ones were still counted: 40 k thin prisms under
-/// a grazing sun on two threads, peak RSS 289 -> 239 MB; 100 k boxes 330
-/// -> 306 MB; the same CPU time (docs/performance.md, "Memory"). Left as
-/// it is when the user set the threshold (`MALLOC_TRIM_THRESHOLD_`,
+/// to the system at once, but for a pad of [`TOP_PAD`] (`M_TRIM_THRESHOLD`
+/// 0 and `M_TOP_PAD`; glibc's default keeps up to 128 kB, raised as far as
+/// 64 MB by each large block freed, and every thread has heaps of its
+/// own). A large scene's render frees big blocks as it goes (the light
+/// pass's transient lists, the scan's second part copied after the first
+/// in pieces), and the next ones touched fresh pages while the freed ones
+/// were still counted: 40 k thin prisms under a grazing sun on two
+/// threads, peak RSS 289 -> 239 MB; 100 k boxes 330 -> 306 MB
+/// (docs/performance.md, "Memory"). Without the pad, though, every free at
+/// the top gave its pages back and the next block took them again, each
+/// page a fault: the pad cut a tenth to a quarter of the faults and 6-12 %
+/// of the CPU time of the 100 k scale scenes, for 10-30 MB more peak RSS
+/// (docs/performance.md, "Sixteenth session"). Each is left as it is when
+/// the user set it (`MALLOC_TRIM_THRESHOLD_`, `MALLOC_TOP_PAD_`,
 /// `GLIBC_TUNABLES`).
 fn return_freed_memory() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     {
-        let set_by_user = std::env::var_os("MALLOC_TRIM_THRESHOLD_").is_some()
-            || std::env::var("GLIBC_TUNABLES").is_ok_and(|t| t.contains("trim_threshold"));
-        if !set_by_user {
-            // SAFETY: mallopt only sets a parameter of the allocator, before
-            // any thread is started.
-            unsafe {
+        let tunables = std::env::var("GLIBC_TUNABLES").unwrap_or_default();
+        let set_by_user = |var: &str, tunable: &str| {
+            std::env::var_os(var).is_some() || tunables.contains(tunable)
+        };
+        // SAFETY: mallopt only sets a parameter of the allocator, before
+        // any thread is started.
+        unsafe {
+            if !set_by_user("MALLOC_TRIM_THRESHOLD_", "trim_threshold") {
                 libc::mallopt(libc::M_TRIM_THRESHOLD, 0);
+            }
+            if !set_by_user("MALLOC_TOP_PAD_", "top_pad") {
+                libc::mallopt(libc::M_TOP_PAD, TOP_PAD);
             }
         }
     }
 }
+
+/// The free memory glibc keeps at the top of each heap (see
+/// [`return_freed_memory`]): 16 MB keeps 1 M boxes within 1 KB a box of
+/// peak RSS (970 MB; 32 MB took 988 MB).
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+const TOP_PAD: libc::c_int = 16 << 20;
 
 fn main() -> ExitCode {
     return_freed_memory();

@@ -180,6 +180,9 @@ pub struct Renderer<'m> {
     /// Sorted by `vmin`.
     ground_shadows: Vec<ShadowPoly>,
     ground: Option<GroundView>,
+    /// The scratch of scans that ended, for the next ones
+    /// ([`scan::FaceScratch`]).
+    scratch: std::sync::Mutex<Vec<scan::FaceScratch>>,
 }
 
 impl<'m> Renderer<'m> {
@@ -326,6 +329,7 @@ impl<'m> Renderer<'m> {
             shadows: Vec::new(),
             ground_shadows: Vec::with_capacity(n),
             ground: None,
+            scratch: Default::default(),
         };
         for part in parts {
             let (e, f) = (r.edges.len() as u32, r.faces.len() as u32);

@@ -438,6 +438,12 @@ impl<'r, 'm> Scan<'r, 'm> {
         let np = this.polys.len().min(256);
         let nf = this.faces.len().min(1024);
         let ng = this.ground_shadows.len().min(256);
+        let FaceScratch {
+            face_stamp,
+            face_parts,
+            face_crossing,
+            ground_crossing,
+        } = FaceScratch::take(this);
         Scan {
             r: this,
             view_order: Order::default(),
@@ -460,10 +466,10 @@ impl<'r, 'm> Scan<'r, 'm> {
             covered: Vec::new(),
             ground_next: 0,
             ground_range: (f64::INFINITY, f64::INFINITY),
-            face_stamp: vec![u32::MAX; this.faces.len()],
-            face_parts: vec![[0, 0]; this.faces.len()],
-            face_crossing: vec![Crossing::default(); this.faces.len()],
-            ground_crossing: vec![Crossing::default(); this.ground_shadows.len()],
+            face_stamp,
+            face_parts,
+            face_crossing,
+            ground_crossing,
             parts: Vec::with_capacity(64),
             stamp: 0,
             // About 4 spans a line in the fixtures; more grows the vector.
@@ -532,6 +538,59 @@ impl<'r, 'm> Scan<'r, 'm> {
     }
 }
 
+/// A scan's scratch of one entry a front face and a ground shadow,
+/// handed back to the renderer when the scan ends
+/// ([`Renderer::scratch`]) and taken up by its next scan: a large scene's
+/// rows are scanned a batch at a time (`lineprinter::mesh::ROWS_AT_ONCE`),
+/// and 1 M boxes made 30 scans of 11 MB of it each, every one on fresh
+/// pages.
+#[derive(Debug, Default)]
+pub(super) struct FaceScratch {
+    face_stamp: Vec<u32>,
+    face_parts: Vec<[u32; 2]>,
+    face_crossing: Vec<Crossing>,
+    ground_crossing: Vec<Crossing>,
+}
+
+impl FaceScratch {
+    /// A scratch for a scan of `r`: one `r` kept, or new. A kept one's
+    /// stamps are cleared (a new scan numbers its lines from 0 again); its
+    /// crossings are kept, since [`interval_kept`] checks them before it
+    /// reads them (the same bits whatever they are).
+    fn take(r: &Renderer<'_>) -> FaceScratch {
+        let kept = r.scratch.lock().ok().and_then(|mut pool| pool.pop());
+        match kept {
+            Some(mut s)
+                if s.face_stamp.len() == r.faces.len()
+                    && s.ground_crossing.len() == r.ground_shadows.len() =>
+            {
+                s.face_stamp.fill(u32::MAX);
+                s
+            }
+            _ => FaceScratch {
+                face_stamp: vec![u32::MAX; r.faces.len()],
+                face_parts: vec![[0, 0]; r.faces.len()],
+                face_crossing: vec![Crossing::default(); r.faces.len()],
+                ground_crossing: vec![Crossing::default(); r.ground_shadows.len()],
+            },
+        }
+    }
+}
+
+impl Drop for Scan<'_, '_> {
+    fn drop(&mut self) {
+        let s = FaceScratch {
+            face_stamp: std::mem::take(&mut self.face_stamp),
+            face_parts: std::mem::take(&mut self.face_parts),
+            face_crossing: std::mem::take(&mut self.face_crossing),
+            ground_crossing: std::mem::take(&mut self.ground_crossing),
+        };
+        if let Ok(mut pool) = self.r.scratch.lock() {
+            pool.push(s);
+        }
+    }
+}
+
 /// Below this many polyhedra (in the view) a scan stays on one thread
 /// whatever [`Renderer::scan_threads`] is given: starting a thread and a
 /// second scan's scratch costs more than half of a small scene's scan
@@ -591,7 +650,7 @@ impl Renderer<'_> {
                     pieces.push(std::mem::replace(&mut s.out, next));
                 }
             }
-            pieces.push(s.out);
+            pieces.push(std::mem::take(&mut s.out));
             (pieces, ranges)
         };
         let parts: Vec<Part> = if threads <= 1 {
