@@ -6,6 +6,7 @@ use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 
+mod alloc;
 mod chart;
 mod common;
 mod emulate;
@@ -131,6 +132,11 @@ fn broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
+/// The allocator: glibc's, its blocks of 2 MB or more advised for
+/// transparent huge pages (`alloc.rs`).
+#[global_allocator]
+static GLOBAL: alloc::Alloc = alloc::Alloc;
+
 /// Has glibc's allocator give freed memory at the top of its heaps back
 /// to the system at once, but for a pad of [`TOP_PAD`] (`M_TRIM_THRESHOLD`
 /// 0 and `M_TOP_PAD`; glibc's default keeps up to 128 kB, raised as far as
@@ -168,10 +174,10 @@ fn return_freed_memory() {
 }
 
 /// The free memory glibc keeps at the top of each heap (see
-/// [`return_freed_memory`]): 16 MB keeps 1 M boxes within 1 KB a box of
-/// peak RSS (970 MB; 32 MB took 988 MB).
+/// [`return_freed_memory`]): 12 MB keeps 1 M boxes within 1 KB a box of
+/// peak RSS (970 MB; 16 MB took 976 MB, 32 MB 988 MB).
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
-const TOP_PAD: libc::c_int = 16 << 20;
+const TOP_PAD: libc::c_int = 12 << 20;
 
 fn main() -> ExitCode {
     return_freed_memory();

@@ -401,10 +401,18 @@ impl<'m> Renderer<'m> {
                         ..s
                     }));
                 }
-                r.ground_shadows.sort_by(|a, b| a.vmin.total_cmp(&b.vmin));
+                // (Each caster has one ground shadow, and they come in the
+                // casters' order: this is the stable sort by `vmin`, without
+                // its scratch of half the list, 28 MB at 1 M boxes.)
+                r.ground_shadows.sort_unstable_by(|a, b| {
+                    a.vmin.total_cmp(&b.vmin).then(a.caster.cmp(&b.caster))
+                });
             }
         }
-        r.polys.sort_by(|a, b| a.vmin.total_cmp(&b.vmin));
+        // (They come in the order of their index: the stable sort by
+        // `vmin`, without its scratch.)
+        r.polys
+            .sort_unstable_by(|a, b| a.vmin.total_cmp(&b.vmin).then(a.index.cmp(&b.index)));
         // The light pass dropped the covered shadows' edges as it went.
         debug_assert!(!compact || r.every_edge_referenced());
         r
@@ -683,7 +691,8 @@ impl<'m> Renderer<'m> {
             }
             w.found
         };
-        found.sort_by_key(|&(g, s)| (g, s.caster));
+        // (A caster has one shadow a face: the key is unique.)
+        found.sort_unstable_by_key(|&(g, s)| (g, s.caster));
         let mut k = 0;
         for g in 0..self.faces.len() {
             let start = k;
