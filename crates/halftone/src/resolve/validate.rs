@@ -130,12 +130,13 @@ pub fn interpenetrating_pair(polyhedra: &[Polyhedron]) -> Option<(usize, usize)>
     if polyhedra.len() < 2 {
         return None;
     }
-    sweep(polyhedra).err()
+    sweep(polyhedra, false).err()
 }
 
 /// The sweep of [`interpenetrating_pair`]: the first pair found as the
-/// error.
-fn sweep(polyhedra: &[Polyhedron]) -> std::result::Result<(), (usize, usize)> {
+/// error. `sparse`: the buckets in a map whatever their cells (for tests:
+/// the same pair as the dense lists).
+fn sweep(polyhedra: &[Polyhedron], sparse: bool) -> std::result::Result<(), (usize, usize)> {
     let boxes: Vec<[f64; 6]> = polyhedra
         .iter()
         .map(|p| [p.min.x, p.min.y, p.min.z, p.max.x, p.max.y, p.max.z])
@@ -164,7 +165,16 @@ fn sweep(polyhedra: &[Polyhedron]) -> std::result::Result<(), (usize, usize)> {
     };
     let cell_of = |x: f64| (x / cell).floor().clamp(-1e15, 1e15) as i64;
     const WIDE: i64 = 8;
-    let mut buckets: BTreeMap<i64, Vec<Entry>> = BTreeMap::new();
+    // (Only the boxes that go into buckets, not the wide ones.)
+    let cells = boxes
+        .iter()
+        .map(|b| (cell_of(b[a1]), cell_of(b[a1 + 3])))
+        .filter(|&(c0, c1)| c1 - c0 < WIDE);
+    let mut buckets = if sparse {
+        Buckets::Sparse(BTreeMap::new())
+    } else {
+        Buckets::new(cells)
+    };
     let mut wide: Vec<Entry> = Vec::new();
     for &i in &order {
         let b = &boxes[i];
@@ -189,13 +199,13 @@ fn sweep(polyhedra: &[Polyhedron]) -> std::result::Result<(), (usize, usize)> {
         check(&mut wide)?;
         if c1 - c0 < WIDE {
             for c in c0..=c1 {
-                if let Some(list) = buckets.get_mut(&c) {
+                if let Some(list) = buckets.get_mut(c) {
                     check(list)?;
                 }
             }
         } else {
             // A wide box meets every active box: all buckets.
-            for list in buckets.values_mut() {
+            for list in buckets.lists() {
                 check(list)?;
             }
         }
@@ -206,13 +216,64 @@ fn sweep(polyhedra: &[Polyhedron]) -> std::result::Result<(), (usize, usize)> {
         };
         if c1 - c0 < WIDE {
             for c in c0..=c1 {
-                buckets.entry(c).or_default().push(entry);
+                buckets.push(c, entry);
             }
         } else {
             wide.push(entry);
         }
     }
     Ok(())
+}
+
+/// The sweep's buckets of active boxes, by cell along the second axis, in
+/// the cells' order: a list a cell from the lowest to the highest a box
+/// begins or ends in, where those are at most a few lists a box apart
+/// (a grid's rows: 1 M boxes, some 1500 cells); else a map of the cells
+/// used. (The map alone was 200 ms of the sweep's 280 ms at 1 M boxes.)
+enum Buckets {
+    Dense { first: i64, lists: Vec<Vec<Entry>> },
+    Sparse(BTreeMap<i64, Vec<Entry>>),
+}
+
+impl Buckets {
+    /// Buckets for boxes whose cells run over the ranges `cells`.
+    fn new(cells: impl Iterator<Item = (i64, i64)> + Clone) -> Buckets {
+        let n = cells.clone().count();
+        let (lo, hi) = cells.fold((i64::MAX, i64::MIN), |(lo, hi), (c0, c1)| {
+            (lo.min(c0), hi.max(c1))
+        });
+        match hi.checked_sub(lo) {
+            Some(span) if span >= 0 && (span as u64) < 4 * n as u64 + 64 => Buckets::Dense {
+                first: lo,
+                lists: (0..=span).map(|_| Vec::new()).collect(),
+            },
+            _ => Buckets::Sparse(BTreeMap::new()),
+        }
+    }
+
+    /// The list of cell `c`, if a box was put there (or, dense, could be).
+    fn get_mut(&mut self, c: i64) -> Option<&mut Vec<Entry>> {
+        match self {
+            Buckets::Dense { first, lists } => lists.get_mut(usize::try_from(c - *first).ok()?),
+            Buckets::Sparse(map) => map.get_mut(&c),
+        }
+    }
+
+    /// Puts `e` in the list of cell `c`.
+    fn push(&mut self, c: i64, e: Entry) {
+        match self {
+            Buckets::Dense { first, lists } => lists[(c - *first) as usize].push(e),
+            Buckets::Sparse(map) => map.entry(c).or_default().push(e),
+        }
+    }
+
+    /// Every list, in the cells' order.
+    fn lists(&mut self) -> Box<dyn Iterator<Item = &mut Vec<Entry>> + '_> {
+        match self {
+            Buckets::Dense { lists, .. } => Box::new(lists.iter_mut()),
+            Buckets::Sparse(map) => Box::new(map.values_mut()),
+        }
+    }
 }
 
 /// An active box: which, where it ends on the sweep axis (less its
@@ -328,5 +389,125 @@ pub fn deepest_common_point(a: &Polyhedron, b: &Polyhedron) -> f64 {
     match lp::maximize(&[0.0, 0.0, 0.0, 1.0], &rows, &blo, &bhi, 0x5eed) {
         Some(x) => x[3] * s,
         None => f64::NEG_INFINITY,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A seeded generator (splitmix64) of numbers in ranges.
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^ (z >> 31)
+        }
+
+        fn random_range<T: Uniform>(&mut self, r: std::ops::Range<T>) -> T {
+            T::pick(self.next(), r)
+        }
+    }
+
+    trait Uniform: Sized {
+        fn pick(bits: u64, r: std::ops::Range<Self>) -> Self;
+    }
+
+    impl Uniform for f64 {
+        fn pick(bits: u64, r: std::ops::Range<f64>) -> f64 {
+            r.start + (r.end - r.start) * ((bits >> 11) as f64 / (1u64 << 53) as f64)
+        }
+    }
+
+    impl Uniform for usize {
+        fn pick(bits: u64, r: std::ops::Range<usize>) -> usize {
+            r.start + (bits % (r.end - r.start) as u64) as usize
+        }
+    }
+
+    /// An axis-aligned box from `lo` to `hi`.
+    fn cuboid(lo: Vec3, hi: Vec3) -> Polyhedron {
+        let vertices = (0..8)
+            .map(|i| {
+                Vec3::new(
+                    if i & 1 == 0 { lo.x } else { hi.x },
+                    if i & 2 == 0 { lo.y } else { hi.y },
+                    if i & 4 == 0 { lo.z } else { hi.z },
+                )
+            })
+            .collect();
+        let faces = vec![
+            vec![0, 2, 6, 4],
+            vec![1, 5, 7, 3],
+            vec![0, 4, 5, 1],
+            vec![2, 3, 7, 6],
+            vec![0, 1, 3, 2],
+            vec![4, 6, 7, 5],
+        ];
+        Polyhedron::new("b", 0.5, vertices, faces).unwrap()
+    }
+
+    /// The sweep's buckets as dense lists and as a map find the same
+    /// pair, and a pair exactly when some two boxes interpenetrate (all
+    /// pairs tried): on random sets of boxes, from crowded (many pairs
+    /// overlap) to sparse, with a few wide boxes (which go to no bucket)
+    /// and, in some sets, a box far off (the dense lists then too many:
+    /// the map).
+    #[test]
+    fn the_sweeps_buckets_find_what_every_pair_finds() {
+        let mut rng = Rng(11);
+        let mut found = 0;
+        for set in 0..300 {
+            let n = rng.random_range(2..60);
+            let spread = rng.random_range(2.0..40.0);
+            let mut boxes: Vec<Polyhedron> = (0..n)
+                .map(|k| {
+                    let lo = Vec3::new(
+                        rng.random_range(0.0..spread),
+                        rng.random_range(0.0..spread),
+                        rng.random_range(0.0..spread / 4.0),
+                    );
+                    let wide = if k % 17 == 3 { spread } else { 1.0 };
+                    let size = Vec3::new(
+                        rng.random_range(0.2..1.5) * wide,
+                        rng.random_range(0.2..1.5),
+                        rng.random_range(0.2..1.5),
+                    );
+                    cuboid(lo, lo + size)
+                })
+                .collect();
+            if set % 5 == 0 {
+                let far = Vec3::new(1e6, 1e6, 0.0);
+                boxes.push(cuboid(far, far + Vec3::new(1.0, 1.0, 1.0)));
+            }
+            let dense = sweep(&boxes, false);
+            assert_eq!(dense, sweep(&boxes, true), "set {set}");
+            let any = (0..boxes.len()).any(|i| {
+                (0..i).any(|j| {
+                    let tol = tolerance(&boxes[i]).max(tolerance(&boxes[j]));
+                    let (a, b) = (&boxes[i], &boxes[j]);
+                    let overlap = |lo: f64, hi: f64| hi - lo > tol;
+                    overlap(a.min.x.max(b.min.x), a.max.x.min(b.max.x))
+                        && overlap(a.min.y.max(b.min.y), a.max.y.min(b.max.y))
+                        && overlap(a.min.z.max(b.min.z), a.max.z.min(b.max.z))
+                        && interpenetrate(a, b, tol)
+                })
+            });
+            assert_eq!(dense.is_err(), any, "set {set}");
+            if let Err((i, j)) = dense {
+                let tol = tolerance(&boxes[i]).max(tolerance(&boxes[j]));
+                assert!(interpenetrate(&boxes[i], &boxes[j], tol), "set {set}");
+                found += 1;
+            }
+        }
+        // Both kinds of set were tried.
+        assert!(
+            (50..250).contains(&found),
+            "{found} of 300 sets with a pair"
+        );
     }
 }
