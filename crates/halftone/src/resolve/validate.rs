@@ -429,26 +429,18 @@ mod tests {
         }
     }
 
-    /// An axis-aligned box from `lo` to `hi`.
+    /// An axis-aligned box from `lo` to `hi` (the language's `box`).
     fn cuboid(lo: Vec3, hi: Vec3) -> Polyhedron {
-        let vertices = (0..8)
-            .map(|i| {
-                Vec3::new(
-                    if i & 1 == 0 { lo.x } else { hi.x },
-                    if i & 2 == 0 { lo.y } else { hi.y },
-                    if i & 4 == 0 { lo.z } else { hi.z },
-                )
-            })
-            .collect();
-        let faces = vec![
-            vec![0, 2, 6, 4],
-            vec![1, 5, 7, 3],
-            vec![0, 4, 5, 1],
-            vec![2, 3, 7, 6],
-            vec![0, 1, 3, 2],
-            vec![4, 6, 7, 5],
-        ];
-        Polyhedron::new("b", 0.5, vertices, faces).unwrap()
+        let size = hi - lo;
+        let shape = crate::scene::Shape::Box { size };
+        let facets = super::super::primitives::Facets {
+            around: 4,
+            bands: 2,
+        };
+        let m = super::super::primitives::mesh(&shape, facets).unwrap();
+        let at = Vec3::new(lo.x + size.x / 2.0, lo.y + size.y / 2.0, lo.z);
+        let vertices = m.vertices.iter().map(|&p| p + at).collect();
+        Polyhedron::new("b", 0.5, vertices, m.faces).unwrap()
     }
 
     /// The sweep's buckets as dense lists and as a map find the same
