@@ -6,7 +6,8 @@
 #[path = "../../halftone/tests/common/mod.rs"]
 mod common;
 
-use halftone::{Frame, Model, ResolveOptions, View};
+use halftone::{Bands, Frame, Model, ResolveOptions, View};
+use lineprinter::mesh::DarknessMesh;
 use lineprinter::{darkness_mesh_exact, row_borders, tone_mesh_exact, TONE_ROUNDING};
 
 /// Cells whose exact darkness is this close to a tone threshold may print
@@ -22,11 +23,7 @@ const DARKNESS: f64 = 1e-6;
 /// [`DARKNESS`] in every cell, tone equal except next to a threshold.
 /// Returns the number of cells excused as next to a threshold.
 fn compare(model: &Model, frame: Frame, tones: u32, what: &str) -> usize {
-    let view = View::new(&model.camera, frame);
-    let bands = halftone::render_bands(model, &view, &row_borders(frame.height as u32));
-    let reference = halftone::reference::trapezoids(model, &view);
-    let got = darkness_mesh_exact(&bands);
-    let want = darkness_mesh_exact(&reference);
+    let (view, bands, got, want) = with_reference(model, frame);
     // The devices' path: the maximal trapezoids, integrated row by row.
     let direct = lineprinter::darkness_mesh_trapezoids(&halftone::render_trapezoids(model, &view));
     for (i, (g, d)) in got.cells.iter().zip(&direct.cells).enumerate() {
@@ -56,6 +53,16 @@ fn compare(model: &Model, frame: Frame, tones: u32, what: &str) -> usize {
         }
     }
     excused
+}
+
+/// The view, the bands at the frame's row borders, their exact mesh and
+/// the reference's.
+fn with_reference(model: &Model, frame: Frame) -> (View, Bands, DarknessMesh, DarknessMesh) {
+    let view = View::new(&model.camera, frame);
+    let bands = halftone::render_bands(model, &view, &row_borders(frame.height as u32));
+    let got = darkness_mesh_exact(&bands);
+    let want = darkness_mesh_exact(&halftone::reference::trapezoids(model, &view));
+    (view, bands, got, want)
 }
 
 /// The scene `fixtures/{name}.scene`, resolved for the printer's frame
@@ -189,11 +196,7 @@ fn larger_low_sun_forests_match_the_reference_cell_for_cell() {
 #[ignore]
 fn low_sun_campaign_matches_the_reference() {
     let near = |model: &Model, what: &str| {
-        let view = View::new(&model.camera, Frame::PRINTER);
-        let bands =
-            halftone::render_bands(model, &view, &row_borders(Frame::PRINTER.height as u32));
-        let got = darkness_mesh_exact(&bands);
-        let want = darkness_mesh_exact(&halftone::reference::trapezoids(model, &view));
+        let (_, _, got, want) = with_reference(model, Frame::PRINTER);
         for (i, (g, r)) in got.cells.iter().zip(&want.cells).enumerate() {
             assert!(
                 (g - r).abs() <= 2.5e-6,

@@ -237,13 +237,12 @@ enum Buckets {
 
 impl Buckets {
     /// Buckets for boxes whose cells run over the ranges `cells`.
-    fn new(cells: impl Iterator<Item = (i64, i64)> + Clone) -> Buckets {
-        let n = cells.clone().count();
-        let (lo, hi) = cells.fold((i64::MAX, i64::MIN), |(lo, hi), (c0, c1)| {
-            (lo.min(c0), hi.max(c1))
+    fn new(cells: impl Iterator<Item = (i64, i64)>) -> Buckets {
+        let (n, lo, hi) = cells.fold((0u64, i64::MAX, i64::MIN), |(n, lo, hi), (c0, c1)| {
+            (n + 1, lo.min(c0), hi.max(c1))
         });
         match hi.checked_sub(lo) {
-            Some(span) if span >= 0 && (span as u64) < 4 * n as u64 + 64 => Buckets::Dense {
+            Some(span) if span >= 0 && (span as u64) < 4 * n + 64 => Buckets::Dense {
                 first: lo,
                 lists: (0..=span).map(|_| Vec::new()).collect(),
             },
@@ -395,39 +394,8 @@ pub fn deepest_common_point(a: &Polyhedron, b: &Polyhedron) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A seeded generator (splitmix64) of numbers in ranges.
-    struct Rng(u64);
-
-    impl Rng {
-        fn next(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            z ^ (z >> 31)
-        }
-
-        fn random_range<T: Uniform>(&mut self, r: std::ops::Range<T>) -> T {
-            T::pick(self.next(), r)
-        }
-    }
-
-    trait Uniform: Sized {
-        fn pick(bits: u64, r: std::ops::Range<Self>) -> Self;
-    }
-
-    impl Uniform for f64 {
-        fn pick(bits: u64, r: std::ops::Range<f64>) -> f64 {
-            r.start + (r.end - r.start) * ((bits >> 11) as f64 / (1u64 << 53) as f64)
-        }
-    }
-
-    impl Uniform for usize {
-        fn pick(bits: u64, r: std::ops::Range<usize>) -> usize {
-            r.start + (bits % (r.end - r.start) as u64) as usize
-        }
-    }
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
     /// An axis-aligned box from `lo` to `hi` (the language's `box`).
     fn cuboid(lo: Vec3, hi: Vec3) -> Polyhedron {
@@ -451,52 +419,62 @@ mod tests {
     /// the map).
     #[test]
     fn the_sweeps_buckets_find_what_every_pair_finds() {
-        let mut rng = Rng(11);
-        let mut found = 0;
-        for set in 0..300 {
-            let n = rng.random_range(2..60);
-            let spread = rng.random_range(2.0..40.0);
-            let mut boxes: Vec<Polyhedron> = (0..n)
-                .map(|k| {
-                    let lo = Vec3::new(
-                        rng.random_range(0.0..spread),
-                        rng.random_range(0.0..spread),
-                        rng.random_range(0.0..spread / 4.0),
-                    );
-                    let wide = if k % 17 == 3 { spread } else { 1.0 };
-                    let size = Vec3::new(
-                        rng.random_range(0.2..1.5) * wide,
-                        rng.random_range(0.2..1.5),
-                        rng.random_range(0.2..1.5),
-                    );
-                    cuboid(lo, lo + size)
-                })
-                .collect();
-            if set % 5 == 0 {
-                let far = Vec3::new(1e6, 1e6, 0.0);
-                boxes.push(cuboid(far, far + Vec3::new(1.0, 1.0, 1.0)));
-            }
-            let dense = sweep(&boxes, false);
-            assert_eq!(dense, sweep(&boxes, true), "set {set}");
-            let any = (0..boxes.len()).any(|i| {
-                (0..i).any(|j| {
-                    let tol = tolerance(&boxes[i]).max(tolerance(&boxes[j]));
-                    let (a, b) = (&boxes[i], &boxes[j]);
+        let config = Config {
+            cases: 300,
+            failure_persistence: None,
+            ..Config::default()
+        };
+        let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[11; 32]);
+        let mut runner = TestRunner::new_with_rng(config, rng);
+        // Each box: its low corner, its size, and whether it is wide.
+        let sets = (2.0..40.0f64, prop::bool::weighted(0.2)).prop_flat_map(|(spread, far)| {
+            let one = (
+                (0.0..spread, 0.0..spread, 0.0..spread / 4.0),
+                (0.2..1.5f64, 0.2..1.5f64, 0.2..1.5f64),
+                prop::bool::weighted(0.06),
+            );
+            (
+                proptest::collection::vec(one, 2..60),
+                Just(spread),
+                Just(far),
+            )
+        });
+        let found = std::cell::Cell::new(0);
+        runner
+            .run(&sets, |(specs, spread, far)| {
+                let mut boxes: Vec<Polyhedron> = specs
+                    .iter()
+                    .map(|&((x, y, z), (w, d, h), wide)| {
+                        let lo = Vec3::new(x, y, z);
+                        let w = if wide { w * spread } else { w };
+                        cuboid(lo, lo + Vec3::new(w, d, h))
+                    })
+                    .collect();
+                if far {
+                    let at = Vec3::new(1e6, 1e6, 0.0);
+                    boxes.push(cuboid(at, at + Vec3::new(1.0, 1.0, 1.0)));
+                }
+                let dense = sweep(&boxes, false);
+                prop_assert_eq!(dense, sweep(&boxes, true));
+                let meet = |a: &Polyhedron, b: &Polyhedron| {
+                    let tol = tolerance(a).max(tolerance(b));
                     let overlap = |lo: f64, hi: f64| hi - lo > tol;
                     overlap(a.min.x.max(b.min.x), a.max.x.min(b.max.x))
                         && overlap(a.min.y.max(b.min.y), a.max.y.min(b.max.y))
                         && overlap(a.min.z.max(b.min.z), a.max.z.min(b.max.z))
                         && interpenetrate(a, b, tol)
-                })
-            });
-            assert_eq!(dense.is_err(), any, "set {set}");
-            if let Err((i, j)) = dense {
-                let tol = tolerance(&boxes[i]).max(tolerance(&boxes[j]));
-                assert!(interpenetrate(&boxes[i], &boxes[j], tol), "set {set}");
-                found += 1;
-            }
-        }
+                };
+                let any = (0..boxes.len()).any(|i| (0..i).any(|j| meet(&boxes[i], &boxes[j])));
+                prop_assert_eq!(dense.is_err(), any);
+                if let Err((i, j)) = dense {
+                    prop_assert!(meet(&boxes[i], &boxes[j]));
+                    found.set(found.get() + 1);
+                }
+                Ok(())
+            })
+            .unwrap();
         // Both kinds of set were tried.
+        let found = found.get();
         assert!(
             (50..250).contains(&found),
             "{found} of 300 sets with a pair"
