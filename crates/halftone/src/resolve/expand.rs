@@ -312,7 +312,7 @@ impl<'a> Expander<'a> {
         let k = self.default_k;
         let d = self.default_detail;
         for obj in &self.scene.objects {
-            let ctx = Ctx {
+            let mut ctx = Ctx {
                 prefix: String::new(),
                 label: None,
                 outer: Affine::IDENTITY,
@@ -322,18 +322,26 @@ impl<'a> Expander<'a> {
                 over_detail: None,
                 site: None,
             };
-            self.expand(obj, &ctx, &mut out)?;
+            self.expand(obj, &mut ctx, &mut out)?;
         }
         Ok(out)
     }
 
-    fn expand(&mut self, obj: &'a Object, ctx: &Ctx<'a>, out: &mut Vec<Leaf<'a>>) -> Result<()> {
+    /// (`ctx` by `&mut`: its label is taken, not copied; a grid's million
+    /// copies each pass one.)
+    fn expand(
+        &mut self,
+        obj: &'a Object,
+        ctx: &mut Ctx<'a>,
+        out: &mut Vec<Leaf<'a>>,
+    ) -> Result<()> {
         let detail = ctx.over_detail.or(obj.detail).unwrap_or(ctx.detail);
         if self.count(obj, ctx.detail, ctx.over_detail)?.0 == 0 {
             return Ok(());
         }
         let k = ctx.over_k.or(obj.k).unwrap_or(ctx.k);
-        let own = ctx.label.clone().unwrap_or_else(|| label(obj));
+        let overridden = ctx.label.is_some();
+        let own = ctx.label.take().unwrap_or_else(|| label(obj));
         let own_t = Affine::from_transforms(&obj.transforms)
             .map_err(|m| err(ErrorKind::BadNumber, obj, &own, m))?;
         let world = own_t.then(&ctx.outer);
@@ -351,7 +359,7 @@ impl<'a> Expander<'a> {
             Shape::Group { children } => {
                 let prefix = format!("{}{own}/", ctx.prefix);
                 for ch in children {
-                    self.expand(ch, &inner(prefix.clone(), None, world), out)?;
+                    self.expand(ch, &mut inner(prefix.clone(), None, world), out)?;
                 }
             }
             Shape::Use { name } => {
@@ -363,15 +371,15 @@ impl<'a> Expander<'a> {
                 c.over_k = ctx.over_k.or(obj.k);
                 c.over_detail = ctx.over_detail.or(obj.detail);
                 c.site = ctx.site.or(Some(&obj.at));
-                self.expand(body, &c, out)?;
+                self.expand(body, &mut c, out)?;
             }
             Shape::Repeat { count, step, body } => {
-                let base = repeat_label(obj, ctx, body);
+                let base = repeat_label(obj, overridden.then_some(&own), body);
                 for i in 0..*count {
                     let shift = Affine::translate(*step * i as f64).then(&world);
                     self.expand(
                         body,
-                        &inner(ctx.prefix.clone(), Some(format!("{base}[{i}]")), shift),
+                        &mut inner(ctx.prefix.clone(), Some(format!("{base}[{i}]")), shift),
                         out,
                     )?;
                 }
@@ -381,7 +389,7 @@ impl<'a> Expander<'a> {
                 steps,
                 body,
             } => {
-                let base = repeat_label(obj, ctx, body);
+                let base = repeat_label(obj, overridden.then_some(&own), body);
                 let total: u64 = counts.iter().product();
                 let mut idx = vec![0u64; counts.len()];
                 for _ in 0..total {
@@ -397,7 +405,7 @@ impl<'a> Expander<'a> {
                         push_decimal(&mut l, i);
                     }
                     l.push(']');
-                    self.expand(body, &inner(ctx.prefix.clone(), Some(l), shift), out)?;
+                    self.expand(body, &mut inner(ctx.prefix.clone(), Some(l), shift), out)?;
                     // Odometer, last axis fastest.
                     for a in (0..idx.len()).rev() {
                         idx[a] += 1;
@@ -445,11 +453,10 @@ pub(crate) fn push_decimal(s: &mut String, mut i: u64) {
     }
 }
 
-/// A repeat's or grid's label: its own name or label override, else its
-/// body's label.
-fn repeat_label(obj: &Object, ctx: &Ctx<'_>, body: &Object) -> String {
-    ctx.label
-        .clone()
+/// A repeat's or grid's label: its label override (`over`), else its own
+/// name, else its body's label.
+fn repeat_label(obj: &Object, over: Option<&String>, body: &Object) -> String {
+    over.cloned()
         .or_else(|| obj.name.clone())
         .unwrap_or_else(|| copy_label(body))
 }

@@ -474,47 +474,96 @@ fn leaf_facets(
     }
 }
 
-/// From this many leaves the polyhedra are built on the machine's cores,
-/// each thread a contiguous run of the leaves: the same polyhedra, in the
-/// same order, and the same first error as on one thread.
+/// From this many leaves the polyhedra are built on the machine's cores:
+/// the same polyhedra, in the same order, and the same first error as on
+/// one thread.
 pub const PARALLEL_BUILD_MIN_LEAVES: usize = 20_000;
+
+/// Leaves a thread takes at a time when the polyhedra are built on
+/// several threads: small enough that the threads finish together (a
+/// static half each left one thread working alone for a third of the
+/// build of 1 M boxes: one core of this VM is often slower than the
+/// other), large enough that taking a chunk costs nothing.
+const BUILD_CHUNK: usize = 4096;
 
 /// The leaves' polyhedra, in order; the first leaf's error in order if
 /// any fails. On `threads` threads (the resolver gives as many as the
 /// machine has cores, at most 8, from [`PARALLEL_BUILD_MIN_LEAVES`]
-/// leaves), each building a contiguous run of the leaves into its part of
-/// the list with its own templates: every polyhedron is built from its
-/// own leaf alone (a template is the primitive's canonical mesh, whichever
-/// leaf builds it), so the list is the serial one, and the error the one
-/// the serial loop meets first (the runs' errors taken in order). `umbra check` of 1 M
-/// boxes: 2.43 -> 2.20 s wall (the expansion and the interpenetration test
-/// stay serial).
+/// leaves), each taking the next [`BUILD_CHUNK`] leaves while any are
+/// left, with its own templates, and writing their polyhedra into their
+/// places in the list: every polyhedron is built from its own leaf alone
+/// (a template is the primitive's canonical mesh, whichever leaf builds
+/// it), so the list is the serial one. A chunk stops at its first error,
+/// and chunks after the first failed one are skipped: every chunk before
+/// it is built, so the error of the lowest failed chunk is the one the
+/// serial loop meets first. `umbra check` of 1 M boxes: 2.43 -> 2.20 s
+/// wall with a static run a thread (the expansion and the
+/// interpenetration test stay serial).
 fn build_polyhedra(leaves: &[Leaf], facets: &[Facets], threads: usize) -> Result<Vec<Polyhedron>> {
-    let run =
-        |range: std::ops::Range<usize>, mut out: Vec<Polyhedron>| -> Result<Vec<Polyhedron>> {
-            let mut templates = Templates::default();
-            for (leaf, &f) in leaves[range.clone()].iter().zip(&facets[range]) {
-                out.push(build(leaf, f, &mut templates)?);
-            }
-            Ok(out)
-        };
-    // The first run into the whole list, the others into their own
-    // (appended in order: each is moved, not rebuilt).
-    let mut parts = crate::render::in_runs(
-        leaves.len(),
-        threads,
-        |range| run(range, Vec::with_capacity(leaves.len())),
-        |range| {
-            let n = range.len();
-            run(range, Vec::with_capacity(n))
-        },
-    )
-    .into_iter();
-    let mut polyhedra = parts.next().unwrap_or_else(|| Ok(Vec::new()))?;
-    for part in parts {
-        polyhedra.extend(part?);
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let n = leaves.len();
+    let threads = threads.clamp(1, n.div_ceil(BUILD_CHUNK).max(1));
+    if threads == 1 {
+        let mut templates = Templates::default();
+        let mut out = Vec::with_capacity(n);
+        for (leaf, &f) in leaves.iter().zip(facets) {
+            out.push(build(leaf, f, &mut templates)?);
+        }
+        return Ok(out);
     }
-    Ok(polyhedra)
+    // A slot a leaf (an `Option` of a polyhedron is no bigger than one:
+    // its boxes are never null), filled in place, then unwrapped in place.
+    let mut slots: Vec<Option<Polyhedron>> = Vec::new();
+    slots.resize_with(n, || None);
+    let first_bad = AtomicUsize::new(usize::MAX);
+    let chunks = std::sync::Mutex::new(slots.chunks_mut(BUILD_CHUNK).enumerate());
+    let work = || {
+        let mut templates = Templates::default();
+        let mut errors: Vec<(usize, Error)> = Vec::new();
+        loop {
+            let next = chunks
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .next();
+            let Some((c, chunk)) = next else {
+                return errors;
+            };
+            if c > first_bad.load(Ordering::Relaxed) {
+                continue;
+            }
+            let start = c * BUILD_CHUNK;
+            let range = start..start + chunk.len();
+            for ((slot, leaf), &f) in chunk
+                .iter_mut()
+                .zip(&leaves[range.clone()])
+                .zip(&facets[range])
+            {
+                match build(leaf, f, &mut templates) {
+                    Ok(p) => *slot = Some(p),
+                    Err(e) => {
+                        first_bad.fetch_min(c, Ordering::Relaxed);
+                        errors.push((c, e));
+                        break;
+                    }
+                }
+            }
+        }
+    };
+    let errors = std::thread::scope(|scope| {
+        let handles: Vec<_> = (1..threads).map(|_| scope.spawn(work)).collect();
+        let mut errors = work();
+        for h in handles {
+            errors.extend(crate::render::joined(h));
+        }
+        errors
+    });
+    if let Some((_, e)) = errors.into_iter().min_by_key(|&(c, _)| c) {
+        return Err(e);
+    }
+    // Every slot is filled. Collected in place, into the same allocation
+    // (`flatten` is not collected so: it would copy the list).
+    #[allow(clippy::filter_map_identity)]
+    Ok(slots.into_iter().filter_map(|p| p).collect())
 }
 
 /// The primitives built so far, by object statement and facets: the mesh
