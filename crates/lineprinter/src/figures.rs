@@ -44,10 +44,10 @@ pub fn figure_cells(
     columns: u32,
     lines: u32,
 ) -> Vec<(u32, u32)> {
-    let mut cells = Vec::new();
+    let (mut cells, mut ts) = (Vec::new(), Vec::new());
     for piece in halftone::visible_figures(model, view, map) {
         for w in piece.points.windows(2) {
-            segment_cells(w[0], w[1], columns, lines, &mut cells);
+            segment_cells(w[0], w[1], columns, lines, &mut ts, &mut cells);
         }
     }
     cells.sort_unstable_by_key(|&(c, r)| (r, c));
@@ -58,8 +58,17 @@ pub fn figure_cells(
 /// Pushes the cells of the mesh whose interior the segment `p q` (frame
 /// coordinates, one unit a cell) passes through: the segment is cut where
 /// it crosses a cell border, and each piece's midpoint names its cell.
-fn segment_cells(p: Point2, q: Point2, columns: u32, lines: u32, out: &mut Vec<(u32, u32)>) {
-    let mut ts = vec![0.0, 1.0];
+/// `ts` is scratch (one buffer for all of a scene's segments).
+fn segment_cells(
+    p: Point2,
+    q: Point2,
+    columns: u32,
+    lines: u32,
+    ts: &mut Vec<f64>,
+    out: &mut Vec<(u32, u32)>,
+) {
+    ts.clear();
+    ts.extend([0.0, 1.0]);
     let mut crossings = |a: f64, b: f64, limit: u32| {
         let (lo, hi) = (a.min(b), a.max(b));
         if hi - lo <= 0.0 {
@@ -141,6 +150,7 @@ mod tests {
             Point2::new(q.0, q.1),
             10,
             5,
+            &mut Vec::new(),
             &mut out,
         );
         out
