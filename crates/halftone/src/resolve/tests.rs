@@ -1782,8 +1782,9 @@ fn polyhedra_built_on_threads_are_the_serial_ones() {
     }
     assert!(run(&parse(&text)).unwrap().polyhedra == serial, "resolve");
     // Copies past the coordinate limit from index `first` on: in the
-    // last run, or in the first (and so in every later one too).
-    for first in [n - 5, n / 4] {
+    // last chunk, in the second, or in the first (and so in every later
+    // one too).
+    for first in [n - 5, n / 4, 100] {
         let step = super::MAX_COORDINATE / first as f64;
         let text =
             format!("grid {{ count {n} 1  step {step} 0 0  step 0 1.5 0  box {{ size 1 1 1 }} }}");
