@@ -480,10 +480,13 @@ fn leaf_facets(
 pub const PARALLEL_BUILD_MIN_LEAVES: usize = 20_000;
 
 /// Leaves a thread takes at a time when the polyhedra are built on
-/// several threads: small enough that the threads finish together (a
-/// static half each left one thread working alone for a third of the
-/// build of 1 M boxes: one core of this VM is often slower than the
-/// other), large enough that taking a chunk costs nothing.
+/// several threads: small enough that the threads finish together, large
+/// enough that taking a chunk costs nothing. With a static half each, the
+/// spawned thread of 1 M boxes worked alone for the last 0.4 s: glibc
+/// grows a thread's heap by one page a call past its first 12 MB (41 k
+/// `mprotect` calls for a copy's small blocks), while the main thread's
+/// heap grows by `brk` with its pad; and a core of a shared VM may be
+/// slower than the other (docs/performance.md, "Seventeenth session").
 const BUILD_CHUNK: usize = 4096;
 
 /// The leaves' polyhedra, in order; the first leaf's error in order if
