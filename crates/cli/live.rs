@@ -587,7 +587,7 @@ pub fn controls_json(resolved: &Resolved) -> serde_json::Value {
         "tones": { "plot": PLOT_TONES, "print": PRINT_TONES },
         "dpi": DEFAULT_DPI,
         "ground": m.ground.map(|g| g.k),
-        "objects": m.polyhedra.iter().map(|p| serde_json::json!({"name": p.name, "k": p.k})).collect::<Vec<_>>(),
+        "objects": m.polyhedra.iter().map(|p| serde_json::json!({"name": &*p.name, "k": p.k})).collect::<Vec<_>>(),
     })
 }
 

@@ -97,7 +97,7 @@ fn json(model: &halftone::Model, frame: Frame, tones: u32) -> Result<String> {
         .iter()
         .map(|p| {
             json!({
-                "name": p.name,
+                "name": &*p.name,
                 "k": p.k,
                 "vertices": p.vertices.iter().map(|&v| v3(v)).collect::<Vec<_>>(),
                 "faces": p.faces.iter().map(|f| f.vertices.to_vec()).collect::<Vec<_>>(),

@@ -51,9 +51,12 @@ pub struct Edge {
 /// A convex polyhedron, validated (see the module docs).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Polyhedron {
-    /// Boxed slices rather than vectors here: 8 bytes each fewer a
-    /// polyhedron, and a scene may have millions.
-    pub name: Box<str>,
+    /// Shared with the scene's expansion (`Arc`: a grid's million copies
+    /// each name their polyhedron without a string of their own, built on
+    /// the resolver's worker threads). Boxed slices rather than vectors
+    /// below: 8 bytes each fewer a polyhedron, and a scene may have
+    /// millions.
+    pub name: Arc<str>,
     /// Reflection coefficient k of eq. (5), in [0, 1].
     pub k: f64,
     pub vertices: Box<[Vec3]>,
@@ -123,7 +126,7 @@ impl Polyhedron {
     /// gets every check.
     pub fn like(
         template: &Polyhedron,
-        name: &str,
+        name: &Arc<str>,
         k: f64,
         vertices: Vec<Vec3>,
         faces: &[Vec<u32>],
@@ -140,7 +143,7 @@ impl Polyhedron {
             return s.closed(name);
         }
         Ok(Polyhedron {
-            name: name.into(),
+            name: name.clone(),
             k: s.k,
             vertices: s.vertices.into(),
             faces: template.faces.clone(),

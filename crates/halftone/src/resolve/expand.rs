@@ -36,6 +36,7 @@ use crate::error::{Error, ErrorKind, Num, Result};
 use crate::geom::Vec3;
 use crate::scene::{Detail, Location, Object, Scene, Shape, DEFAULT_K};
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use super::detail::{AUTO_AROUND_MIN, AUTO_BANDS_MIN};
 use super::primitives::{self, Facets};
@@ -51,7 +52,8 @@ pub const MAX_POLYHEDRON_VERTICES: u64 = 100_000;
 /// One primitive of the expanded scene.
 #[derive(Clone, Debug)]
 pub struct Leaf<'a> {
-    pub name: String,
+    /// Shared with the leaf's polyhedron ([`crate::model::Polyhedron::name`]).
+    pub name: Arc<str>,
     pub object: &'a Object,
     pub k: f64,
     pub detail: Detail,
@@ -341,11 +343,11 @@ impl<'a> Expander<'a> {
         }
         let k = ctx.over_k.or(obj.k).unwrap_or(ctx.k);
         let overridden = ctx.label.is_some();
-        let own = ctx.label.take().unwrap_or_else(|| label(obj));
+        let own: Arc<str> = ctx.label.take().unwrap_or_else(|| label(obj).into());
         let own_t = Affine::from_transforms(&obj.transforms)
             .map_err(|m| err(ErrorKind::BadNumber, obj, &own, m))?;
         let world = own_t.then(&ctx.outer);
-        let inner = |prefix: String, label: Option<String>, outer: Affine| Ctx {
+        let inner = |prefix: String, label: Option<Arc<str>>, outer: Affine| Ctx {
             prefix,
             label,
             outer,
@@ -379,7 +381,11 @@ impl<'a> Expander<'a> {
                     let shift = Affine::translate(*step * i as f64).then(&world);
                     self.expand(
                         body,
-                        &mut inner(ctx.prefix.clone(), Some(format!("{base}[{i}]")), shift),
+                        &mut inner(
+                            ctx.prefix.clone(),
+                            Some(format!("{base}[{i}]").into()),
+                            shift,
+                        ),
                         out,
                     )?;
                 }
@@ -392,20 +398,24 @@ impl<'a> Expander<'a> {
                 let base = repeat_label(obj, overridden.then_some(&own), body);
                 let total: u64 = counts.iter().product();
                 let mut idx = vec![0u64; counts.len()];
+                // One buffer for every copy's label (each then one shared
+                // string, which its leaf and polyhedron keep).
+                let mut l = String::with_capacity(base.len() + 4 * idx.len() + 2);
                 for _ in 0..total {
                     let offset = idx
                         .iter()
                         .zip(steps)
                         .fold(Vec3::ZERO, |a, (&i, &s)| a + s * i as f64);
                     let shift = Affine::translate(offset).then(&world);
-                    let mut l = String::with_capacity(base.len() + 4 * idx.len() + 2);
+                    l.clear();
                     l.push_str(&base);
                     for (a, &i) in idx.iter().enumerate() {
                         l.push(if a == 0 { '[' } else { ',' });
                         push_decimal(&mut l, i);
                     }
                     l.push(']');
-                    self.expand(body, &mut inner(ctx.prefix.clone(), Some(l), shift), out)?;
+                    let label = Some(Arc::from(l.as_str()));
+                    self.expand(body, &mut inner(ctx.prefix.clone(), label, shift), out)?;
                     // Odometer, last axis fastest.
                     for a in (0..idx.len()).rev() {
                         idx[a] += 1;
@@ -422,7 +432,7 @@ impl<'a> Expander<'a> {
                 name: if ctx.prefix.is_empty() {
                     own
                 } else {
-                    format!("{}{own}", ctx.prefix)
+                    format!("{}{own}", ctx.prefix).into()
                 },
                 object: obj,
                 k,
@@ -455,8 +465,8 @@ pub(crate) fn push_decimal(s: &mut String, mut i: u64) {
 
 /// A repeat's or grid's label: its label override (`over`), else its own
 /// name, else its body's label.
-fn repeat_label(obj: &Object, over: Option<&String>, body: &Object) -> String {
-    over.cloned()
+fn repeat_label(obj: &Object, over: Option<&Arc<str>>, body: &Object) -> String {
+    over.map(|s| s.to_string())
         .or_else(|| obj.name.clone())
         .unwrap_or_else(|| copy_label(body))
 }
@@ -472,7 +482,7 @@ fn copy_label(obj: &Object) -> String {
 
 struct Ctx<'a> {
     prefix: String,
-    label: Option<String>,
+    label: Option<Arc<str>>,
     outer: Affine,
     k: f64,
     detail: Detail,

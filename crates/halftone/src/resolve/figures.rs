@@ -229,7 +229,7 @@ pub fn check_limit(leaves: &[Leaf<'_>]) -> Result<()> {
                         "the scene's figures expand to more than {MAX_FIGURE_POINTS} points (reached at this figure, with every copy counted)"
                     ),
                 )
-                .object(&leaf.name)
+                .object(&*leaf.name)
                 .at(f.at.clone()));
             }
         }
@@ -588,7 +588,7 @@ pub fn leaf_figures(
         Shape::Hull { .. } => {
             let inv = leaf.transform.inverse().ok_or_else(|| {
                 Error::new(ErrorKind::BadNumber, "its transform cannot be undone")
-                    .object(&leaf.name)
+                    .object(&*leaf.name)
                     .at(obj.at.clone())
             })?;
             polyhedron.vertices.iter().map(|&p| inv.apply(p)).collect()
@@ -602,7 +602,7 @@ pub fn leaf_figures(
             ErrorKind::BadPolyhedron,
             "its faces could not be matched with its mesh",
         )
-        .object(&leaf.name)
+        .object(&*leaf.name)
         .at(obj.at.clone()));
     }
     let centre = local.iter().fold(Vec3::ZERO, |a, &p| a + p) / local.len().max(1) as f64;
@@ -616,7 +616,7 @@ pub fn leaf_figures(
     for spec in &obj.figures {
         let bad = |m: String| {
             Error::new(ErrorKind::BadFace, m)
-                .object(&leaf.name)
+                .object(&*leaf.name)
                 .at(spec.face_at.clone())
         };
         let face = match face_choice(&obj.shape, &spec.face).map_err(bad)? {
@@ -722,7 +722,9 @@ fn cut_warning(
             Num(c.length)
         )
     };
-    Warning::new(message).object(&leaf.name).at(path.at.clone())
+    Warning::new(message)
+        .object(&*leaf.name)
+        .at(path.at.clone())
 }
 
 #[cfg(test)]

@@ -426,7 +426,7 @@ fn all_facets(
                 ErrorKind::TooLarge,
                 format!("the scene expands to more than {MAX_VERTICES} vertices at the chosen detail (reached at this object)"),
             )
-            .object(&leaf.name)
+            .object(&*leaf.name)
             .at(leaf.object.at.clone()));
         }
         facets.push(f);
@@ -595,7 +595,7 @@ type Templates = std::collections::HashMap<
 fn build(leaf: &Leaf, facets: Facets, templates: &mut Templates) -> Result<Polyhedron> {
     let obj = leaf.object;
     let fail =
-        |kind: ErrorKind, m: String| Error::new(kind, m).object(&leaf.name).at(obj.at.clone());
+        |kind: ErrorKind, m: String| Error::new(kind, m).object(&*leaf.name).at(obj.at.clone());
     let place = |pts: &[Vec3]| -> Result<Vec<Vec3>> {
         let out: Vec<Vec3> = pts.iter().map(|&p| leaf.transform.apply(p)).collect();
         if let Some(i) = out
@@ -653,7 +653,7 @@ fn build(leaf: &Leaf, facets: Facets, templates: &mut Templates) -> Result<Polyh
     };
     let polyhedron = built.map_err(|e| {
         let e = if e.object.is_none() {
-            e.object(&leaf.name)
+            e.object(&*leaf.name)
         } else {
             e
         };
