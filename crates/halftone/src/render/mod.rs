@@ -404,15 +404,16 @@ impl<'m> Renderer<'m> {
                 // (Each caster has one ground shadow, and they come in the
                 // casters' order: this is the stable sort by `vmin`, without
                 // its scratch of half the list, 28 MB at 1 M boxes.)
-                r.ground_shadows.sort_unstable_by(|a, b| {
+                sort_unique(&mut r.ground_shadows, view_threads, &|a, b| {
                     a.vmin.total_cmp(&b.vmin).then(a.caster.cmp(&b.caster))
                 });
             }
         }
         // (They come in the order of their index: the stable sort by
         // `vmin`, without its scratch.)
-        r.polys
-            .sort_unstable_by(|a, b| a.vmin.total_cmp(&b.vmin).then(a.index.cmp(&b.index)));
+        sort_unique(&mut r.polys, view_threads, &|a, b| {
+            a.vmin.total_cmp(&b.vmin).then(a.index.cmp(&b.index))
+        });
         // The light pass dropped the covered shadows' edges as it went.
         debug_assert!(!compact || r.every_edge_referenced());
         r
@@ -520,7 +521,9 @@ impl<'m> Renderer<'m> {
                 .zip(0..polys.len() as u32)
                 .map(|(b, i)| (b.d[0], i))
                 .collect();
-            keyed.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+            sort_unique(&mut keyed, box_threads, &|x, y| {
+                x.0.total_cmp(&y.0).then(x.1.cmp(&y.1))
+            });
             keyed.into_iter().map(|(_, i)| i).collect::<Vec<u32>>()
         });
         // The pairs, receiver by receiver: on up to `threads` threads for
@@ -692,7 +695,9 @@ impl<'m> Renderer<'m> {
             w.found
         };
         // (A caster has one shadow a face: the key is unique.)
-        found.sort_unstable_by_key(|&(g, s)| (g, s.caster));
+        sort_unique(&mut found, box_threads, &|a, b| {
+            (a.0, a.1.caster).cmp(&(b.0, b.1.caster))
+        });
         let mut k = 0;
         for g in 0..self.faces.len() {
             let start = k;
@@ -703,6 +708,37 @@ impl<'m> Renderer<'m> {
         }
         self.shadows = found.into_iter().map(|(_, s)| s).collect();
     }
+}
+
+/// From this many elements [`sort_unique`] sorts on more than one thread.
+pub const PARALLEL_SORT_MIN: usize = 1 << 16;
+
+/// Sorts `v` by `cmp`, a total order under which no two of its elements
+/// are equal, so that there is one sorted order whoever sorts: from
+/// [`PARALLEL_SORT_MIN`] elements on up to `threads` threads, the list
+/// split at its median (`select_nth_unstable_by`: all before it less,
+/// all after it greater) and each half sorted on its own thread. The
+/// renderer's big lists are sorted so (a million boxes' light boxes,
+/// ground shadows, polyhedra by `vmin` and shadows by face: each sort
+/// 60-120 ms on one core of this VM), each by a key made unique by an
+/// index.
+pub(crate) fn sort_unique<T: Send, F>(v: &mut [T], threads: usize, cmp: &F)
+where
+    F: Fn(&T, &T) -> std::cmp::Ordering + Sync,
+{
+    if threads < 2 || v.len() < PARALLEL_SORT_MIN {
+        v.sort_unstable_by(cmp);
+        return;
+    }
+    let mid = v.len() / 2;
+    v.select_nth_unstable_by(mid, cmp);
+    let (a, b) = v.split_at_mut(mid);
+    let (ta, tb) = (threads / 2, threads - threads / 2);
+    std::thread::scope(|scope| {
+        let h = scope.spawn(move || sort_unique(b, tb, cmp));
+        sort_unique(a, ta, cmp);
+        joined(h);
+    });
 }
 
 /// A scoped thread's result, its panic passed on as it was.
@@ -1852,4 +1888,43 @@ fn ground_line(view: &View) -> Line2 {
     let b = -view.up.z * f.unit_height_mm / focal_mm;
     let c = view.forward.z - a * f.width / 2.0 - b * f.height / 2.0;
     Line2 { a, b, c }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{sort_unique, PARALLEL_SORT_MIN};
+
+    /// The list sorted on threads is the list sorted on one, at sizes
+    /// below, at and above the threshold, for several thread counts, with
+    /// many equal primary keys (made unique by an index, as the
+    /// renderer's are).
+    #[test]
+    fn sorted_on_threads_is_sorted_on_one() {
+        let mut x: u64 = 0x2545_F491_4F6C_DD1D;
+        let cmp = |a: &(f64, u32), b: &(f64, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+        for n in [
+            0,
+            1,
+            PARALLEL_SORT_MIN - 1,
+            PARALLEL_SORT_MIN,
+            3 * PARALLEL_SORT_MIN + 7,
+        ] {
+            let v: Vec<(f64, u32)> = (0..n as u32)
+                .map(|i| {
+                    x ^= x << 13;
+                    x ^= x >> 7;
+                    x ^= x << 17;
+                    // Few distinct values: many ties on the first key.
+                    ((x % 1000) as f64 * 0.25 - 100.0, i)
+                })
+                .collect();
+            let mut want = v.clone();
+            want.sort_unstable_by(cmp);
+            for threads in [1, 2, 3, 7] {
+                let mut got = v.clone();
+                sort_unique(&mut got, threads, &cmp);
+                assert!(got == want, "{n} elements, {threads} threads");
+            }
+        }
+    }
 }
