@@ -711,7 +711,7 @@ impl<'m> Renderer<'m> {
 }
 
 /// From this many elements [`sort_unique`] sorts on more than one thread.
-pub const PARALLEL_SORT_MIN: usize = 1 << 16;
+pub(crate) const PARALLEL_SORT_MIN: usize = 1 << 16;
 
 /// Sorts `v` by `cmp`, a total order under which no two of its elements
 /// are equal, so that there is one sorted order whoever sorts: from
