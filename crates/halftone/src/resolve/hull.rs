@@ -357,7 +357,6 @@ mod tests {
     use super::*;
     use crate::model::Polyhedron;
     use proptest::prelude::*;
-    use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
     fn cube_corners() -> Vec<Vec3> {
         let mut v = Vec::new();
@@ -444,13 +443,7 @@ mod tests {
     /// subset of them, and it is a valid convex polyhedron.
     #[test]
     fn random_points_hull() {
-        let config = Config {
-            cases: 64,
-            failure_persistence: None,
-            ..Config::default()
-        };
-        let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[11; 32]);
-        let mut runner = TestRunner::new_with_rng(config, rng);
+        let mut runner = crate::resolve::seeded_runner(64, 11);
         // Small integer grids make many coplanar and collinear cases.
         let coord = prop_oneof![(-3i32..=3).prop_map(|x| x as f64), -3.0..3.0f64];
         let pt = (coord.clone(), coord.clone(), coord).prop_map(|(x, y, z)| Vec3::new(x, y, z));

@@ -569,6 +569,23 @@ fn build_polyhedra(leaves: &[Leaf], facets: &[Facets], threads: usize) -> Result
     Ok(slots.into_iter().filter_map(|p| p).collect())
 }
 
+/// The resolver's property tests' runner: `cases` cases from the fixed
+/// seed `[seed; 32]` (ChaCha), no failure files, so that every run tries
+/// the same cases.
+#[cfg(test)]
+pub(crate) fn seeded_runner(cases: u32, seed: u8) -> proptest::test_runner::TestRunner {
+    use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+    let config = Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    TestRunner::new_with_rng(
+        config,
+        TestRng::from_seed(RngAlgorithm::ChaCha, &[seed; 32]),
+    )
+}
+
 /// The primitives built so far, by object statement and facets: the mesh
 /// in the primitive's own frame, and the polyhedron checked there (`None`
 /// if it did not pass: each copy is then checked whole, for its error).

@@ -8,7 +8,6 @@ use crate::scene::{
     Transform,
 };
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use std::time::Instant;
 
 fn v(x: f64, y: f64, z: f64) -> Vec3 {
@@ -1097,13 +1096,7 @@ fn arb_transforms() -> impl Strategy<Value = Vec<Transform>> {
 /// convex.
 #[test]
 fn random_primitives_are_valid_convex_polyhedra() {
-    let config = Config {
-        cases: 200,
-        failure_persistence: None,
-        ..Config::default()
-    };
-    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[3; 32]);
-    let mut runner = TestRunner::new_with_rng(config, rng);
+    let mut runner = crate::resolve::seeded_runner(200, 3);
     let detail = prop_oneof![
         Just(None),
         (3u32..20, proptest::option::of(2u32..12)).prop_map(|(a, b)| Some(Detail::Fixed {
@@ -1165,13 +1158,7 @@ fn random_primitives_are_valid_convex_polyhedra() {
 /// agrees with the exact answer for axis-aligned boxes.
 #[test]
 fn random_box_pairs_agree_with_the_exact_answer() {
-    let config = Config {
-        cases: 300,
-        failure_persistence: None,
-        ..Config::default()
-    };
-    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[5; 32]);
-    let mut runner = TestRunner::new_with_rng(config, rng);
+    let mut runner = crate::resolve::seeded_runner(300, 5);
     // Half-integer offsets make exact touching common.
     let off = prop_oneof![(-4i32..=4).prop_map(|x| x as f64 / 2.0), -2.0..2.0f64];
     let z = prop_oneof![(0i32..=4).prop_map(|x| x as f64 / 2.0), 0.0..2.0f64];

@@ -218,7 +218,6 @@ impl Affine {
 mod tests {
     use super::*;
     use proptest::prelude::*;
-    use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
     fn close(a: Vec3, b: Vec3) -> bool {
         (a - b).max_abs() < 1e-9 * (1.0 + a.max_abs().max(b.max_abs()))
@@ -342,13 +341,7 @@ mod tests {
     /// equals the matrix product.
     #[test]
     fn composition_is_the_matrix_product() {
-        let config = Config {
-            cases: 256,
-            failure_persistence: None,
-            ..Config::default()
-        };
-        let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]);
-        let mut runner = TestRunner::new_with_rng(config, rng);
+        let mut runner = crate::resolve::seeded_runner(256, 7);
         let strat = (
             proptest::collection::vec(arb_transform(), 0..6),
             (-5.0..5.0f64, -5.0..5.0f64, -5.0..5.0f64),

@@ -395,7 +395,6 @@ pub fn deepest_common_point(a: &Polyhedron, b: &Polyhedron) -> f64 {
 mod tests {
     use super::*;
     use proptest::prelude::*;
-    use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
     /// An axis-aligned box from `lo` to `hi` (the language's `box`).
     fn cuboid(lo: Vec3, hi: Vec3) -> Polyhedron {
@@ -419,13 +418,7 @@ mod tests {
     /// the map).
     #[test]
     fn the_sweeps_buckets_find_what_every_pair_finds() {
-        let config = Config {
-            cases: 300,
-            failure_persistence: None,
-            ..Config::default()
-        };
-        let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[11; 32]);
-        let mut runner = TestRunner::new_with_rng(config, rng);
+        let mut runner = crate::resolve::seeded_runner(300, 11);
         // Each box: its low corner, its size, and whether it is wide.
         let sets = (2.0..40.0f64, prop::bool::weighted(0.2)).prop_flat_map(|(spread, far)| {
             let one = (
