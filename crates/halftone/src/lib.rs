@@ -136,6 +136,16 @@ pub mod shadowmap;
 pub mod spans;
 pub mod view;
 
+/// The unit tests' seeded numbers: one xorshift step of `x` (13, 7, 17),
+/// the new state returned.
+#[cfg(test)]
+pub(crate) fn xorshift(x: &mut u64) -> u64 {
+    *x ^= *x << 13;
+    *x ^= *x >> 7;
+    *x ^= *x << 17;
+    *x
+}
+
 pub use bands::{Band, Bands, Region, Trapezoid, TrapezoidMap};
 pub use error::{Error, ErrorKind, Result, Warning};
 pub use figures::{visible_figures, FigurePiece};

@@ -1910,13 +1910,8 @@ mod tests {
             3 * PARALLEL_SORT_MIN + 7,
         ] {
             let v: Vec<(f64, u32)> = (0..n as u32)
-                .map(|i| {
-                    x ^= x << 13;
-                    x ^= x >> 7;
-                    x ^= x << 17;
-                    // Few distinct values: many ties on the first key.
-                    ((x % 1000) as f64 * 0.25 - 100.0, i)
-                })
+                // Few distinct values: many ties on the first key.
+                .map(|i| ((crate::xorshift(&mut x) % 1000) as f64 * 0.25 - 100.0, i))
                 .collect();
             let mut want = v.clone();
             want.sort_unstable_by(cmp);

@@ -1226,12 +1226,7 @@ mod tests {
     fn shape_grid_finds_every_polygon_on_a_window() {
         let (w, h) = (135.0, 180.0);
         let mut x = 99u64;
-        let mut f = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut f = || (crate::xorshift(&mut x) >> 11) as f64 / (1u64 << 53) as f64;
         let edge = |(u0, v0): (f64, f64), (u1, v1): (f64, f64)| Edge2 {
             u0,
             v0,

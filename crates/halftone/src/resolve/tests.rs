@@ -1803,9 +1803,7 @@ fn grid_indices_are_written_in_decimal() {
     let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
     let mut values = vec![0, 1, 9, 10, 11, 99, 100, 101, 999_999, 1_000_000, u64::MAX];
     for _ in 0..1000 {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
+        let x = crate::xorshift(&mut x);
         values.push(x >> (x % 64));
     }
     for v in values {
