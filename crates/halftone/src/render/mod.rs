@@ -268,25 +268,38 @@ impl<'m> Renderer<'m> {
     ) -> Renderer<'m> {
         let eye = view.camera.eye;
         let l = model.light;
-        // Scene scale: the bounding box of everything, and the eye.
-        let mut lo = eye;
-        let mut hi = eye;
-        for p in &model.polyhedra {
-            lo = lo.min(p.min);
-            hi = hi.max(p.max);
-        }
+        let n = model.polyhedra.len();
+        let view_threads = if n >= threads.min_polyhedra_for_view {
+            threads.threads
+        } else {
+            1
+        };
+        // Scene scale: the bounding box of everything, and the eye; and a
+        // lower bound of the distance from the eye to anything drawn. In
+        // runs of the polyhedra on the view pass's threads (1 M boxes: 45
+        // ms on one), then combined: minima and maxima, the same whatever
+        // the runs.
+        let bounds = |range: std::ops::Range<usize>| {
+            let (mut lo, mut hi, mut dist) = (eye, eye, f64::INFINITY);
+            for p in &model.polyhedra[range] {
+                lo = lo.min(p.min);
+                hi = hi.max(p.max);
+                let d = p
+                    .planes
+                    .iter()
+                    .map(|f| f.distance(eye))
+                    .fold(f64::NEG_INFINITY, f64::max);
+                dist = dist.min(d.max(0.0));
+            }
+            (lo, hi, dist)
+        };
+        let (lo, hi, mut dist) = in_runs(n, view_threads, bounds, bounds)
+            .into_iter()
+            .fold((eye, eye, f64::INFINITY), |(lo, hi, dist), (l, h, d)| {
+                (lo.min(l), hi.max(h), dist.min(d))
+            });
         let scale = (hi - lo).max_abs().max(f64::MIN_POSITIVE);
         let ground_visible = model.ground.is_some() && eye.z > 0.0;
-        // A lower bound of the distance from the eye to anything drawn.
-        let mut dist = f64::INFINITY;
-        for p in &model.polyhedra {
-            let d = p
-                .planes
-                .iter()
-                .map(|f| f.distance(eye))
-                .fold(f64::NEG_INFINITY, f64::max);
-            dist = dist.min(d.max(0.0));
-        }
         if ground_visible {
             dist = dist.min(eye.z);
         }
@@ -298,12 +311,6 @@ impl<'m> Renderer<'m> {
         // on up to `threads` threads for a large scene, each doing a
         // contiguous run of the polyhedra (numbering its faces and edges
         // from 0), the runs appended in order: the serial lists.
-        let n = model.polyhedra.len();
-        let view_threads = if n >= threads.min_polyhedra_for_view {
-            threads.threads
-        } else {
-            1
-        };
         let pass = ViewPass {
             model,
             view,
