@@ -258,7 +258,23 @@ impl UGrid {
         ranges: &[[f64; 4]],
         edges: impl Fn(usize) -> &'e [Edge2],
     ) -> UGrid {
-        let mut g = UGrid::empty(w, h, ranges.len());
+        // The polygons' extents across the frame, in its width and height
+        // (each at most 1): a polygon is in about `1 + side (du + dv)`
+        // cells, a cell or two in each row it crosses.
+        let spread: f64 = ranges
+            .iter()
+            .filter(|r| !off_frame(r, w, h))
+            .map(|r| {
+                let du = ((r[1].min(w) - r[0].max(0.0)) / w).clamp(0.0, 1.0);
+                let dv = ((r[3].min(h) - r[2].max(0.0)) / h).clamp(0.0, 1.0);
+                if (du + dv).is_finite() {
+                    du + dv
+                } else {
+                    0.0
+                }
+            })
+            .sum();
+        let mut g = UGrid::with_side(w, h, ranges.len(), side_for(ranges.len(), spread));
         let side = g.nu;
         let margin = 1e-6 * w.abs().max(h.abs());
         for (i, r) in ranges.iter().enumerate() {
@@ -307,9 +323,14 @@ impl UGrid {
         g
     }
 
-    /// A grid for `n` items with nothing in it: about two items a cell.
+    /// A grid for `n` small items with nothing in it: about two items a
+    /// cell.
     fn empty(w: f64, h: f64, n: usize) -> UGrid {
-        let side = ((n / 2) as f64).sqrt().ceil().clamp(1.0, 512.0) as usize;
+        UGrid::with_side(w, h, n, side_for(n, 0.0))
+    }
+
+    /// A grid of `side` x `side` cells for `n` items, with nothing in it.
+    fn with_side(w: f64, h: f64, n: usize, side: usize) -> UGrid {
         UGrid {
             cells: vec![Vec::new(); side * side],
             nu: side,
@@ -365,6 +386,26 @@ impl UGrid {
             }
         }
         out.sort_unstable();
+    }
+}
+
+/// The cells a side of a [`UGrid`] for `n` items whose extents across the
+/// frame sum to `spread` (widths and heights; 0 for small items): about
+/// two entries a cell, `2 side^2 = n + side spread`, at most 512. Long
+/// shadows across the frame under a low sun (`spread` about `n`) get a
+/// side of about `n / 2`, not `sqrt(n / 2)`: a 2 k thin-prism forest's
+/// ground grid held a hundred shadows a cell, and each window of its
+/// plot's sweep looked at all of them.
+fn side_for(n: usize, spread: f64) -> usize {
+    let side = if spread > 0.0 {
+        (spread + (spread * spread + 8.0 * n as f64).sqrt()) / 4.0
+    } else {
+        ((n / 2) as f64).sqrt()
+    };
+    if side.is_finite() {
+        side.ceil().clamp(1.0, 512.0) as usize
+    } else {
+        1
     }
 }
 
@@ -1278,20 +1319,19 @@ mod tests {
             })
             .collect();
         let mut shapes = UGrid::with_shapes(w, h, &ranges, |i| &polys[i]);
-        let boxes = UGrid::new(w, h, &ranges);
-        let count = |g: &UGrid| g.cells.iter().map(Vec::len).sum::<usize>();
-        assert!(
-            count(&shapes) * 3 < count(&boxes) * 2,
-            "{} vs {}",
-            count(&shapes),
-            count(&boxes)
-        );
+        let mut boxes = UGrid::new(w, h, &ranges);
+        // Finer than the boxes' grid for the long strips (`side_for`).
+        assert!(shapes.nu > boxes.nu, "{} vs {}", shapes.nu, boxes.nu);
+        let (mut found, mut boxed) = (0, 0);
         let mut got = Vec::new();
         for _ in 0..3000 {
             let v = f() * h;
             let lo = f() * w;
             let hi = lo + f() * 20.0;
+            boxes.query(lo, hi, v, &mut got);
+            boxed += got.len();
             shapes.query(lo, hi, v, &mut got);
+            found += got.len();
             for (i, es) in polys.iter().enumerate() {
                 if let Some((x0, _, x1, _)) = interval(es, v) {
                     if x1 >= lo && x0 <= hi && ranges[i][0] <= w && ranges[i][1] >= 0.0 {
@@ -1303,6 +1343,28 @@ mod tests {
                 }
             }
         }
+        // A window's candidates: a third of the boxes' grid's or fewer.
+        assert!(found * 3 < boxed, "{found} vs {boxed}");
+    }
+
+    #[test]
+    fn grid_sides_follow_the_items_extents() {
+        // Small items: about two a cell, as before the extents counted.
+        for n in [0, 1, 3, 17, 2000, 100_000, 1_000_000] {
+            let old = ((n / 2) as f64).sqrt().ceil().clamp(1.0, 512.0) as usize;
+            assert_eq!(side_for(n, 0.0), old, "{n}");
+        }
+        // Long ones: finer, about two entries a cell.
+        for (n, spread) in [(100, 50.0), (2000, 500.0), (300, 10.0)] {
+            let side = side_for(n, spread) as f64;
+            let per_cell = (n as f64 + side * spread) / (side * side);
+            assert!(
+                per_cell <= 2.0 + 1e-9 && per_cell > 1.5,
+                "{n} {spread}: {per_cell}"
+            );
+        }
+        assert_eq!(side_for(1 << 20, 1e9), 512);
+        assert_eq!(side_for(10, f64::NAN), side_for(10, 0.0));
     }
 
     fn run(x0: f64, x1: f64) -> Run {

@@ -1329,7 +1329,18 @@ impl<'r, 'm> Sweep<'r, 'm> {
                     last = Some((o, hidden));
                     if !hidden {
                         let w = self.vertex_window(o, k, bottom, band_bottom);
-                        self.windows.push(w);
+                        // A ground shadow's edge that stays beyond a side
+                        // of the frame over the band changes nothing in it:
+                        // where one comes in, it crosses the side, a queued
+                        // crossing (`Sweep::new`). (Its window would be the
+                        // wide region along that side, and under a low sun
+                        // many long shadows end out there: 1056 rescans of
+                        // a 2 k grazing forest's plot, each over 60 % of
+                        // the frame.)
+                        let beyond = w.0 > self.w + self.tol || w.1 < -self.tol;
+                        if !(beyond && matches!(o, Owner::Ground(_))) {
+                            self.windows.push(w);
+                        }
                     }
                 }
                 let (a, b) = (self.edge_start[ei], self.edge_start[ei + 1]);
