@@ -217,7 +217,11 @@ impl Sweep {
 /// shadow) in every cell its `u` and `v` ranges meet, so that a window of
 /// a line finds its items without going through all of them.
 pub(super) struct UGrid {
-    cells: Vec<Vec<u32>>,
+    /// Cell `c`'s items are `items[start[c]..start[c + 1]]`, in increasing
+    /// index (one list for all: a ground grid of 512 x 512 cells held 15 MB
+    /// of vectors for a few MB of items).
+    start: Vec<u32>,
+    items: Vec<u32>,
     nu: usize,
     nv: usize,
     w: f64,
@@ -230,20 +234,19 @@ impl UGrid {
     /// The grid of items with `[umin, umax, vmin, vmax]` ranges on a frame
     /// `w` x `h`.
     pub(super) fn new(w: f64, h: f64, ranges: &[[f64; 4]]) -> UGrid {
-        let mut g = UGrid::empty(w, h, ranges.len());
-        for (i, r) in ranges.iter().enumerate() {
+        UGrid::with_side(w, h, side_for(ranges.len(), 0.0)).filled(ranges.len(), |g, i, put| {
+            let r = &ranges[i];
             if off_frame(r, w, h) {
-                continue;
+                return;
             }
             let (u0, u1) = (g.col(r[0]), g.col(r[1]));
             let (v0, v1) = (g.row(r[2]), g.row(r[3]));
             for rv in v0..=v1 {
                 for cu in u0..=u1 {
-                    g.cells[rv * g.nu + cu].push(i as u32);
+                    put(rv * g.nu + cu);
                 }
             }
-        }
-        g
+        })
     }
 
     /// [`UGrid::new`] for convex polygons given by their frame edges
@@ -274,12 +277,12 @@ impl UGrid {
                 }
             })
             .sum();
-        let mut g = UGrid::with_side(w, h, ranges.len(), side_for(ranges.len(), spread));
-        let side = g.nu;
+        let side = side_for(ranges.len(), spread);
         let margin = 1e-6 * w.abs().max(h.abs());
-        for (i, r) in ranges.iter().enumerate() {
+        UGrid::with_side(w, h, side).filled(ranges.len(), |g, i, put| {
+            let r = &ranges[i];
             if off_frame(r, w, h) {
-                continue;
+                return;
             }
             let (v0, v1) = (g.row(r[2]), g.row(r[3]));
             let es = edges(i);
@@ -316,30 +319,50 @@ impl UGrid {
                 }
                 let (u0, u1) = (g.col(lo - margin), g.col(hi + margin));
                 for cu in u0..=u1 {
-                    g.cells[rv * g.nu + cu].push(i as u32);
+                    put(rv * g.nu + cu);
                 }
             }
-        }
-        g
+        })
     }
 
-    /// A grid for `n` small items with nothing in it: about two items a
-    /// cell.
-    fn empty(w: f64, h: f64, n: usize) -> UGrid {
-        UGrid::with_side(w, h, n, side_for(n, 0.0))
-    }
-
-    /// A grid of `side` x `side` cells for `n` items, with nothing in it.
-    fn with_side(w: f64, h: f64, n: usize, side: usize) -> UGrid {
+    /// A grid of `side` x `side` cells with nothing in it.
+    fn with_side(w: f64, h: f64, side: usize) -> UGrid {
         UGrid {
-            cells: vec![Vec::new(); side * side],
+            start: Vec::new(),
+            items: Vec::new(),
             nu: side,
             nv: side,
             w,
             h,
-            seen: vec![0; n],
+            seen: Vec::new(),
             stamp: 0,
         }
+    }
+
+    /// The grid with items `0..n`, item `i` in the cells `each(grid, i,
+    /// put)` puts it in (each once): counted, then placed, in increasing
+    /// index in each cell.
+    fn filled(mut self, n: usize, each: impl Fn(&UGrid, usize, &mut dyn FnMut(usize))) -> UGrid {
+        let cells = self.nu * self.nv;
+        let mut start = vec![0u32; cells + 1];
+        for i in 0..n {
+            each(&self, i, &mut |c| start[c + 1] += 1);
+        }
+        for c in 0..cells {
+            start[c + 1] += start[c];
+        }
+        let mut next = start.clone();
+        let mut items = vec![0u32; start[cells] as usize];
+        for i in 0..n {
+            each(&self, i, &mut |c| {
+                items[next[c] as usize] = i as u32;
+                next[c] += 1;
+            });
+        }
+        self.start = start;
+        self.items = items;
+        self.seen = vec![0; n];
+        self
     }
 
     fn col(&self, u: f64) -> usize {
@@ -377,12 +400,16 @@ impl UGrid {
         }
         let rv = self.row(v);
         let (a, b) = (self.col(lo), self.col(hi));
-        for cu in a..=b {
-            for &i in &self.cells[rv * self.nu + cu] {
-                if self.seen[i as usize] != self.stamp {
-                    self.seen[i as usize] = self.stamp;
-                    out.push(i);
-                }
+        if a > b {
+            return;
+        }
+        // A row's cells are one run of the list.
+        let (first, last) = (rv * self.nu + a, rv * self.nu + b);
+        let span = self.start[first] as usize..self.start[last + 1] as usize;
+        for &i in &self.items[span] {
+            if self.seen[i as usize] != self.stamp {
+                self.seen[i as usize] = self.stamp;
+                out.push(i);
             }
         }
         out.sort_unstable();
