@@ -137,6 +137,20 @@ pub fn interpenetrating_pair(polyhedra: &[Polyhedron]) -> Option<(usize, usize)>
 /// error. `sparse`: the buckets in a map whatever their cells (for tests:
 /// the same pair as the dense lists).
 fn sweep(polyhedra: &[Polyhedron], sparse: bool) -> std::result::Result<(), (usize, usize)> {
+    let parts = if polyhedra.len() >= PARALLEL_SWEEP_MIN_BOXES {
+        std::thread::available_parallelism().map_or(1, |t| t.get().min(8))
+    } else {
+        1
+    };
+    sweep_in_parts(polyhedra, sparse, parts)
+}
+
+/// [`sweep`] in `parts` parts of the order, each on its own thread.
+fn sweep_in_parts(
+    polyhedra: &[Polyhedron],
+    sparse: bool,
+    parts: usize,
+) -> std::result::Result<(), (usize, usize)> {
     let boxes: Vec<[f64; 6]> = polyhedra
         .iter()
         .map(|p| [p.min.x, p.min.y, p.min.z, p.max.x, p.max.y, p.max.z])
@@ -166,63 +180,101 @@ fn sweep(polyhedra: &[Polyhedron], sparse: bool) -> std::result::Result<(), (usi
     let cell_of = |x: f64| (x / cell).floor().clamp(-1e15, 1e15) as i64;
     const WIDE: i64 = 8;
     // (Only the boxes that go into buckets, not the wide ones.)
-    let cells = boxes
-        .iter()
-        .map(|b| (cell_of(b[a1]), cell_of(b[a1 + 3])))
-        .filter(|&(c0, c1)| c1 - c0 < WIDE);
-    let mut buckets = if sparse {
-        Buckets::Sparse(BTreeMap::new())
-    } else {
-        Buckets::new(cells)
-    };
-    let mut wide: Vec<Entry> = Vec::new();
-    for &i in &order {
-        let b = &boxes[i];
-        let start = b[axis];
-        let (c0, c1) = (cell_of(b[a1]), cell_of(b[a1 + 3]));
-        let check = |list: &mut Vec<Entry>| -> std::result::Result<(), (usize, usize)> {
-            list.retain(|e| e.end > start);
-            for e in list.iter() {
-                let c = &boxes[e.id];
-                let tol = tols[i].max(e.tol);
-                let overlaps = |a: usize| b[a + 3].min(c[a + 3]) - b[a].max(c[a]) > tol;
-                if overlaps(a1)
-                    && overlaps(a2)
-                    && overlaps(axis)
-                    && interpenetrate(&polyhedra[e.id], &polyhedra[i], tol)
-                {
-                    return Err((i.min(e.id), i.max(e.id)));
+    // The sweep in parts of the order, on threads for a large scene
+    // (`PARALLEL_SWEEP_MIN_BOXES`). A part starts with the boxes before it
+    // that its first box can still meet, in order, as the lists of the one
+    // sweep hold them there (entries expire only by their ends, and starts
+    // only grow): so each box meets the same entries in the same order as
+    // in the one sweep, and the first pair of the first part that finds
+    // one is the one sweep's.
+    let part = |range: std::ops::Range<usize>| -> std::result::Result<(), (usize, usize)> {
+        // (Only the boxes that go into buckets, not the wide ones.)
+        let cells = boxes
+            .iter()
+            .map(|b| (cell_of(b[a1]), cell_of(b[a1 + 3])))
+            .filter(|&(c0, c1)| c1 - c0 < WIDE);
+        let mut buckets = if sparse {
+            Buckets::Sparse(BTreeMap::new())
+        } else {
+            Buckets::new(cells)
+        };
+        let mut wide: Vec<Entry> = Vec::new();
+        let insert = |i: usize, buckets: &mut Buckets, wide: &mut Vec<Entry>| {
+            let b = &boxes[i];
+            let (c0, c1) = (cell_of(b[a1]), cell_of(b[a1 + 3]));
+            let entry = Entry {
+                id: i,
+                end: b[axis + 3] - tols[i],
+                tol: tols[i],
+            };
+            if c1 - c0 < WIDE {
+                for c in c0..=c1 {
+                    buckets.push(c, entry);
+                }
+            } else {
+                wide.push(entry);
+            }
+        };
+        if let Some(&first) = order.get(range.start) {
+            let start = boxes[first][axis];
+            for &i in &order[..range.start] {
+                if boxes[i][axis + 3] - tols[i] > start {
+                    insert(i, &mut buckets, &mut wide);
                 }
             }
-            Ok(())
-        };
-        check(&mut wide)?;
-        if c1 - c0 < WIDE {
-            for c in c0..=c1 {
-                if let Some(list) = buckets.get_mut(c) {
+        }
+        for &i in &order[range] {
+            let b = &boxes[i];
+            let start = b[axis];
+            let (c0, c1) = (cell_of(b[a1]), cell_of(b[a1 + 3]));
+            let check = |list: &mut Vec<Entry>| -> std::result::Result<(), (usize, usize)> {
+                list.retain(|e| e.end > start);
+                for e in list.iter() {
+                    let c = &boxes[e.id];
+                    let tol = tols[i].max(e.tol);
+                    let overlaps = |a: usize| b[a + 3].min(c[a + 3]) - b[a].max(c[a]) > tol;
+                    if overlaps(a1)
+                        && overlaps(a2)
+                        && overlaps(axis)
+                        && interpenetrate(&polyhedra[e.id], &polyhedra[i], tol)
+                    {
+                        return Err((i.min(e.id), i.max(e.id)));
+                    }
+                }
+                Ok(())
+            };
+            check(&mut wide)?;
+            if c1 - c0 < WIDE {
+                for c in c0..=c1 {
+                    if let Some(list) = buckets.get_mut(c) {
+                        check(list)?;
+                    }
+                }
+            } else {
+                // A wide box meets every active box: all buckets.
+                for list in buckets.lists() {
                     check(list)?;
                 }
             }
-        } else {
-            // A wide box meets every active box: all buckets.
-            for list in buckets.lists() {
-                check(list)?;
-            }
+            insert(i, &mut buckets, &mut wide);
         }
-        let entry = Entry {
-            id: i,
-            end: b[axis + 3] - tols[i],
-            tol: tols[i],
-        };
-        if c1 - c0 < WIDE {
-            for c in c0..=c1 {
-                buckets.push(c, entry);
-            }
-        } else {
-            wide.push(entry);
-        }
+        Ok(())
+    };
+    let n = order.len();
+    if parts < 2 || n < 2 {
+        return part(0..n);
     }
-    Ok(())
+    let per = n.div_ceil(parts);
+    let results: Vec<std::result::Result<(), (usize, usize)>> = std::thread::scope(|scope| {
+        let part = &part;
+        let handles: Vec<_> = (1..parts)
+            .map(|t| scope.spawn(move || part((t * per).min(n)..((t + 1) * per).min(n))))
+            .collect();
+        let mut out = vec![part(0..per.min(n))];
+        out.extend(handles.into_iter().map(crate::render::joined));
+        out
+    });
+    results.into_iter().collect()
 }
 
 /// The sweep's buckets of active boxes, by cell along the second axis, in
@@ -330,7 +382,9 @@ fn sweep_axis(boxes: &[[f64; 6]]) -> usize {
 
 /// From this many polyhedra the interpenetration sweep counts the three
 /// axes' overlapping pairs on threads (six sorts of the boxes' starts and
-/// ends, 0.3 s at 1 M boxes).
+/// ends, 0.3 s at 1 M boxes), and sweeps in parts of its order, one a
+/// thread (`sweep_in_parts`: 1 M boxes' `umbra check` 1.135 -> 1.096 s,
+/// 11 interleaved runs).
 pub const PARALLEL_SWEEP_MIN_BOXES: usize = 20_000;
 
 /// Whether a face plane of `a` has all of `b` on or outside it.
@@ -415,7 +469,8 @@ mod tests {
     /// pairs tried): on random sets of boxes, from crowded (many pairs
     /// overlap) to sparse, with a few wide boxes (which go to no bucket)
     /// and, in some sets, a box far off (the dense lists then too many:
-    /// the map).
+    /// the map). The sweep in 2, 3 and 7 parts finds the pair the one
+    /// sweep finds.
     #[test]
     fn the_sweeps_buckets_find_what_every_pair_finds() {
         let mut runner = crate::resolve::seeded_runner(300, 11);
@@ -449,6 +504,11 @@ mod tests {
                 }
                 let dense = sweep(&boxes, false);
                 prop_assert_eq!(dense, sweep(&boxes, true));
+                // In parts (on threads), the same first pair.
+                for parts in [2, 3, 7] {
+                    prop_assert_eq!(dense, sweep_in_parts(&boxes, false, parts));
+                    prop_assert_eq!(dense, sweep_in_parts(&boxes, true, parts));
+                }
                 let meet = |a: &Polyhedron, b: &Polyhedron| {
                     let tol = tolerance(a).max(tolerance(b));
                     let overlap = |lo: f64, hi: f64| hi - lo > tol;
