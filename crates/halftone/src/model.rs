@@ -175,7 +175,7 @@ impl Polyhedron {
 
 /// The bounding box of `vertices` (at least one) and the shape tolerance
 /// on it.
-fn extent(vertices: &[Vec3]) -> (Vec3, Vec3, f64) {
+pub(crate) fn extent(vertices: &[Vec3]) -> (Vec3, Vec3, f64) {
     let mut min = vertices[0];
     let mut max = vertices[0];
     for v in vertices {
@@ -188,7 +188,7 @@ fn extent(vertices: &[Vec3]) -> (Vec3, Vec3, f64) {
 
 /// Two vertices within `tol` of each other in every coordinate, if any:
 /// the pair the walk in order of `x` meets first.
-fn repeated_pair(vertices: &[Vec3], tol: f64) -> Option<(usize, usize)> {
+pub(crate) fn repeated_pair(vertices: &[Vec3], tol: f64) -> Option<(usize, usize)> {
     // Sort by x and compare neighbours within tol. A few vertices (a box's
     // 8) are first compared pair by pair, which finds a repeat if and only
     // if the sorted walk does (a pair within `tol` in every coordinate is

@@ -14,7 +14,6 @@
 //! inside the hull, or on its surface without being corners, are dropped.
 
 use crate::geom::{side_of_plane, Sign, Vec3};
-use crate::model::SHAPE_TOLERANCE;
 use std::collections::HashMap;
 
 use super::primitives::Mesh;
@@ -57,28 +56,11 @@ fn collinear(a: Vec3, b: Vec3, c: Vec3) -> bool {
         && o((a.z, a.x), (b.z, b.x), (c.z, c.x))
 }
 
-/// Repeated points: sorted by x, neighbours compared within the shape
-/// tolerance (the rule [`crate::Polyhedron::new`] applies to vertices).
+/// Repeated points: the rule [`crate::Polyhedron::new`] applies to
+/// vertices (the same tolerance, the same pair named).
 fn find_duplicate(points: &[Vec3]) -> Option<(usize, usize)> {
-    let (mut lo, mut hi) = (points[0], points[0]);
-    for p in points {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
-    }
-    let tol = SHAPE_TOLERANCE * (hi - lo).max_abs().max(f64::MIN_POSITIVE);
-    let mut order: Vec<usize> = (0..points.len()).collect();
-    order.sort_by(|&a, &b| points[a].x.total_cmp(&points[b].x).then(a.cmp(&b)));
-    for (n, &i) in order.iter().enumerate() {
-        for &j in &order[n + 1..] {
-            if points[j].x - points[i].x > tol {
-                break;
-            }
-            if (points[j] - points[i]).max_abs() <= tol {
-                return Some((i.min(j), i.max(j)));
-            }
-        }
-    }
-    None
+    let (_, _, tol) = crate::model::extent(points);
+    crate::model::repeated_pair(points, tol)
 }
 
 /// The convex hull of `points`: vertices (a subset of the points, in input

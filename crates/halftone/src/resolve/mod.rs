@@ -236,7 +236,7 @@ fn resolve_scene(
     let build_all = |camera: &Camera| -> Result<(Vec<Facets>, Vec<Polyhedron>)> {
         let facets = all_facets(&leaves, camera, options, light)?;
         let threads = if leaves.len() >= PARALLEL_BUILD_MIN_LEAVES {
-            std::thread::available_parallelism().map_or(1, |n| n.get().min(8))
+            worker_threads()
         } else {
             1
         };
@@ -488,6 +488,12 @@ pub const PARALLEL_BUILD_MIN_LEAVES: usize = 20_000;
 /// heap grows by `brk` with its pad; and a core of a shared VM may be
 /// slower than the other (docs/performance.md, "Seventeenth session").
 const BUILD_CHUNK: usize = 4096;
+
+/// The resolver's threads for a large scene (the build, the
+/// interpenetration sweep): as many as the machine has cores, at most 8.
+pub(crate) fn worker_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get().min(8))
+}
 
 /// The leaves' polyhedra, in order; the first leaf's error in order if
 /// any fails. On `threads` threads (the resolver gives as many as the

@@ -138,7 +138,7 @@ pub fn interpenetrating_pair(polyhedra: &[Polyhedron]) -> Option<(usize, usize)>
 /// the same pair as the dense lists).
 fn sweep(polyhedra: &[Polyhedron], sparse: bool) -> std::result::Result<(), (usize, usize)> {
     let parts = if polyhedra.len() >= PARALLEL_SWEEP_MIN_BOXES {
-        std::thread::available_parallelism().map_or(1, |t| t.get().min(8))
+        super::worker_threads()
     } else {
         1
     };
@@ -179,7 +179,6 @@ fn sweep_in_parts(
     };
     let cell_of = |x: f64| (x / cell).floor().clamp(-1e15, 1e15) as i64;
     const WIDE: i64 = 8;
-    // (Only the boxes that go into buckets, not the wide ones.)
     // The sweep in parts of the order, on threads for a large scene
     // (`PARALLEL_SWEEP_MIN_BOXES`). A part starts with the boxes before it
     // that its first box can still meet, in order, as the lists of the one
@@ -260,21 +259,9 @@ fn sweep_in_parts(
         }
         Ok(())
     };
-    let n = order.len();
-    if parts < 2 || n < 2 {
-        return part(0..n);
-    }
-    let per = n.div_ceil(parts);
-    let results: Vec<std::result::Result<(), (usize, usize)>> = std::thread::scope(|scope| {
-        let part = &part;
-        let handles: Vec<_> = (1..parts)
-            .map(|t| scope.spawn(move || part((t * per).min(n)..((t + 1) * per).min(n))))
-            .collect();
-        let mut out = vec![part(0..per.min(n))];
-        out.extend(handles.into_iter().map(crate::render::joined));
-        out
-    });
-    results.into_iter().collect()
+    crate::render::in_runs(order.len(), parts, part, part)
+        .into_iter()
+        .collect()
 }
 
 /// The sweep's buckets of active boxes, by cell along the second axis, in
