@@ -161,6 +161,30 @@ impl Polyhedron {
         })
     }
 
+    /// [`Polyhedron::like`] for a copy that a translation takes `template`
+    /// to (each of `vertices` a vertex of the template plus one vector,
+    /// rounded): the template's unit normals, which a translation keeps,
+    /// each face's offset through its own centroid (as
+    /// [`Polyhedron::new`] takes it), and the same checks of the vertices
+    /// and faces otherwise (`translated_copy`). Newell's normal of the
+    /// moved vertices is the template's but for their rounding: taking the
+    /// template's spares a grid of a million boxes six normals a box
+    /// (about a fifth of its build), and gives every copy of a face the
+    /// same light. Any fault, or faces not the template's, goes to
+    /// [`Polyhedron::like`], which names it.
+    pub fn translated(
+        template: &Polyhedron,
+        name: &Arc<str>,
+        k: f64,
+        vertices: Vec<Vec3>,
+        faces: &[Vec<u32>],
+    ) -> Result<Polyhedron> {
+        match translated_copy(template, name, k, vertices, faces) {
+            Ok(p) => Ok(p),
+            Err(vertices) => Polyhedron::like(template, name, k, vertices, faces),
+        }
+    }
+
     /// The same polyhedron, recorded as the facets of a curved solid.
     pub fn with_curved(mut self, curved: Curved) -> Polyhedron {
         self.curved = Some(Box::new(curved));
@@ -311,6 +335,64 @@ fn copy_of(
         if reversed == forward {
             return Err(vertices);
         }
+        if f.iter()
+            .any(|&i| plane.distance(vertices[i as usize]).abs() > tol)
+        {
+            return Err(vertices);
+        }
+        planes.push(plane);
+    }
+    Ok(Polyhedron {
+        name: name.clone(),
+        k,
+        vertices: vertices.into(),
+        faces: template.faces.clone(),
+        planes: planes.into(),
+        edges: template.edges.clone(),
+        min,
+        max,
+        curved: None,
+    })
+}
+
+/// [`Polyhedron::translated`] when every check passes: `copy_of`'s checks
+/// with the template's normals (so no face's winding to check: a
+/// translation keeps each), else the vertices back.
+fn translated_copy(
+    template: &Polyhedron,
+    name: &Arc<str>,
+    k: f64,
+    vertices: Vec<Vec3>,
+    faces: &[Vec<u32>],
+) -> std::result::Result<Polyhedron, Vec<Vec3>> {
+    if !(0.0..=1.0).contains(&k)
+        || vertices.len() != template.vertices.len()
+        || faces.len() != template.faces.len()
+        || !vertices.iter().all(|v| v.is_finite())
+    {
+        return Err(vertices);
+    }
+    let (min, max, tol) = extent(&vertices);
+    if repeated_pair(&vertices, tol).is_some() {
+        return Err(vertices);
+    }
+    let mut planes = Vec::with_capacity(faces.len());
+    for ((f, t), tp) in faces
+        .iter()
+        .zip(template.faces.iter())
+        .zip(template.planes.iter())
+    {
+        let t = &t.vertices[..];
+        // The template's face, as given or reversed.
+        if !(f[..] == *t || (f.len() == t.len() && f.iter().rev().eq(t.iter()))) {
+            return Err(vertices);
+        }
+        // The centroid as `face_plane` sums it, in the face's order.
+        let c = f.iter().fold(Vec3::ZERO, |a, &i| a + vertices[i as usize]) / f.len() as f64;
+        let plane = Plane {
+            normal: tp.normal,
+            offset: tp.normal.dot(c),
+        };
         if f.iter()
             .any(|&i| plane.distance(vertices[i as usize]).abs() > tol)
         {
@@ -792,8 +874,9 @@ mod tests {
     /// maps (positive and negative determinants, near-singular ones that
     /// merge vertices or flatten faces), bad `k`, a non-finite vertex and
     /// a vertex too few.
-    #[test]
-    fn copies_are_what_new_builds() {
+    /// Templates for the copy tests: a cube, two prisms, a tetrahedron,
+    /// and the cube with its faces given the other way round.
+    fn copy_shapes() -> Vec<(Vec<Vec3>, Vec<Vec<u32>>)> {
         let prism = |sides: u32| -> (Vec<Vec3>, Vec<Vec<u32>>) {
             let mut v = Vec::new();
             for z in [0.0, 2.0] {
@@ -833,6 +916,12 @@ mod tests {
             f.reverse();
         }
         shapes.push(flipped);
+        shapes
+    }
+
+    #[test]
+    fn copies_are_what_new_builds() {
+        let shapes = copy_shapes();
         let mut seed = 0x5eed_c0de_u64;
         let mut rnd =
             || (crate::xorshift(&mut seed) >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
@@ -903,6 +992,94 @@ mod tests {
         // Both outcomes are exercised.
         assert!(
             copied > 1000 && refused > 100,
+            "{copied} copied, {refused} refused"
+        );
+    }
+
+    /// A translated copy is the polyhedron `Polyhedron::new` builds from
+    /// its vertices but for its planes, which keep the template's normals
+    /// (Newell's of the moved vertices differ only by their rounding):
+    /// the same vertices, faces, edges and bounds, normals within 1e-13 of
+    /// the polyhedron's scale over its size of `new`'s, the two planes
+    /// within 1e-13 of the scale of each other at the face's vertices,
+    /// and the same
+    /// errors, word for word. Translations up to 1e6 times the shape, and
+    /// a k out of range, a NaN, a vertex too few, faces not the
+    /// template's.
+    #[test]
+    fn translated_copies_keep_the_templates_normals() {
+        let shapes = copy_shapes();
+        let mut seed = 0x7a11_5eed_u64;
+        let mut rnd =
+            || (crate::xorshift(&mut seed) >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
+        let name: Arc<str> = Arc::from("copy");
+        let (mut copied, mut refused) = (0, 0);
+        for case in 0..3000 {
+            let (v, f) = &shapes[case % shapes.len()];
+            let template = Polyhedron::new("template", 0.5, v.clone(), f.clone()).unwrap();
+            let reach = [1.0, 1e3, 1e6][case % 3];
+            let t = Vec3::new(rnd() * reach, rnd() * reach, rnd() * reach);
+            let mut verts: Vec<Vec3> = v.iter().map(|&p| p + t).collect();
+            let mut faces = f.clone();
+            let mut k = 0.25;
+            match case % 53 {
+                11 => k = 1.5,
+                23 => verts[1].y = f64::NAN,
+                37 => {
+                    verts.pop();
+                }
+                41 => faces.swap(0, 1),
+                _ => {}
+            }
+            let got = Polyhedron::translated(&template, &name, k, verts.clone(), &faces);
+            let want = Polyhedron::new("copy", k, verts, faces);
+            match (&got, &want) {
+                (Ok(a), Ok(b)) => {
+                    copied += 1;
+                    assert_eq!(a.vertices, b.vertices, "case {case}");
+                    assert_eq!(a.faces, b.faces, "case {case}");
+                    assert_eq!(a.edges, b.edges, "case {case}");
+                    assert_eq!((a.min, a.max, a.k), (b.min, b.max, b.k), "case {case}");
+                    let scale = (a.max - a.min)
+                        .max_abs()
+                        .max(a.max.max_abs())
+                        .max(a.min.max_abs());
+                    for (((p, q), r), f) in a
+                        .planes
+                        .iter()
+                        .zip(b.planes.iter())
+                        .zip(template.planes.iter())
+                        .zip(a.faces.iter())
+                    {
+                        if case % 53 != 41 {
+                            assert_eq!(p.normal, r.normal, "case {case}");
+                        }
+                        // (The moved vertices are rounded to the scale's
+                        // last bits: Newell's normal of them is off by that
+                        // over the shape's size.)
+                        let size = (a.max - a.min).max_abs();
+                        assert!(
+                            (p.normal - q.normal).max_abs() <= 1e-13 * scale / size,
+                            "case {case}"
+                        );
+                        // Where the face is, the planes agree to the
+                        // scale's rounding.
+                        for &vi in &f.vertices[..] {
+                            let x = a.vertices[vi as usize];
+                            let d = (p.distance(x) - q.distance(x)).abs();
+                            assert!(d <= 1e-13 * scale, "case {case}: {d}");
+                        }
+                    }
+                }
+                (Err(a), Err(b)) => {
+                    refused += 1;
+                    assert_eq!(a.to_string(), b.to_string(), "case {case}");
+                }
+                _ => panic!("case {case}: translated {got:?}, new {want:?}"),
+            }
+        }
+        assert!(
+            copied > 2000 && refused > 100,
             "{copied} copied, {refused} refused"
         );
     }

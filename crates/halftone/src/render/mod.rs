@@ -308,24 +308,36 @@ impl<'m> Renderer<'m> {
             .max(1e-12 * scale);
 
         // View pass: front faces (eq. 1, exact), near clipping, projection;
-        // on up to `threads` threads for a large scene, each doing a
-        // contiguous run of the polyhedra (numbering its faces and edges
-        // from 0), the runs appended in order: the serial lists.
+        // on up to `threads` threads for a large scene, in chunks of the
+        // polyhedra taken from both ends (`BothEnds`): this thread's from
+        // the front into the renderer's lists (room for all), the others'
+        // each numbering its faces and edges from 0, appended in order
+        // after: the serial lists.
         let pass = ViewPass {
             model,
             view,
             w_near,
             lines,
         };
-        // The first run's lists become the renderer's: room for all.
-        let mut parts = in_runs(
-            n,
-            view_threads,
-            |range| pass.run(range, 0..n),
-            |range| pass.run(range.clone(), range),
-        )
-        .into_iter();
-        let first = parts.next().unwrap_or_default();
+        let mut first = pass.part(0..n);
+        let parts = if view_threads > 1 {
+            BothEnds::new(n, n.div_ceil(view_threads * CHUNKS_A_THREAD)).run(
+                view_threads,
+                |range| {
+                    pass.run(range, &mut first);
+                    true
+                },
+                || (),
+                |_, range| {
+                    let mut part = pass.part(range.clone());
+                    pass.run(range, &mut part);
+                    part
+                },
+            )
+        } else {
+            pass.run(0..n, &mut first);
+            Vec::new()
+        };
         let mut r = Renderer {
             model,
             view: *view,
@@ -1436,6 +1448,111 @@ pub(crate) fn in_runs<T: Send>(
     })
 }
 
+/// How many chunks a thread a pass over the polyhedra is cut into where it
+/// takes them from both ends ([`BothEnds`]): enough that the two ends
+/// meet within a sixteenth of a thread's share, few enough that each
+/// chunk's lists are long.
+const CHUNKS_A_THREAD: usize = 16;
+
+/// Chunks of `0..n` taken from both ends: the calling thread takes them
+/// from the front, in order, and builds its result in place (so that the
+/// front's lists grow where they stay), while other threads take them
+/// from the back, each chunk's result kept apart, until the two meet. The
+/// work is shared as it comes, not by count (a view of a grid has its
+/// near half's faces on many lines and its far half's on few: two equal
+/// runs left one thread alone for a third of the view pass), and only
+/// the back's share is appended after. Whatever the threads, the front's
+/// chunks followed by the back's in order are every chunk in order.
+pub(crate) struct BothEnds {
+    n: usize,
+    chunk: usize,
+    /// The next chunk the front takes, and the end of those left for the
+    /// back (chunk numbers).
+    ends: std::sync::Mutex<(usize, usize)>,
+}
+
+impl BothEnds {
+    /// `0..n` in chunks of `chunk` items (at least one each).
+    pub(crate) fn new(n: usize, chunk: usize) -> BothEnds {
+        let chunk = chunk.max(1);
+        BothEnds {
+            n,
+            chunk,
+            ends: std::sync::Mutex::new((0, n.div_ceil(chunk))),
+        }
+    }
+
+    fn ends(&self) -> std::sync::MutexGuard<'_, (usize, usize)> {
+        self.ends
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    fn range(&self, c: usize) -> std::ops::Range<usize> {
+        c * self.chunk..((c + 1) * self.chunk).min(self.n)
+    }
+
+    /// The next chunk from the front, if any is left.
+    pub(crate) fn front(&self) -> Option<std::ops::Range<usize>> {
+        let mut e = self.ends();
+        (e.0 < e.1).then(|| {
+            e.0 += 1;
+            self.range(e.0 - 1)
+        })
+    }
+
+    /// The next chunk from the back, with its number, if any is left.
+    pub(crate) fn back(&self) -> Option<(usize, std::ops::Range<usize>)> {
+        let mut e = self.ends();
+        (e.0 < e.1).then(|| {
+            e.1 -= 1;
+            (e.1, self.range(e.1))
+        })
+    }
+
+    /// Leaves nothing for either end.
+    pub(crate) fn stop(&self) {
+        let mut e = self.ends();
+        e.1 = e.0;
+    }
+
+    /// `back` over chunks from the back on `threads - 1` other threads
+    /// (each with its own `state()`), while `front` takes chunks from the
+    /// front on this one until none is left or it returns false (then
+    /// none is taken any more): the back's results in chunk order.
+    pub(crate) fn run<S, T: Send>(
+        &self,
+        threads: usize,
+        mut front: impl FnMut(std::ops::Range<usize>) -> bool,
+        state: impl Fn() -> S + Sync,
+        back: impl Fn(&mut S, std::ops::Range<usize>) -> T + Sync,
+    ) -> Vec<T> {
+        let (state, back) = (&state, &back);
+        let mut done: Vec<(usize, T)> = std::thread::scope(|scope| {
+            let handles: Vec<_> = (1..threads.max(1))
+                .map(|_| {
+                    scope.spawn(move || {
+                        let mut s = state();
+                        let mut mine = Vec::new();
+                        while let Some((c, range)) = self.back() {
+                            mine.push((c, back(&mut s, range)));
+                        }
+                        mine
+                    })
+                })
+                .collect();
+            while let Some(range) = self.front() {
+                if !front(range) {
+                    self.stop();
+                }
+            }
+            handles.into_iter().flat_map(joined).collect()
+        });
+        done.sort_unstable_by_key(|&(c, _)| c);
+        done.into_iter().map(|(_, t)| t).collect()
+    }
+}
+
 /// What the view pass reads: a run of the polyhedra at a time.
 struct ViewPass<'a> {
     model: &'a Model,
@@ -1455,17 +1572,20 @@ struct ViewPart {
 }
 
 impl ViewPass<'_> {
-    /// The front faces (eq. 1, exact) of polyhedra `range`, clipped at the
-    /// near plane and projected, with room in the lists for those of
-    /// polyhedra `room`.
-    fn run(&self, range: std::ops::Range<usize>, room: std::ops::Range<usize>) -> ViewPart {
-        let (model, view, w_near) = (self.model, self.view, self.w_near);
-        let sized = &model.polyhedra[room];
-        let mut part = ViewPart {
+    /// Lists with room for the front faces of polyhedra `room`.
+    fn part(&self, room: std::ops::Range<usize>) -> ViewPart {
+        let sized = &self.model.polyhedra[room];
+        ViewPart {
             edges: Vec::with_capacity(sized.iter().map(|p| p.edges.len() * 2).sum()),
             faces: Vec::with_capacity(sized.iter().map(|p| p.faces.len() / 2 + 1).sum()),
             polys: Vec::with_capacity(sized.len()),
-        };
+        }
+    }
+
+    /// The front faces (eq. 1, exact) of polyhedra `range`, clipped at the
+    /// near plane and projected, appended to `part`.
+    fn run(&self, range: std::ops::Range<usize>, part: &mut ViewPart) {
+        let (model, view, w_near) = (self.model, self.view, self.w_near);
         let eye = view.camera.eye;
         let l = model.light;
         // Scratch, sized for the usual polyhedron so that it does not regrow.
@@ -1567,7 +1687,6 @@ impl ViewPass<'_> {
                 });
             }
         }
-        part
     }
 }
 
@@ -1899,7 +2018,80 @@ fn ground_line(view: &View) -> Line2 {
 
 #[cfg(test)]
 mod tests {
-    use super::{sort_unique, PARALLEL_SORT_MIN};
+    use super::{sort_unique, BothEnds, PARALLEL_SORT_MIN};
+
+    /// Chunks from both ends: the front's chunks (in the order it took
+    /// them) followed by the back's results are every chunk once, in
+    /// order, whatever the threads and sizes; a front that stops leaves
+    /// the back's higher chunks, and nothing after its own.
+    #[test]
+    fn both_ends_meet_in_order() {
+        for threads in [1, 2, 3, 8] {
+            for (n, chunk) in [
+                (0, 4),
+                (1, 4),
+                (7, 1),
+                (100, 7),
+                (1000, 64),
+                (64, 64),
+                (65, 64),
+            ] {
+                let ends = BothEnds::new(n, chunk);
+                let mut front: Vec<usize> = Vec::new();
+                let back = ends.run(
+                    threads,
+                    |r| {
+                        front.extend(r);
+                        true
+                    },
+                    || 0usize,
+                    |taken, r| {
+                        *taken += 1;
+                        r.collect::<Vec<usize>>()
+                    },
+                );
+                let all: Vec<usize> = front
+                    .into_iter()
+                    .chain(back.into_iter().flatten())
+                    .collect();
+                assert_eq!(
+                    all,
+                    (0..n).collect::<Vec<_>>(),
+                    "{threads} threads, {n} by {chunk}"
+                );
+            }
+            // A front that stops at its second chunk: it took two, and
+            // what the back took lies above them, in order.
+            let ends = BothEnds::new(1000, 10);
+            let mut front: Vec<std::ops::Range<usize>> = Vec::new();
+            let back = ends.run(
+                threads,
+                |r| {
+                    front.push(r);
+                    front.len() < 2
+                },
+                || (),
+                |_, r| r,
+            );
+            assert!(front.len() <= 2, "{threads} threads");
+            // (The back may have taken every chunk before the front took
+            // one.)
+            assert!(
+                front.iter().zip([0..10, 10..20]).all(|(a, b)| *a == b),
+                "{threads} threads"
+            );
+            let end = front.last().map_or(0, |r| r.end);
+            assert!(
+                back.windows(2).all(|w| w[0].end == w[1].start),
+                "{threads} threads"
+            );
+            assert!(back.iter().all(|r| r.start >= end), "{threads} threads");
+            if threads == 1 {
+                assert_eq!(front, [0..10, 10..20]);
+                assert!(back.is_empty());
+            }
+        }
+    }
 
     /// The list sorted on threads is the list sorted on one, at sizes
     /// below, at and above the threshold, for several thread counts, with

@@ -240,19 +240,24 @@ fn resolve_scene(
         } else {
             1
         };
-        let polyhedra = build_polyhedra(&leaves, &facets, threads)?;
-        if ground.is_some() {
-            for (p, leaf) in polyhedra.iter().zip(&leaves) {
-                validate::check_ground(p).map_err(|e| e.at(leaf.site.clone()))?;
-            }
+        let checks = Checks {
+            ground: ground.is_some(),
+            eye: camera.eye,
+        };
+        let (polyhedra, found) = build_polyhedra(&leaves, &facets, threads, checks)?;
+        if let Some(i) = found.below_ground {
+            return Err(validate::below_ground_error(&polyhedra[i]).at(leaves[i].site.clone()));
         }
         if eye_below {
             return Err(eye_below_ground());
         }
-        validate::check_eye(camera.eye, &polyhedra).map_err(|e| match &scene.camera {
-            Some(s) => camera::at_camera(e, s),
-            None => e,
-        })?;
+        if let Some(i) = found.eye_inside {
+            let e = validate::eye_inside_error(camera.eye, &polyhedra[i]);
+            return Err(match &scene.camera {
+                Some(s) => camera::at_camera(e, s),
+                None => e,
+            });
+        }
         Ok((facets, polyhedra))
     };
     let (mut facets, mut polyhedra) = build_all(&camera)?;
@@ -487,7 +492,7 @@ pub const PARALLEL_BUILD_MIN_LEAVES: usize = 20_000;
 /// `mprotect` calls for a copy's small blocks), while the main thread's
 /// heap grows by `brk` with its pad; and a core of a shared VM may be
 /// slower than the other (docs/performance.md, "Seventeenth session").
-const BUILD_CHUNK: usize = 4096;
+const BUILD_CHUNK: usize = 16384;
 
 /// The resolver's threads for a large scene (the build, the
 /// interpenetration sweep): as many as the machine has cores, at most 8.
@@ -498,81 +503,101 @@ pub(crate) fn worker_threads() -> usize {
 /// The leaves' polyhedra, in order; the first leaf's error in order if
 /// any fails. On `threads` threads (the resolver gives as many as the
 /// machine has cores, at most 8, from [`PARALLEL_BUILD_MIN_LEAVES`]
-/// leaves), each taking the next [`BUILD_CHUNK`] leaves while any are
-/// left, with its own templates, and writing their polyhedra into their
-/// places in the list: every polyhedron is built from its own leaf alone
-/// (a template is the primitive's canonical mesh, whichever leaf builds
-/// it), so the list is the serial one. A chunk stops at its first error,
-/// and chunks after the first failed one are skipped: every chunk before
-/// it is built, so the error of the lowest failed chunk is the one the
-/// serial loop meets first. `umbra check` of 1 M boxes: 2.43 -> 2.20 s
-/// wall with a static run a thread (the expansion and the
-/// interpenetration test stay serial).
-fn build_polyhedra(leaves: &[Leaf], facets: &[Facets], threads: usize) -> Result<Vec<Polyhedron>> {
-    use std::sync::atomic::{AtomicUsize, Ordering};
+/// leaves), in chunks of [`BUILD_CHUNK`] leaves taken from both ends
+/// ([`crate::render::BothEnds`]): this thread builds the front's into
+/// the list itself, the others each with its own templates build the
+/// back's, appended after in order. Every polyhedron is built from its
+/// own leaf alone (a template is the primitive's canonical mesh,
+/// whichever leaf builds it), so the list is the serial one. A chunk
+/// stops at its first error. The front's chunks come in order, each
+/// before every chunk of the back: an error there is the first, and
+/// nothing more is built; of the back's, the lowest chunk's is the one
+/// the serial loop meets first. (A list of empty slots filled in place
+/// was zeroed by this thread alone first: 144 MB at 1 M boxes.)
+fn build_polyhedra(
+    leaves: &[Leaf],
+    facets: &[Facets],
+    threads: usize,
+    checks: Checks,
+) -> Result<(Vec<Polyhedron>, Found)> {
     let n = leaves.len();
     let threads = threads.clamp(1, n.div_ceil(BUILD_CHUNK).max(1));
-    if threads == 1 {
-        let mut templates = Templates::default();
-        let mut out = Vec::with_capacity(n);
-        for (leaf, &f) in leaves.iter().zip(facets) {
-            out.push(build(leaf, f, &mut templates)?);
+    let mut out = Vec::with_capacity(n);
+    let mut templates = Templates::default();
+    let mut found = Found::default();
+    let mut front_error = None;
+    // The leaves `range` built onto `out` (whose length is then the
+    // first's index), each checked while it is at hand.
+    let build_range = |range: std::ops::Range<usize>,
+                       templates: &mut Templates,
+                       out: &mut Vec<Polyhedron>,
+                       found: &mut Found|
+     -> Result<()> {
+        for (i, (leaf, &f)) in range
+            .clone()
+            .zip(leaves[range.clone()].iter().zip(&facets[range]))
+        {
+            let p = build(leaf, f, templates)?;
+            found.note(i, &p, checks);
+            out.push(p);
         }
-        return Ok(out);
-    }
-    // A slot a leaf (an `Option` of a polyhedron is no bigger than one:
-    // its boxes are never null), filled in place, then unwrapped in place.
-    let mut slots: Vec<Option<Polyhedron>> = Vec::new();
-    slots.resize_with(n, || None);
-    let first_bad = AtomicUsize::new(usize::MAX);
-    let chunks = std::sync::Mutex::new(slots.chunks_mut(BUILD_CHUNK).enumerate());
-    let work = || {
-        let mut templates = Templates::default();
-        let mut errors: Vec<(usize, Error)> = Vec::new();
-        loop {
-            let next = chunks
-                .lock()
-                .unwrap_or_else(std::sync::PoisonError::into_inner)
-                .next();
-            let Some((c, chunk)) = next else {
-                return errors;
-            };
-            if c > first_bad.load(Ordering::Relaxed) {
-                continue;
-            }
-            let start = c * BUILD_CHUNK;
-            let range = start..start + chunk.len();
-            for ((slot, leaf), &f) in chunk
-                .iter_mut()
-                .zip(&leaves[range.clone()])
-                .zip(&facets[range])
-            {
-                match build(leaf, f, &mut templates) {
-                    Ok(p) => *slot = Some(p),
-                    Err(e) => {
-                        first_bad.fetch_min(c, Ordering::Relaxed);
-                        errors.push((c, e));
-                        break;
-                    }
-                }
-            }
-        }
+        Ok(())
     };
-    let errors = std::thread::scope(|scope| {
-        let handles: Vec<_> = (1..threads).map(|_| scope.spawn(work)).collect();
-        let mut errors = work();
-        for h in handles {
-            errors.extend(crate::render::joined(h));
-        }
-        errors
-    });
-    if let Some((_, e)) = errors.into_iter().min_by_key(|&(c, _)| c) {
+    let back = crate::render::BothEnds::new(n, BUILD_CHUNK).run(
+        threads,
+        |range| match build_range(range, &mut templates, &mut out, &mut found) {
+            Ok(()) => true,
+            Err(e) => {
+                front_error = Some(e);
+                false
+            }
+        },
+        Templates::default,
+        |templates, range| {
+            let mut chunk = Vec::with_capacity(range.len());
+            let mut found = Found::default();
+            build_range(range, templates, &mut chunk, &mut found).map(|()| (chunk, found))
+        },
+    );
+    if let Some(e) = front_error {
         return Err(e);
     }
-    // Every slot is filled. Collected in place, into the same allocation
-    // (`flatten` is not collected so: it would copy the list).
-    #[allow(clippy::filter_map_identity)]
-    Ok(slots.into_iter().filter_map(|p| p).collect())
+    for chunk in back {
+        let (chunk, f) = chunk?;
+        found.below_ground = found.below_ground.or(f.below_ground);
+        found.eye_inside = found.eye_inside.or(f.eye_inside);
+        out.extend(chunk);
+    }
+    Ok((out, found))
+}
+
+/// What [`build_polyhedra`] checks each polyhedron for as it builds it.
+#[derive(Clone, Copy)]
+struct Checks {
+    /// Whether there is a ground, that no polyhedron may be below.
+    ground: bool,
+    /// The camera's eye, that no polyhedron may hold.
+    eye: Vec3,
+}
+
+/// The first polyhedra (by index) that failed the [`Checks`].
+#[derive(Debug, Default, PartialEq)]
+struct Found {
+    below_ground: Option<usize>,
+    eye_inside: Option<usize>,
+}
+
+impl Found {
+    /// Notes polyhedron `i`, `p`, if it is the first to fail a check
+    /// (polyhedra come in increasing order).
+    fn note(&mut self, i: usize, p: &Polyhedron, checks: Checks) {
+        if checks.ground && self.below_ground.is_none() && validate::below_ground(p) {
+            self.below_ground = Some(i);
+        }
+        if self.eye_inside.is_none() && validate::eye_inside(checks.eye, p) {
+            self.eye_inside = Some(i);
+        }
+    }
 }
 
 /// The resolver's property tests' runner: `cases` cases from the fixed
@@ -669,6 +694,9 @@ fn build(leaf: &Leaf, facets: Facets, templates: &mut Templates) -> Result<Polyh
             };
             let vertices = place(&m.vertices)?;
             match template {
+                Some(t) if leaf.transform.is_translation() => {
+                    Polyhedron::translated(t, &leaf.name, leaf.k, vertices, &m.faces)
+                }
                 Some(t) => Polyhedron::like(t, &leaf.name, leaf.k, vertices, &m.faces),
                 None => Polyhedron::new(&leaf.name, leaf.k, vertices, m.faces.clone()),
             }

@@ -1756,7 +1756,14 @@ fn polyhedra_built_on_threads_are_the_serial_ones() {
             };
             leaves.len()
         ];
-        super::build_polyhedra(&leaves, &facets, threads)
+        let checks = super::Checks {
+            ground: true,
+            eye: Vec3::new(0.0, 0.0, -10.0),
+        };
+        super::build_polyhedra(&leaves, &facets, threads, checks).map(|(p, found)| {
+            assert_eq!(found, super::Found::default(), "{threads} threads");
+            p
+        })
     };
     let text = format!("grid {{ count {n} 1  step 1.5 0 0  step 0 1.5 0  box {{ size 1 1 1 }} }}");
     let serial = build(&text, 1).unwrap();
@@ -1768,6 +1775,54 @@ fn polyhedra_built_on_threads_are_the_serial_ones() {
         );
     }
     assert!(run(&parse(&text)).unwrap().polyhedra == serial, "resolve");
+    // The first polyhedron below the ground and the first that holds the
+    // eye, as the build notes them on any threads: in the last chunk, in
+    // the second, or in the first.
+    for first in [n - 5, n / 4, 100] {
+        let text = format!(
+            "grid {{ count {first} 1  step 1.5 0 0  step 0 1.5 0  box {{ size 1 1 1 }} }}\n\
+             grid {{ count {} 1  step 1.5 0 0  step 0 1.5 0  box {{ size 1 1 1  at 0 3 -0.5 }} }}\n",
+            n - first
+        );
+        let scene = parse(&text);
+        let leaves = super::expand::Expander::new(&scene)
+            .unwrap()
+            .leaves()
+            .unwrap();
+        let facets = vec![
+            Facets {
+                around: 8,
+                bands: 4
+            };
+            leaves.len()
+        ];
+        let plain = super::build_polyhedra(
+            &leaves,
+            &facets,
+            1,
+            super::Checks {
+                ground: false,
+                eye: Vec3::new(0.0, 0.0, -10.0),
+            },
+        )
+        .unwrap()
+        .0;
+        // The eye at the centre of the last box below the ground but one,
+        // and again at the centre of box `first + 1`.
+        let inside = |i: usize| (plain[i].min + plain[i].max) / 2.0;
+        for (eye, held) in [(inside(n - 2), n - 2), (inside(first + 1), first + 1)] {
+            let want = super::Found {
+                below_ground: Some(first),
+                eye_inside: Some(held),
+            };
+            for threads in [1, 2, 3, 7] {
+                let checks = super::Checks { ground: true, eye };
+                let (p, found) = super::build_polyhedra(&leaves, &facets, threads, checks).unwrap();
+                assert!(p == plain, "{threads} threads");
+                assert_eq!(found, want, "{threads} threads, first {first}");
+            }
+        }
+    }
     // Copies past the coordinate limit from index `first` on: in the
     // last chunk, in the second, or in the first (and so in every later
     // one too).

@@ -54,57 +54,74 @@ pub fn tolerance(p: &Polyhedron) -> f64 {
     CONTACT_TOLERANCE * scale(p)
 }
 
+/// Whether a vertex of `p` is below the ground plane (beyond the
+/// tolerance): [`check_ground`] refuses it.
+pub fn below_ground(p: &Polyhedron) -> bool {
+    p.min.z < -tolerance(p)
+}
+
+/// The error of a polyhedron `p` below the ground ([`below_ground`]),
+/// naming its lowest vertex.
+pub fn below_ground_error(p: &Polyhedron) -> Error {
+    let (i, v) = p
+        .vertices
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.z.total_cmp(&b.1.z))
+        .map(|(i, v)| (i, *v))
+        .unwrap_or((0, p.min));
+    Error::new(
+        ErrorKind::BelowGround,
+        format!(
+            "is below the ground: vertex {i} at ({}, {}, {}) has z < 0 (turn the ground off with `ground off` to allow this)",
+            Num(v.x), Num(v.y), Num(v.z)
+        ),
+    )
+    .object(&*p.name)
+}
+
 /// Refuses a polyhedron with a vertex below the ground plane.
 pub fn check_ground(p: &Polyhedron) -> Result<()> {
-    let tol = tolerance(p);
-    if p.min.z < -tol {
-        let (i, v) = p
-            .vertices
-            .iter()
-            .enumerate()
-            .min_by(|a, b| a.1.z.total_cmp(&b.1.z))
-            .map(|(i, v)| (i, *v))
-            .unwrap_or((0, p.min));
-        return Err(Error::new(
-            ErrorKind::BelowGround,
-            format!(
-                "is below the ground: vertex {i} at ({}, {}, {}) has z < 0 (turn the ground off with `ground off` to allow this)",
-                Num(v.x), Num(v.y), Num(v.z)
-            ),
-        )
-        .object(&*p.name));
+    match below_ground(p) {
+        true => Err(below_ground_error(p)),
+        false => Ok(()),
     }
-    Ok(())
+}
+
+/// Whether `eye` is inside `p` or within the tolerance of its inside:
+/// [`check_eye`] refuses it.
+pub fn eye_inside(eye: Vec3, p: &Polyhedron) -> bool {
+    let tol = tolerance(p);
+    let outside_box = eye.x < p.min.x - tol
+        || eye.y < p.min.y - tol
+        || eye.z < p.min.z - tol
+        || eye.x > p.max.x + tol
+        || eye.y > p.max.y + tol
+        || eye.z > p.max.z + tol;
+    !outside_box && p.planes.iter().all(|f| f.distance(eye) <= tol)
+}
+
+/// The error of an `eye` inside `p` ([`eye_inside`]).
+pub fn eye_inside_error(eye: Vec3, p: &Polyhedron) -> Error {
+    Error::new(
+        ErrorKind::BadCamera,
+        format!(
+            "the camera's eye ({}, {}, {}) is inside or on this object",
+            Num(eye.x),
+            Num(eye.y),
+            Num(eye.z)
+        ),
+    )
+    .object(&*p.name)
 }
 
 /// Refuses an eye inside (or within the tolerance of the inside of) a
 /// polyhedron.
 pub fn check_eye(eye: Vec3, polyhedra: &[Polyhedron]) -> Result<()> {
-    for p in polyhedra {
-        let tol = tolerance(p);
-        let outside_box = eye.x < p.min.x - tol
-            || eye.y < p.min.y - tol
-            || eye.z < p.min.z - tol
-            || eye.x > p.max.x + tol
-            || eye.y > p.max.y + tol
-            || eye.z > p.max.z + tol;
-        if outside_box {
-            continue;
-        }
-        if p.planes.iter().all(|f| f.distance(eye) <= tol) {
-            return Err(Error::new(
-                ErrorKind::BadCamera,
-                format!(
-                    "the camera's eye ({}, {}, {}) is inside or on this object",
-                    Num(eye.x),
-                    Num(eye.y),
-                    Num(eye.z)
-                ),
-            )
-            .object(&*p.name));
-        }
+    match polyhedra.iter().find(|p| eye_inside(eye, p)) {
+        Some(p) => Err(eye_inside_error(eye, p)),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// Refuses any two polyhedra that share interior points, naming both.
@@ -151,17 +168,32 @@ fn sweep_in_parts(
     sparse: bool,
     parts: usize,
 ) -> std::result::Result<(), (usize, usize)> {
-    let boxes: Vec<[f64; 6]> = polyhedra
-        .iter()
-        .map(|p| [p.min.x, p.min.y, p.min.z, p.max.x, p.max.y, p.max.z])
-        .collect();
-    let tols: Vec<f64> = polyhedra.iter().map(tolerance).collect();
+    // (The boxes and the tolerances side by side where there are parts:
+    // each a pass over the polyhedra, 1 M boxes 144 MB.)
+    let boxes_of = || -> Vec<[f64; 6]> {
+        polyhedra
+            .iter()
+            .map(|p| [p.min.x, p.min.y, p.min.z, p.max.x, p.max.y, p.max.z])
+            .collect()
+    };
+    let tols_of = || -> Vec<f64> { polyhedra.iter().map(tolerance).collect() };
+    let (boxes, tols) = if parts > 1 {
+        std::thread::scope(|scope| {
+            let tols = scope.spawn(tols_of);
+            (boxes_of(), crate::render::joined(tols))
+        })
+    } else {
+        (boxes_of(), tols_of())
+    };
     let axis = sweep_axis(&boxes);
     let (a1, a2) = ((axis + 1) % 3, (axis + 2) % 3);
     // By start, ties by index (as a stable sort of the indices would give),
-    // sorted with the keys beside them rather than looked up.
+    // sorted with the keys beside them rather than looked up (on the
+    // parts' threads: no two keys are equal).
     let mut keyed: Vec<(f64, usize)> = boxes.iter().map(|b| b[axis]).zip(0..).collect();
-    keyed.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    crate::render::sort_unique(&mut keyed, parts, &|x: &(f64, usize), y: &(f64, usize)| {
+        x.0.total_cmp(&y.0).then(x.1.cmp(&y.1))
+    });
     let order: Vec<usize> = keyed.into_iter().map(|(_, i)| i).collect();
     // The active boxes (those whose interval on the sweep axis may still
     // overlap the next one's), bucketed by cells along a second axis so a
