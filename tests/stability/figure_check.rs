@@ -55,7 +55,7 @@ fn hidden(model: &Model, eye: Vec3, q: Vec3) -> bool {
         let shrink = 1e-9 * (p.max - p.min).max_abs();
         let (mut t_in, mut t_out) = (0.0f64, 1.0f64 - 1e-9);
         let mut inside = true;
-        for f in &p.planes {
+        for f in p.planes() {
             let n = f.normal;
             // n . (eye + t d) <= offset - shrink
             let (a, c) = (n.dot(d), f.offset - shrink - n.dot(eye));
@@ -220,7 +220,7 @@ pub fn check_figures(model: &Model, frame: Frame, what: &str) -> FigureAgreement
     // 1. Every figure point the ray caster sees is drawn.
     let mut figure_segments: Vec<(Point2, Point2, Surface, Plane)> = Vec::new();
     for f in &model.figures {
-        let plane = model.polyhedra[f.polyhedron as usize].planes[f.face as usize];
+        let plane = model.polyhedra[f.polyhedron as usize].plane(f.face as usize);
         let surface = Surface::Face {
             polyhedron: f.polyhedron,
             face: f.face,

@@ -144,9 +144,9 @@ fn shows(spans: &Spans, p: u32) -> bool {
 
 /// The face of polyhedron `p` whose outward normal is closest to `n`.
 fn face_towards(model: &Model, p: u32, n: Vec3) -> u32 {
-    let planes = &model.polyhedra[p as usize].planes;
-    (0..planes.len())
-        .max_by(|&a, &b| planes[a].normal.dot(n).total_cmp(&planes[b].normal.dot(n)))
+    let normals = &model.polyhedra[p as usize].normals;
+    (0..normals.len())
+        .max_by(|&a, &b| normals[a].dot(n).total_cmp(&normals[b].dot(n)))
         .unwrap() as u32
 }
 
@@ -296,7 +296,7 @@ fn light_parallel_to_faces() {
                 "the ground is parallel to the light: {s:?}"
             ),
             (Surface::Face { polyhedron, face }, Light::Lit { cos }) => {
-                let n = r.model.polyhedra[polyhedron as usize].planes[face as usize].normal;
+                let n = r.model.polyhedra[polyhedron as usize].normals[face as usize];
                 assert!(n.dot(r.model.light) > 0.0 && cos > 0.0, "{s:?}");
                 lit += 1;
             }

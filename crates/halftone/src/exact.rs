@@ -228,7 +228,7 @@ impl<'m> Reference<'m> {
             Solid::Faces(p) => clip_ray(p, o, d).map(|(t_in, t_out, f)| Hit {
                 t_in,
                 t_out,
-                normal: p.planes[f].normal,
+                normal: p.normals[f],
             }),
         }
     }

@@ -28,8 +28,9 @@ pub const SHAPE_TOLERANCE: f64 = 1e-9;
 pub type FaceIndices = SmallVec<[u32; 4]>;
 
 /// One face's topology: a convex polygon, clockwise seen from outside.
-/// Its plane is the polyhedron's `planes[i]` for face `i` (the topology
-/// is shared by every polyhedron of one shape, the planes are not).
+/// Its plane is the polyhedron's `plane(i)` for face `i` (the topology
+/// is shared by every polyhedron of one shape, the normals by the copies
+/// translations make of one, the offsets by none).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Face {
     /// Indices into the polyhedron's vertices, clockwise from outside.
@@ -64,8 +65,14 @@ pub struct Polyhedron {
     /// copies of one shape that [`Polyhedron::like`] makes, such as a
     /// grid's boxes (issue 13, "a compact model").
     pub faces: Arc<[Face]>,
-    /// `planes[i]`: face `i`'s outward unit normal and offset.
-    pub planes: Box<[Plane]>,
+    /// `normals[i]`: face `i`'s outward unit normal. Shared (one
+    /// allocation) by the copies of one template that translations make
+    /// ([`Polyhedron::translated`]): a grid's million boxes keep one set
+    /// of six, and six offsets each (128 MB fewer than a plane a face).
+    pub normals: Arc<[Vec3]>,
+    /// `offsets[i]`: face `i`'s offset, its plane `normals[i] . x =
+    /// offsets[i]` ([`Polyhedron::plane`]).
+    pub offsets: Box<[f64]>,
     /// The edges, shared as `faces` is.
     pub edges: Arc<[Edge]>,
     /// Axis-aligned bounding box.
@@ -153,7 +160,8 @@ impl Polyhedron {
             k: s.k,
             vertices: s.vertices.into(),
             faces: template.faces.clone(),
-            planes: s.planes.into(),
+            normals: s.planes.iter().map(|q| q.normal).collect(),
+            offsets: s.planes.iter().map(|q| q.offset).collect(),
             edges: template.edges.clone(),
             min: s.min,
             max: s.max,
@@ -193,7 +201,25 @@ impl Polyhedron {
 
     /// Whether `p` is strictly inside (all face planes, signed distance < 0).
     pub fn contains_strictly(&self, p: Vec3) -> bool {
-        self.planes.iter().all(|f| f.distance(p) < 0.0)
+        self.planes().all(|f| f.distance(p) < 0.0)
+    }
+
+    /// Face `i`'s plane: its outward unit normal and offset.
+    #[inline]
+    pub fn plane(&self, i: usize) -> Plane {
+        Plane {
+            normal: self.normals[i],
+            offset: self.offsets[i],
+        }
+    }
+
+    /// The faces' planes, in the faces' order.
+    #[inline]
+    pub fn planes(&self) -> impl ExactSizeIterator<Item = Plane> + Clone + '_ {
+        self.normals
+            .iter()
+            .zip(self.offsets.iter())
+            .map(|(&normal, &offset)| Plane { normal, offset })
     }
 }
 
@@ -347,7 +373,8 @@ fn copy_of(
         k,
         vertices: vertices.into(),
         faces: template.faces.clone(),
-        planes: planes.into(),
+        normals: planes.iter().map(|q: &Plane| q.normal).collect(),
+        offsets: planes.iter().map(|q| q.offset).collect(),
         edges: template.edges.clone(),
         min,
         max,
@@ -376,11 +403,11 @@ fn translated_copy(
     if repeated_pair(&vertices, tol).is_some() {
         return Err(vertices);
     }
-    let mut planes = Vec::with_capacity(faces.len());
-    for ((f, t), tp) in faces
+    let mut offsets = Vec::with_capacity(faces.len());
+    for ((f, t), &normal) in faces
         .iter()
         .zip(template.faces.iter())
-        .zip(template.planes.iter())
+        .zip(template.normals.iter())
     {
         let t = &t.vertices[..];
         // The template's face, as given or reversed.
@@ -390,22 +417,23 @@ fn translated_copy(
         // The centroid as `face_plane` sums it, in the face's order.
         let c = f.iter().fold(Vec3::ZERO, |a, &i| a + vertices[i as usize]) / f.len() as f64;
         let plane = Plane {
-            normal: tp.normal,
-            offset: tp.normal.dot(c),
+            normal,
+            offset: normal.dot(c),
         };
         if f.iter()
             .any(|&i| plane.distance(vertices[i as usize]).abs() > tol)
         {
             return Err(vertices);
         }
-        planes.push(plane);
+        offsets.push(plane.offset);
     }
     Ok(Polyhedron {
         name: name.clone(),
         k,
         vertices: vertices.into(),
         faces: template.faces.clone(),
-        planes: planes.into(),
+        normals: template.normals.clone(),
+        offsets: offsets.into(),
         edges: template.edges.clone(),
         min,
         max,
@@ -628,7 +656,8 @@ impl Draft {
             k,
             vertices: vertices.into(),
             faces: faces.into(),
-            planes: planes.into(),
+            normals: planes.iter().map(|q| q.normal).collect(),
+            offsets: planes.iter().map(|q| q.offset).collect(),
             edges: edges.into(),
             min,
             max,
@@ -974,8 +1003,7 @@ mod tests {
                     copied += 1;
                     assert_eq!(a, b, "case {case}");
                     let bits = |p: &Polyhedron| -> Vec<u64> {
-                        p.planes
-                            .iter()
+                        p.planes()
                             .flat_map(|q| [q.normal.x, q.normal.y, q.normal.z, q.offset])
                             .map(f64::to_bits)
                             .collect()
@@ -1045,10 +1073,9 @@ mod tests {
                         .max(a.max.max_abs())
                         .max(a.min.max_abs());
                     for (((p, q), r), f) in a
-                        .planes
-                        .iter()
-                        .zip(b.planes.iter())
-                        .zip(template.planes.iter())
+                        .planes()
+                        .zip(b.planes())
+                        .zip(template.planes())
                         .zip(a.faces.iter())
                     {
                         if case % 53 != 41 {
@@ -1089,7 +1116,7 @@ mod tests {
         for mixed in [false, true] {
             let c = unit_cube(mixed);
             assert_eq!(c.edges.len(), 12);
-            for (f, plane) in c.faces.iter().zip(&c.planes) {
+            for (f, plane) in c.faces.iter().zip(c.planes()) {
                 let p = |i: usize| c.vertices[f.vertices[i] as usize];
                 let n = (p(0) - p(1)).cross(p(2) - p(1));
                 assert!(n.dot(plane.normal) > 0.0, "paper's N must point out");

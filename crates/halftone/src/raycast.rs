@@ -67,7 +67,7 @@ pub(crate) fn clip_ray(p: &Polyhedron, o: Vec3, d: Vec3) -> Option<(f64, f64, us
     let mut t_in = f64::NEG_INFINITY;
     let mut t_out = f64::INFINITY;
     let mut face = usize::MAX;
-    for (i, f) in p.planes.iter().enumerate() {
+    for (i, f) in p.planes().enumerate() {
         let denom = f.normal.dot(d);
         let dist = f.distance(o);
         if denom == 0.0 {
@@ -122,7 +122,7 @@ pub fn sample(model: &Model, view: &View, u: f64, v: f64) -> Sample {
     let l = model.light;
     if let Some((t, i, face)) = hit {
         let p = &model.polyhedra[i];
-        let cos = p.planes[face].normal.dot(l).min(1.0);
+        let cos = p.normals[face].dot(l).min(1.0);
         let surface = Surface::Face {
             polyhedron: i as u32,
             face: face as u32,

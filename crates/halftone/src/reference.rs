@@ -211,7 +211,7 @@ fn segments(model: &Model, view: &View) -> Vec<Seg> {
     }
     // Shadow outlines on lit faces.
     for (pi, p) in model.polyhedra.iter().enumerate() {
-        for (f, plane) in p.faces.iter().zip(&p.planes) {
+        for (f, plane) in p.faces.iter().zip(p.planes()) {
             let n = plane.normal;
             let nl = n.dot(l);
             if nl <= 0.0 {

@@ -174,7 +174,7 @@ pub fn render(model: &Model, view: &View, options: &ShadowMapOptions) -> SampleG
     let mut surface = vec![Surface::Background; n];
     for (pi, p) in model.polyhedra.iter().enumerate() {
         for (fi, f) in p.faces.iter().enumerate() {
-            if p.planes[fi].distance(eye) <= 0.0 {
+            if p.plane(fi).distance(eye) <= 0.0 {
                 continue;
             }
             let poly: Vec<Vec3> = f.vertices.iter().map(|&i| p.vertices[i as usize]).collect();
@@ -275,7 +275,7 @@ pub fn render(model: &Model, view: &View, options: &ShadowMapOptions) -> SampleG
             match surface[k] {
                 Surface::Face { polyhedron, face } => {
                     let p = &model.polyhedra[polyhedron as usize];
-                    let cos = p.planes[face as usize].normal.dot(l).min(1.0);
+                    let cos = p.normals[face as usize].dot(l).min(1.0);
                     let point = eye + ray * (1.0 / inv_depth[k]);
                     darkness[k] = if cos <= 0.0 || shadowed(point) {
                         1.0

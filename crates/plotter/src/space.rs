@@ -102,7 +102,7 @@ fn hidden_by(p: &halftone::Polyhedron, e: Vec3, a: Vec3, b: Vec3) -> Option<(f64
     // Triangle 0 <= r <= t <= tmax in (t, r).
     let mut poly: Vec<(f64, f64)> = vec![(0.0, 0.0), (tmax, 0.0), (tmax, tmax)];
     let (da, dba) = (a - e, b - a);
-    for f in &p.planes {
+    for f in p.planes() {
         // n . (E + t da + r dba) <= offset - shrink
         let n = f.normal;
         let (ct, cr, c0) = (n.dot(da), n.dot(dba), f.offset - shrink - n.dot(e));

@@ -112,7 +112,7 @@ fn true_edges(model: &Model, view: &View) -> Vec<(Point2, Point2)> {
     let c = corners();
     let p = &model.polyhedra[0];
     let mut out = Vec::new();
-    for (f, plane) in p.faces.iter().zip(&p.planes) {
+    for (f, plane) in p.faces.iter().zip(p.planes()) {
         let first = p.vertices[f.vertices[0] as usize];
         if plane.normal.dot(view.camera.eye - first) <= 0.0 {
             continue;

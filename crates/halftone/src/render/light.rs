@@ -45,7 +45,7 @@ pub const GRAZING: f64 = 1e-10;
 /// their common edge — an edge along the light — has no defined direction.
 pub(crate) fn shadow_volume(p: &Polyhedron, cos: &[f64], l: Vec3) -> ShadowVolume {
     let mut planes = Vec::with_capacity(p.faces.len() + p.edges.len() / 2);
-    for (f, plane) in p.planes.iter().enumerate() {
+    for (f, plane) in p.planes().enumerate() {
         if cos[f] >= -GRAZING {
             planes.push(SvPlane {
                 n: plane.normal,
@@ -70,8 +70,8 @@ pub(crate) fn shadow_volume(p: &Polyhedron, cos: &[f64], l: Vec3) -> ShadowVolum
         // light is `c_lit N_unlit - c_unlit N_lit` (its dot with L is 0),
         // so n must point the same way.
         let (n0, n1) = (
-            p.planes[e.faces[0] as usize].normal,
-            p.planes[e.faces[1] as usize].normal,
+            p.normals[e.faces[0] as usize],
+            p.normals[e.faces[1] as usize],
         );
         let outward = if c0 > GRAZING {
             n1 * c0 - n0 * c1

@@ -285,8 +285,7 @@ impl<'m> Renderer<'m> {
                 lo = lo.min(p.min);
                 hi = hi.max(p.max);
                 let d = p
-                    .planes
-                    .iter()
+                    .planes()
                     .map(|f| f.distance(eye))
                     .fold(f64::NEG_INFINITY, f64::max);
                 dist = dist.min(d.max(0.0));
@@ -1226,9 +1225,7 @@ impl LightPass<'_> {
                         l,
                     ),
                     map: skip_covered
-                        .then(|| {
-                            FaceMap::new(self.view, self.basis, l, &p.planes[vf.face as usize])
-                        })
+                        .then(|| FaceMap::new(self.view, self.basis, l, &p.plane(vf.face as usize)))
                         .flatten(),
                     last_cover: u32::MAX,
                     first_cover: u32::MAX,
@@ -1302,7 +1299,7 @@ impl LightPass<'_> {
                 let cos = &mut w.cos;
                 let sv = w.volumes[caster as usize].get_or_insert_with(|| {
                     cos.clear();
-                    cos.extend(c.planes.iter().map(|f| f.normal.dot(l)));
+                    cos.extend(c.planes().map(|f| f.normal.dot(l)));
                     light::shadow_volume(c, cos, l)
                 });
                 if light::misses_volume(sv, &p.vertices, &f.vertices) {
@@ -1315,8 +1312,8 @@ impl LightPass<'_> {
                 let [ta, tb, tc] = order::face_triple(p, f);
                 let on_plane = move |x: Vec3| side_of_plane(ta, tb, tc, x) == Sign::Zero;
                 let receiver_plane = light::Receiver {
-                    n: p.planes[vf.face as usize].normal,
-                    off: p.planes[vf.face as usize].offset,
+                    n: p.normals[vf.face as usize],
+                    off: p.offsets[vf.face as usize],
                     on_plane: &on_plane,
                 };
                 if !light::clip_to_volume(&mut w.poly3, &mut w.tmp, sv, l, &receiver_plane) {
@@ -1656,7 +1653,7 @@ impl ViewPass<'_> {
                 }
                 // Two unit vectors: |cos| <= 1 but for rounding, which must not push
                 // the darkness below 0.
-                let cos = p.planes[fi].normal.dot(l).min(1.0);
+                let cos = p.normals[fi].dot(l).min(1.0);
                 let (light, darkness) = if cos > 0.0 {
                     (Light::Lit { cos }, 1.0 - p.k * cos)
                 } else {

@@ -122,7 +122,7 @@ fn aabb_test(a: &Polyhedron, b: &Polyhedron, src: Source) -> Option<Sep> {
 /// Some face plane of `a` with every vertex of `b` on or outside it: who
 /// comes first along rays from `src`.
 fn face_test(a: &Polyhedron, b: &Polyhedron, src: Source) -> Option<Sep> {
-    'faces: for (f, plane) in a.faces.iter().zip(&a.planes) {
+    'faces: for (f, plane) in a.faces.iter().zip(a.planes()) {
         // Cheap float filter before the exact predicate.
         let [p, q, r] = face_triple(a, f);
         for &x in &b.vertices {
@@ -152,7 +152,7 @@ fn face_test(a: &Polyhedron, b: &Polyhedron, src: Source) -> Option<Sep> {
 pub(crate) fn entry(p: &Polyhedron, o: Vec3, d: Vec3) -> Option<f64> {
     let mut t0 = f64::NEG_INFINITY;
     let mut t1 = f64::INFINITY;
-    for f in &p.planes {
+    for f in p.planes() {
         let denom = f.normal.dot(d);
         let dist = f.distance(o);
         if denom == 0.0 {

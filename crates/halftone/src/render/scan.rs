@@ -1206,7 +1206,7 @@ impl Scan<'_, '_> {
         if self.face_stamp[g as usize] != self.stamp {
             self.face_stamp[g as usize] = self.stamp;
             let plane = || {
-                let p = r.model.polyhedra[f.poly as usize].planes[f.face as usize];
+                let p = r.model.polyhedra[f.poly as usize].plane(f.face as usize);
                 (p.normal, p.offset)
             };
             let mut runs = std::mem::take(&mut self.shadow_runs);

@@ -813,12 +813,12 @@ impl<'r, 'm> Sweep<'r, 'm> {
         let (plane_poly, n_off) = match o {
             Owner::Face(g) => {
                 let f = &r.faces[g as usize];
-                let pl = r.model.polyhedra[f.poly as usize].planes[f.face as usize];
+                let pl = r.model.polyhedra[f.poly as usize].plane(f.face as usize);
                 (Some(f.poly), (pl.normal, pl.offset))
             }
             Owner::Shadow(s) => {
                 let f = &r.faces[self.shadow_face[s as usize] as usize];
-                let pl = r.model.polyhedra[f.poly as usize].planes[f.face as usize];
+                let pl = r.model.polyhedra[f.poly as usize].plane(f.face as usize);
                 (Some(f.poly), (pl.normal, pl.offset))
             }
             Owner::Ground(_) => (None, (Vec3::Z, 0.0)),
@@ -841,7 +841,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
             }
         };
         if on_face {
-            let pl = poly.planes[qf as usize];
+            let pl = poly.plane(qf as usize);
             let t = (pl.offset - pl.normal.dot(eye)) / pl.normal.dot(d);
             if t.is_finite() && t > 0.0 {
                 return t_plane.is_finite() && t < t_plane * (1.0 - 1e-9);

@@ -454,7 +454,7 @@ mod tests {
 
     fn assert_outward(p: &Polyhedron) {
         let c = p.vertices.iter().fold(Vec3::ZERO, |a, &v| a + v) / p.vertices.len() as f64;
-        for f in &p.planes {
+        for f in p.planes() {
             assert!(f.distance(c) < 0.0);
         }
     }

@@ -1131,7 +1131,7 @@ fn random_primitives_are_valid_convex_polyhedra() {
                 let p = &m.polyhedra[0];
                 let c = p.vertices.iter().fold(Vec3::ZERO, |a, &x| a + x) / p.vertices.len() as f64;
                 let size = (p.max - p.min).max_abs();
-                for (f, plane) in p.faces.iter().zip(&p.planes) {
+                for (f, plane) in p.faces.iter().zip(p.planes()) {
                     prop_assert!(plane.distance(c) < 0.0, "centroid strictly inside");
                     for &i in &f.vertices {
                         prop_assert!(
@@ -1365,13 +1365,13 @@ fn close3(a: Vec3, b: Vec3) -> bool {
 /// A figure's points are on its face's plane and inside the face.
 fn on_its_face(m: &Model, f: &crate::model::Figure) {
     let p = &m.polyhedra[f.polyhedron as usize];
-    let face = &p.planes[f.face as usize];
+    let face = &p.plane(f.face as usize);
     for &q in &f.points {
         assert!(
             face.distance(q).abs() < 1e-9,
             "{q:?} off the plane of {f:?}"
         );
-        for g in &p.planes {
+        for g in p.planes() {
             assert!(g.distance(q) < 1e-9, "{q:?} outside {}", p.name);
         }
     }
@@ -1396,7 +1396,7 @@ fn figures_move_with_their_object() {
     for (g, e) in f.points.iter().zip(want) {
         assert!(close3(*g, e), "{:?}", f.points);
     }
-    let n = m.polyhedra[0].planes[2].normal;
+    let n = m.polyhedra[0].normals[2];
     assert!(close3(n, Vec3::X), "{n:?}");
     on_its_face(&m, f);
     // The stats of Table 1 do not count figures.
@@ -1459,7 +1459,7 @@ fn every_named_face_is_the_face_it_names() {
         assert_eq!(w.len(), 1, "{text}: {w:?}");
         assert!(!m.figures.is_empty(), "{text}");
         for f in &m.figures {
-            let got = m.polyhedra[0].planes[f.face as usize].normal;
+            let got = m.polyhedra[0].normals[f.face as usize];
             assert!(
                 (got - normal).max_abs() < 1e-9,
                 "{text}: face {} normal {got:?}",

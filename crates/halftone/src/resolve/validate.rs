@@ -98,7 +98,7 @@ pub fn eye_inside(eye: Vec3, p: &Polyhedron) -> bool {
         || eye.x > p.max.x + tol
         || eye.y > p.max.y + tol
         || eye.z > p.max.z + tol;
-    !outside_box && p.planes.iter().all(|f| f.distance(eye) <= tol)
+    !outside_box && p.planes().all(|f| f.distance(eye) <= tol)
 }
 
 /// The error of an `eye` inside `p` ([`eye_inside`]).
@@ -410,7 +410,7 @@ pub const PARALLEL_SWEEP_MIN_BOXES: usize = 20_000;
 fn separated_by_face(a: &Polyhedron, b: &Polyhedron, tol: f64) -> bool {
     let centre = (b.min + b.max) / 2.0;
     let half = (b.max - b.min) / 2.0;
-    a.planes.iter().any(|f| {
+    a.planes().any(|f| {
         let n = f.normal;
         // The lowest point of b's box along n first: a quick yes.
         let reach = n.x.abs() * half.x + n.y.abs() * half.y + n.z.abs() * half.z;
@@ -446,9 +446,8 @@ pub fn deepest_common_point(a: &Polyhedron, b: &Polyhedron) -> f64 {
         return 0.0;
     }
     let rows: Vec<Vec<f64>> = a
-        .planes
-        .iter()
-        .chain(&b.planes)
+        .planes()
+        .chain(b.planes())
         .map(|f| {
             let n = f.normal;
             vec![n.x, n.y, n.z, 1.0, (f.offset - n.dot(c0)) / s]
