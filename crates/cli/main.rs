@@ -174,8 +174,10 @@ fn return_freed_memory() {
 }
 
 /// The free memory glibc keeps at the top of each heap (see
-/// [`return_freed_memory`]): 12 MB keeps 1 M boxes within 1 KB a box of
-/// peak RSS (970 MB; 16 MB took 976 MB, 32 MB 988 MB).
+/// [`return_freed_memory`]): 12 MB kept 1 M boxes within 1 KB a box of
+/// peak RSS (970 MB; 16 MB took 976 MB, 32 MB 988 MB); with the compact
+/// model, 852 MB (32 MB: 914 MB, and no clear gain in time:
+/// docs/performance.md, "Nineteenth session").
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
 const TOP_PAD: libc::c_int = 12 << 20;
 
