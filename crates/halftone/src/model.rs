@@ -330,19 +330,10 @@ fn copy_of(
     vertices: Vec<Vec3>,
     faces: &[Vec<u32>],
 ) -> std::result::Result<Polyhedron, Vec<Vec3>> {
-    let n = template.vertices.len();
-    if !(0.0..=1.0).contains(&k)
-        || vertices.len() != n
-        || faces.len() != template.faces.len()
-        || !vertices.iter().all(|v| v.is_finite())
-    {
+    let Some((min, max, tol)) = copy_bounds(template, k, &vertices, faces) else {
         return Err(vertices);
-    }
-    let (min, max, tol) = extent(&vertices);
-    if repeated_pair(&vertices, tol).is_some() {
-        return Err(vertices);
-    }
-    let centroid = vertices.iter().fold(Vec3::ZERO, |a, &v| a + v) / n as f64;
+    };
+    let centroid = vertices.iter().fold(Vec3::ZERO, |a, &v| a + v) / vertices.len() as f64;
     let mut planes = Vec::with_capacity(faces.len());
     for (f, t) in faces.iter().zip(template.faces.iter()) {
         let t = &t.vertices[..];
@@ -368,18 +359,64 @@ fn copy_of(
         }
         planes.push(plane);
     }
-    Ok(Polyhedron {
+    let normals = planes.iter().map(|q| q.normal).collect();
+    let offsets = planes.iter().map(|q| q.offset).collect();
+    Ok(copied(
+        template,
+        name,
+        k,
+        vertices,
+        normals,
+        offsets,
+        [min, max],
+    ))
+}
+
+/// The checks of a copy's vertices that [`copy_of`] and
+/// [`translated_copy`] make alike (`k`, the vertex and face counts,
+/// finite coordinates, no two vertices the same point): its bounds and
+/// tolerance, if they pass.
+fn copy_bounds(
+    template: &Polyhedron,
+    k: f64,
+    vertices: &[Vec3],
+    faces: &[Vec<u32>],
+) -> Option<(Vec3, Vec3, f64)> {
+    if !(0.0..=1.0).contains(&k)
+        || vertices.len() != template.vertices.len()
+        || faces.len() != template.faces.len()
+        || !vertices.iter().all(|v| v.is_finite())
+    {
+        return None;
+    }
+    let (min, max, tol) = extent(vertices);
+    repeated_pair(vertices, tol)
+        .is_none()
+        .then_some((min, max, tol))
+}
+
+/// The copy of `template` with these vertices and planes and bounds.
+fn copied(
+    template: &Polyhedron,
+    name: &Arc<str>,
+    k: f64,
+    vertices: Vec<Vec3>,
+    normals: Arc<[Vec3]>,
+    offsets: Box<[f64]>,
+    [min, max]: [Vec3; 2],
+) -> Polyhedron {
+    Polyhedron {
         name: name.clone(),
         k,
         vertices: vertices.into(),
         faces: template.faces.clone(),
-        normals: planes.iter().map(|q: &Plane| q.normal).collect(),
-        offsets: planes.iter().map(|q| q.offset).collect(),
+        normals,
+        offsets,
         edges: template.edges.clone(),
         min,
         max,
         curved: None,
-    })
+    }
 }
 
 /// [`Polyhedron::translated`] when every check passes: `copy_of`'s checks
@@ -392,17 +429,9 @@ fn translated_copy(
     vertices: Vec<Vec3>,
     faces: &[Vec<u32>],
 ) -> std::result::Result<Polyhedron, Vec<Vec3>> {
-    if !(0.0..=1.0).contains(&k)
-        || vertices.len() != template.vertices.len()
-        || faces.len() != template.faces.len()
-        || !vertices.iter().all(|v| v.is_finite())
-    {
+    let Some((min, max, tol)) = copy_bounds(template, k, &vertices, faces) else {
         return Err(vertices);
-    }
-    let (min, max, tol) = extent(&vertices);
-    if repeated_pair(&vertices, tol).is_some() {
-        return Err(vertices);
-    }
+    };
     let mut offsets = Vec::with_capacity(faces.len());
     for ((f, t), &normal) in faces
         .iter()
@@ -427,18 +456,16 @@ fn translated_copy(
         }
         offsets.push(plane.offset);
     }
-    Ok(Polyhedron {
-        name: name.clone(),
+    let normals = template.normals.clone();
+    Ok(copied(
+        template,
+        name,
         k,
-        vertices: vertices.into(),
-        faces: template.faces.clone(),
-        normals: template.normals.clone(),
-        offsets: offsets.into(),
-        edges: template.edges.clone(),
-        min,
-        max,
-        curved: None,
-    })
+        vertices,
+        normals,
+        offsets.into(),
+        [min, max],
+    ))
 }
 
 /// A polyhedron being built: vertices and oriented faces with their
@@ -896,13 +923,11 @@ mod tests {
         Polyhedron::new("cube", 0.5, v, f).unwrap()
     }
 
-    /// `Polyhedron::like` (its copy path, `copy_of`, and the draft it
-    /// falls back on) against `Polyhedron::new` of the same vertices and
-    /// faces: the same polyhedron bit for bit, or the same error, for
-    /// templates with faces given either way round, under random affine
-    /// maps (positive and negative determinants, near-singular ones that
-    /// merge vertices or flatten faces), bad `k`, a non-finite vertex and
-    /// a vertex too few.
+    /// A pseudo-random number in [-1, 1) from `seed`'s next step.
+    fn unit_random(seed: &mut u64) -> f64 {
+        (crate::xorshift(seed) >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+
     /// Templates for the copy tests: a cube, two prisms, a tetrahedron,
     /// and the cube with its faces given the other way round.
     fn copy_shapes() -> Vec<(Vec<Vec3>, Vec<Vec<u32>>)> {
@@ -948,17 +973,69 @@ mod tests {
         shapes
     }
 
-    #[test]
-    fn copies_are_what_new_builds() {
+    /// 3000 copies of [`copy_shapes`]' templates, each compared with what
+    /// `Polyhedron::new` builds from its vertices and faces: `place` puts
+    /// a template's vertices where the case wants them (with `rnd`),
+    /// `copy` builds the copy, `same` compares two polyhedra built (the
+    /// copy, `new`'s and the template), and errors must match word for
+    /// word. Every 53 cases, a k out of range, a NaN, a vertex too few,
+    /// faces not the template's. Both outcomes must be exercised.
+    fn copies_against_new(
+        seed: u64,
+        mut place: impl FnMut(usize, &mut dyn FnMut() -> f64, &[Vec3]) -> Vec<Vec3>,
+        copy: impl Fn(&Polyhedron, &Arc<str>, f64, Vec<Vec3>, &[Vec<u32>]) -> Result<Polyhedron>,
+        same: impl Fn(usize, &Polyhedron, &Polyhedron, &Polyhedron),
+    ) {
         let shapes = copy_shapes();
-        let mut seed = 0x5eed_c0de_u64;
-        let mut rnd =
-            || (crate::xorshift(&mut seed) >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
+        let mut seed = seed;
+        let mut rnd = || unit_random(&mut seed);
         let name: Arc<str> = Arc::from("copy");
         let (mut copied, mut refused) = (0, 0);
         for case in 0..3000 {
             let (v, f) = &shapes[case % shapes.len()];
             let template = Polyhedron::new("template", 0.5, v.clone(), f.clone()).unwrap();
+            let mut verts = place(case, &mut rnd, v);
+            let mut faces = f.clone();
+            let mut k = 0.25;
+            match case % 53 {
+                11 => k = 1.5,
+                23 => verts[1].y = f64::NAN,
+                37 => {
+                    verts.pop();
+                }
+                41 => faces.swap(0, 1),
+                _ => {}
+            }
+            let got = copy(&template, &name, k, verts.clone(), &faces);
+            let want = Polyhedron::new("copy", k, verts, faces);
+            match (&got, &want) {
+                (Ok(a), Ok(b)) => {
+                    copied += 1;
+                    same(case, a, b, &template);
+                }
+                (Err(a), Err(b)) => {
+                    refused += 1;
+                    assert_eq!(a.to_string(), b.to_string(), "case {case}");
+                }
+                _ => panic!("case {case}: copy {got:?}, new {want:?}"),
+            }
+        }
+        assert!(
+            copied > 2000 && refused > 100,
+            "{copied} copied, {refused} refused"
+        );
+    }
+
+    /// `Polyhedron::like` (its copy path, `copy_of`, and the draft it
+    /// falls back on) against `Polyhedron::new` of the same vertices and
+    /// faces: the same polyhedron bit for bit, or the same error, for
+    /// templates with faces given either way round, under random affine
+    /// maps (positive and negative determinants, near-singular ones that
+    /// merge vertices or flatten faces, a uniform scale), bad `k`, a
+    /// non-finite vertex, a vertex too few and faces not the template's.
+    #[test]
+    fn copies_are_what_new_builds() {
+        let place = |case: usize, rnd: &mut dyn FnMut() -> f64, v: &[Vec3]| {
             let mut m = [[0.0; 3]; 3];
             for row in &mut m {
                 for x in row.iter_mut() {
@@ -977,8 +1054,7 @@ mod tests {
                 _ => {}
             }
             let t = Vec3::new(rnd() * 1e3, rnd() * 1e3, rnd());
-            let mut verts: Vec<Vec3> = v
-                .iter()
+            v.iter()
                 .map(|p| {
                     Vec3::new(
                         m[0][0] * p.x + m[0][1] * p.y + m[0][2] * p.z,
@@ -986,42 +1062,19 @@ mod tests {
                         m[2][0] * p.x + m[2][1] * p.y + m[2][2] * p.z,
                     ) + t
                 })
-                .collect();
-            let mut k = 0.25;
-            match case % 53 {
-                11 => k = 1.5,
-                23 => verts[1].y = f64::NAN,
-                37 => {
-                    verts.pop();
-                }
-                _ => {}
-            }
-            let got = Polyhedron::like(&template, &name, k, verts.clone(), f);
-            let want = Polyhedron::new("copy", k, verts, f.clone());
-            match (&got, &want) {
-                (Ok(a), Ok(b)) => {
-                    copied += 1;
-                    assert_eq!(a, b, "case {case}");
-                    let bits = |p: &Polyhedron| -> Vec<u64> {
-                        p.planes()
-                            .flat_map(|q| [q.normal.x, q.normal.y, q.normal.z, q.offset])
-                            .map(f64::to_bits)
-                            .collect()
-                    };
-                    assert_eq!(bits(a), bits(b), "case {case}");
-                }
-                (Err(a), Err(b)) => {
-                    refused += 1;
-                    assert_eq!(a.to_string(), b.to_string(), "case {case}");
-                }
-                _ => panic!("case {case}: like {got:?}, new {want:?}"),
-            }
-        }
-        // Both outcomes are exercised.
-        assert!(
-            copied > 1000 && refused > 100,
-            "{copied} copied, {refused} refused"
-        );
+                .collect()
+        };
+        let same = |case: usize, a: &Polyhedron, b: &Polyhedron, _: &Polyhedron| {
+            assert_eq!(a, b, "case {case}");
+            let bits = |p: &Polyhedron| -> Vec<u64> {
+                p.planes()
+                    .flat_map(|q| [q.normal.x, q.normal.y, q.normal.z, q.offset])
+                    .map(f64::to_bits)
+                    .collect()
+            };
+            assert_eq!(bits(a), bits(b), "case {case}");
+        };
+        copies_against_new(0x5eed_c0de, place, Polyhedron::like, same);
     }
 
     /// A translated copy is the polyhedron `Polyhedron::new` builds from
@@ -1030,85 +1083,52 @@ mod tests {
     /// the same vertices, faces, edges and bounds, normals within 1e-13 of
     /// the polyhedron's scale over its size of `new`'s, the two planes
     /// within 1e-13 of the scale of each other at the face's vertices,
-    /// and the same
-    /// errors, word for word. Translations up to 1e6 times the shape, and
-    /// a k out of range, a NaN, a vertex too few, faces not the
-    /// template's.
+    /// and the same errors, word for word. Translations up to 1e6 times
+    /// the shape, and a k out of range, a NaN, a vertex too few, faces not
+    /// the template's.
     #[test]
     fn translated_copies_keep_the_templates_normals() {
-        let shapes = copy_shapes();
-        let mut seed = 0x7a11_5eed_u64;
-        let mut rnd =
-            || (crate::xorshift(&mut seed) >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
-        let name: Arc<str> = Arc::from("copy");
-        let (mut copied, mut refused) = (0, 0);
-        for case in 0..3000 {
-            let (v, f) = &shapes[case % shapes.len()];
-            let template = Polyhedron::new("template", 0.5, v.clone(), f.clone()).unwrap();
+        let place = |case: usize, rnd: &mut dyn FnMut() -> f64, v: &[Vec3]| {
             let reach = [1.0, 1e3, 1e6][case % 3];
             let t = Vec3::new(rnd() * reach, rnd() * reach, rnd() * reach);
-            let mut verts: Vec<Vec3> = v.iter().map(|&p| p + t).collect();
-            let mut faces = f.clone();
-            let mut k = 0.25;
-            match case % 53 {
-                11 => k = 1.5,
-                23 => verts[1].y = f64::NAN,
-                37 => {
-                    verts.pop();
+            v.iter().map(|&p| p + t).collect()
+        };
+        let same = |case: usize, a: &Polyhedron, b: &Polyhedron, template: &Polyhedron| {
+            assert_eq!(a.vertices, b.vertices, "case {case}");
+            assert_eq!(a.faces, b.faces, "case {case}");
+            assert_eq!(a.edges, b.edges, "case {case}");
+            assert_eq!((a.min, a.max, a.k), (b.min, b.max, b.k), "case {case}");
+            let scale = (a.max - a.min)
+                .max_abs()
+                .max(a.max.max_abs())
+                .max(a.min.max_abs());
+            for (((p, q), r), f) in a
+                .planes()
+                .zip(b.planes())
+                .zip(template.planes())
+                .zip(a.faces.iter())
+            {
+                if case % 53 != 41 {
+                    assert_eq!(p.normal, r.normal, "case {case}");
                 }
-                41 => faces.swap(0, 1),
-                _ => {}
+                // (The moved vertices are rounded to the scale's last
+                // bits: Newell's normal of them is off by that over the
+                // shape's size.)
+                let size = (a.max - a.min).max_abs();
+                assert!(
+                    (p.normal - q.normal).max_abs() <= 1e-13 * scale / size,
+                    "case {case}"
+                );
+                // Where the face is, the planes agree to the scale's
+                // rounding.
+                for &vi in &f.vertices[..] {
+                    let x = a.vertices[vi as usize];
+                    let d = (p.distance(x) - q.distance(x)).abs();
+                    assert!(d <= 1e-13 * scale, "case {case}: {d}");
+                }
             }
-            let got = Polyhedron::translated(&template, &name, k, verts.clone(), &faces);
-            let want = Polyhedron::new("copy", k, verts, faces);
-            match (&got, &want) {
-                (Ok(a), Ok(b)) => {
-                    copied += 1;
-                    assert_eq!(a.vertices, b.vertices, "case {case}");
-                    assert_eq!(a.faces, b.faces, "case {case}");
-                    assert_eq!(a.edges, b.edges, "case {case}");
-                    assert_eq!((a.min, a.max, a.k), (b.min, b.max, b.k), "case {case}");
-                    let scale = (a.max - a.min)
-                        .max_abs()
-                        .max(a.max.max_abs())
-                        .max(a.min.max_abs());
-                    for (((p, q), r), f) in a
-                        .planes()
-                        .zip(b.planes())
-                        .zip(template.planes())
-                        .zip(a.faces.iter())
-                    {
-                        if case % 53 != 41 {
-                            assert_eq!(p.normal, r.normal, "case {case}");
-                        }
-                        // (The moved vertices are rounded to the scale's
-                        // last bits: Newell's normal of them is off by that
-                        // over the shape's size.)
-                        let size = (a.max - a.min).max_abs();
-                        assert!(
-                            (p.normal - q.normal).max_abs() <= 1e-13 * scale / size,
-                            "case {case}"
-                        );
-                        // Where the face is, the planes agree to the
-                        // scale's rounding.
-                        for &vi in &f.vertices[..] {
-                            let x = a.vertices[vi as usize];
-                            let d = (p.distance(x) - q.distance(x)).abs();
-                            assert!(d <= 1e-13 * scale, "case {case}: {d}");
-                        }
-                    }
-                }
-                (Err(a), Err(b)) => {
-                    refused += 1;
-                    assert_eq!(a.to_string(), b.to_string(), "case {case}");
-                }
-                _ => panic!("case {case}: translated {got:?}, new {want:?}"),
-            }
-        }
-        assert!(
-            copied > 2000 && refused > 100,
-            "{copied} copied, {refused} refused"
-        );
+        };
+        copies_against_new(0x7a11_5eed, place, Polyhedron::translated, same);
     }
 
     #[test]

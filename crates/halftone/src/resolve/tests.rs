@@ -1736,6 +1736,25 @@ fn issue15_fit_camera_keeps_the_eye() {
     assert!(fitted.fov_deg < plain.fov_deg);
 }
 
+/// The leaves of `scene`.
+fn leaves_of(scene: &crate::scene::Scene) -> Vec<super::expand::Leaf<'_>> {
+    super::expand::Expander::new(scene)
+        .unwrap()
+        .leaves()
+        .unwrap()
+}
+
+/// `n` leaves' facets, 8 around and 4 bands each.
+fn fixed_facets(n: usize) -> Vec<Facets> {
+    vec![
+        Facets {
+            around: 8,
+            bands: 4
+        };
+        n
+    ]
+}
+
 /// The polyhedra built on several threads (each a run of the leaves) are
 /// those one thread builds, in the same order, and the error is the one
 /// the serial loop meets first, wherever it lies among the runs; from
@@ -1745,17 +1764,8 @@ fn polyhedra_built_on_threads_are_the_serial_ones() {
     let n = 3 * super::PARALLEL_BUILD_MIN_LEAVES / 2;
     let build = |text: &str, threads: usize| {
         let scene = parse(text);
-        let leaves = super::expand::Expander::new(&scene)
-            .unwrap()
-            .leaves()
-            .unwrap();
-        let facets = vec![
-            Facets {
-                around: 8,
-                bands: 4
-            };
-            leaves.len()
-        ];
+        let leaves = leaves_of(&scene);
+        let facets = fixed_facets(leaves.len());
         let checks = super::Checks {
             ground: true,
             eye: Vec3::new(0.0, 0.0, -10.0),
@@ -1785,17 +1795,8 @@ fn polyhedra_built_on_threads_are_the_serial_ones() {
             n - first
         );
         let scene = parse(&text);
-        let leaves = super::expand::Expander::new(&scene)
-            .unwrap()
-            .leaves()
-            .unwrap();
-        let facets = vec![
-            Facets {
-                around: 8,
-                bands: 4
-            };
-            leaves.len()
-        ];
+        let leaves = leaves_of(&scene);
+        let facets = fixed_facets(leaves.len());
         let plain = super::build_polyhedra(
             &leaves,
             &facets,
