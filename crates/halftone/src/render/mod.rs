@@ -1490,7 +1490,7 @@ impl BothEnds {
     }
 
     /// The next chunk from the front, if any is left.
-    pub(crate) fn front(&self) -> Option<std::ops::Range<usize>> {
+    fn front(&self) -> Option<std::ops::Range<usize>> {
         let mut e = self.ends();
         (e.0 < e.1).then(|| {
             e.0 += 1;
@@ -1499,7 +1499,7 @@ impl BothEnds {
     }
 
     /// The next chunk from the back, with its number, if any is left.
-    pub(crate) fn back(&self) -> Option<(usize, std::ops::Range<usize>)> {
+    fn back(&self) -> Option<(usize, std::ops::Range<usize>)> {
         let mut e = self.ends();
         (e.0 < e.1).then(|| {
             e.1 -= 1;
@@ -1508,7 +1508,7 @@ impl BothEnds {
     }
 
     /// Leaves nothing for either end.
-    pub(crate) fn stop(&self) {
+    fn stop(&self) {
         let mut e = self.ends();
         e.1 = e.0;
     }

@@ -492,6 +492,9 @@ pub const PARALLEL_BUILD_MIN_LEAVES: usize = 20_000;
 /// `mprotect` calls for a copy's small blocks), while the main thread's
 /// heap grows by `brk` with its pad; and a core of a shared VM may be
 /// slower than the other (docs/performance.md, "Seventeenth session").
+/// 16 384 rather than 4096 since the back's chunks are lists of their own
+/// (`build_polyhedra`): 2.6 MB each, a mapping the binary's allocator
+/// advises for huge pages, not a fresh small-paged one of 640 kB a chunk.
 const BUILD_CHUNK: usize = 16384;
 
 /// The resolver's threads for a large scene (the build, the
