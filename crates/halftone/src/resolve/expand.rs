@@ -57,13 +57,51 @@ pub struct Leaf<'a> {
     pub object: &'a Object,
     pub k: f64,
     pub detail: Detail,
-    /// The primitive's frame to world.
-    pub transform: Affine,
+    /// The primitive's frame to world ([`Leaf::transform`]).
+    pub placement: Placement,
     /// Where the copy is placed: the outermost `use` it was reached
     /// through, else its own statement. Errors about placement (below the
     /// ground, overlapping) point here; errors about the shape itself at
     /// `object.at`.
     pub site: &'a Location,
+}
+
+/// A leaf's transform, kept small: a grid's million copies are most often
+/// moved only, and a leaf with its whole map was 152 bytes (a million
+/// boxes' list of leaves, 152 MB, touched on one thread), one moved only
+/// 88.
+#[derive(Clone, Debug)]
+pub enum Placement {
+    /// A translation: the map whose linear part is exactly the identity
+    /// (every entry's bits those of 1 and +0), by this vector.
+    Move(Vec3),
+    /// Any other map.
+    Map(Box<Affine>),
+}
+
+impl Placement {
+    /// The placement of `t`: [`Placement::Move`] if `t` is exactly one.
+    pub fn of(t: Affine) -> Placement {
+        let identity = Affine::IDENTITY;
+        let linear_is_identity =
+            (0..3).all(|i| (0..3).all(|j| t.m[i][j].to_bits() == identity.m[i][j].to_bits()));
+        if linear_is_identity {
+            Placement::Move(Vec3::new(t.m[0][3], t.m[1][3], t.m[2][3]))
+        } else {
+            Placement::Map(Box::new(t))
+        }
+    }
+}
+
+impl Leaf<'_> {
+    /// The primitive's frame to world: the map the expansion made, bit
+    /// for bit.
+    pub fn transform(&self) -> Affine {
+        match &self.placement {
+            Placement::Move(v) => Affine::translate(*v),
+            Placement::Map(t) => **t,
+        }
+    }
 }
 
 /// The facets a `Detail::Fixed` stands for: bands default to half the
@@ -437,7 +475,7 @@ impl<'a> Expander<'a> {
                 object: obj,
                 k,
                 detail,
-                transform: world,
+                placement: Placement::of(world),
                 site: ctx.site.unwrap_or(&obj.at),
             }),
         }

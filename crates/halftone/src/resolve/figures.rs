@@ -586,7 +586,7 @@ pub fn leaf_figures(
     let local: Vec<Vec3> = match &obj.shape {
         Shape::Polyhedron { vertices, .. } => vertices.clone(),
         Shape::Hull { .. } => {
-            let inv = leaf.transform.inverse().ok_or_else(|| {
+            let inv = leaf.transform().inverse().ok_or_else(|| {
                 Error::new(ErrorKind::BadNumber, "its transform cannot be undone")
                     .object(&*leaf.name)
                     .at(obj.at.clone())
@@ -644,6 +644,7 @@ pub fn leaf_figures(
         let frame = FaceFrame::new(&points, normal, circle);
         let mut paths = Vec::new();
         expand(&spec.elements, Point2::new(0.0, 0.0), &mut paths);
+        let transform = leaf.transform();
         for path in &paths {
             let c = clip_path(&frame, path);
             if c.cut > frame.tolerance {
@@ -652,7 +653,7 @@ pub fn leaf_figures(
             for (pts, closed) in c.pieces {
                 let world: Vec<Vec3> = pts
                     .iter()
-                    .map(|&q| leaf.transform.apply(frame.local(q)))
+                    .map(|&q| transform.apply(frame.local(q)))
                     .collect();
                 if world.iter().all(|p| p.is_finite()) {
                     figures.push(Figure {

@@ -42,7 +42,7 @@ use crate::model::{Camera, Curved, CurvedKind, Model, Polyhedron};
 use crate::scene::{Detail, Scene, Shape};
 use crate::view::{Frame, View};
 
-use expand::{Expander, Leaf, MAX_POLYHEDRA, MAX_VERTICES};
+use expand::{Expander, Leaf, Placement, MAX_POLYHEDRA, MAX_VERTICES};
 use primitives::{Facets, MAX_COORDINATE};
 use transform::Affine;
 
@@ -343,13 +343,14 @@ fn leaf_corners(
 ) {
     for (i, leaf) in leaves.iter().enumerate() {
         if let Some((lo, hi)) = primitives::local_bounds(&leaf.object.shape) {
+            let transform = leaf.transform();
             for c in 0..8 {
                 let c = Vec3::new(
                     if c & 1 == 0 { lo.x } else { hi.x },
                     if c & 2 == 0 { lo.y } else { hi.y },
                     if c & 4 == 0 { lo.z } else { hi.z },
                 );
-                fit::with_shadow(leaf.transform.apply(c), i, shadows, f);
+                fit::with_shadow(transform.apply(c), i, shadows, f);
             }
         }
     }
@@ -460,8 +461,9 @@ fn leaf_facets(
                     bands: detail::AUTO_BANDS_MIN,
                 };
             };
-            let radius = r * leaf.transform.stretch();
-            let depth = view.depth(leaf.transform.apply(centre));
+            let transform = leaf.transform();
+            let radius = r * transform.stretch();
+            let depth = view.depth(transform.apply(centre));
             let projected = if depth > 0.0 {
                 radius * focal_units / depth
             } else {
@@ -471,7 +473,7 @@ fn leaf_facets(
                 projected_radius: projected,
                 k: leaf.k,
                 tones,
-                slope: detail::Slope::of(&leaf.object.shape, &leaf.transform, light),
+                slope: detail::Slope::of(&leaf.object.shape, &transform, light),
                 device,
                 sphere: matches!(leaf.object.shape, Shape::Sphere { .. }),
             })
@@ -647,8 +649,9 @@ fn build(leaf: &Leaf, facets: Facets, templates: &mut Templates) -> Result<Polyh
     let obj = leaf.object;
     let fail =
         |kind: ErrorKind, m: String| Error::new(kind, m).object(&*leaf.name).at(obj.at.clone());
+    let transform = leaf.transform();
     let place = |pts: &[Vec3]| -> Result<Vec<Vec3>> {
-        let out: Vec<Vec3> = pts.iter().map(|&p| leaf.transform.apply(p)).collect();
+        let out: Vec<Vec3> = pts.iter().map(|&p| transform.apply(p)).collect();
         if let Some(i) = out
             .iter()
             .position(|p| !p.is_finite() || p.max_abs() > MAX_COORDINATE)
@@ -697,7 +700,7 @@ fn build(leaf: &Leaf, facets: Facets, templates: &mut Templates) -> Result<Polyh
             };
             let vertices = place(&m.vertices)?;
             match template {
-                Some(t) if leaf.transform.is_translation() => {
+                Some(t) if matches!(leaf.placement, Placement::Move(_)) => {
                     Polyhedron::translated(t, &leaf.name, leaf.k, vertices, &m.faces)
                 }
                 Some(t) => Polyhedron::like(t, &leaf.name, leaf.k, vertices, &m.faces),
@@ -720,7 +723,7 @@ fn build(leaf: &Leaf, facets: Facets, templates: &mut Templates) -> Result<Polyh
     Ok(match curved(&obj.shape) {
         Some((kind, local)) => polyhedron.with_curved(Curved {
             kind,
-            to_world: local.then(&leaf.transform).m,
+            to_world: local.then(&leaf.transform()).m,
         }),
         None => polyhedron,
     })

@@ -1868,3 +1868,51 @@ fn grid_indices_are_written_in_decimal() {
         assert_eq!(s, format!("box[{v}"));
     }
 }
+
+/// A leaf's placement gives back the map the expansion made, bit for bit:
+/// a translation kept as its vector (the leaf then 88 bytes or less on a
+/// 64-bit machine), any other map whole, a linear part with a -0 entry
+/// too (not exactly the identity's bits).
+#[test]
+fn placements_keep_the_map() {
+    use super::expand::Placement;
+    let mut x: u64 = 0x51_ace_0ff;
+    let mut rnd = || (crate::xorshift(&mut x) >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
+    let bits = |t: &Affine| t.m.map(|row| row.map(f64::to_bits));
+    for case in 0..300 {
+        let v = Vec3::new(rnd() * 1e3, rnd(), -rnd() * 1e-3);
+        let mut t = Affine::translate(v);
+        match case % 3 {
+            0 => {}
+            1 => {
+                for row in &mut t.m {
+                    for e in row.iter_mut().take(3) {
+                        *e = rnd();
+                    }
+                }
+            }
+            _ => t.m[1][2] = -0.0,
+        }
+        let p = Placement::of(t);
+        assert_eq!(
+            matches!(p, Placement::Move(_)),
+            case % 3 == 0,
+            "case {case}"
+        );
+        let back = match &p {
+            Placement::Move(v) => Affine::translate(*v),
+            Placement::Map(m) => **m,
+        };
+        assert_eq!(bits(&back), bits(&t), "case {case}");
+    }
+    // And through a scene: a grid's copies are moved only.
+    let scene = parse("grid { count 3 2  step 1.5 0 0  step 0 1.5 0  box { size 1 1 1 } }\nbox { size 1 1 1  rotate 30 about z  at 9 9 0 }\n");
+    let leaves = leaves_of(&scene);
+    assert_eq!(leaves.len(), 7);
+    assert!(leaves[..6]
+        .iter()
+        .all(|l| matches!(l.placement, Placement::Move(_))));
+    assert!(matches!(leaves[6].placement, Placement::Map(_)));
+    #[cfg(target_pointer_width = "64")]
+    assert!(std::mem::size_of::<super::expand::Leaf>() <= 88);
+}

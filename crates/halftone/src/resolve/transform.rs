@@ -168,15 +168,6 @@ impl Affine {
         Affine { m }
     }
 
-    /// Whether the map is a translation: its linear part exactly the
-    /// identity.
-    pub fn is_translation(&self) -> bool {
-        self.m
-            .iter()
-            .enumerate()
-            .all(|(i, row)| (0..3).all(|j| row[j] == if i == j { 1.0 } else { 0.0 }))
-    }
-
     /// The image of the point `p`.
     pub fn apply(&self, p: Vec3) -> Vec3 {
         let m = &self.m;
