@@ -80,7 +80,8 @@ pub enum Placement {
 }
 
 impl Placement {
-    /// The placement of `t`: [`Placement::Move`] if `t` is exactly one.
+    /// The placement of `t`: [`Placement::Move`] if `t` is exactly a
+    /// translation.
     pub fn of(t: Affine) -> Placement {
         let identity = Affine::IDENTITY;
         let linear_is_identity =
