@@ -55,7 +55,7 @@ pub fn tolerance(p: &Polyhedron) -> f64 {
 }
 
 /// Whether a vertex of `p` is below the ground plane (beyond the
-/// tolerance): [`check_ground`] refuses it.
+/// tolerance): the resolver refuses it ([`below_ground_error`]).
 pub fn below_ground(p: &Polyhedron) -> bool {
     p.min.z < -tolerance(p)
 }
@@ -80,16 +80,8 @@ pub fn below_ground_error(p: &Polyhedron) -> Error {
     .object(&*p.name)
 }
 
-/// Refuses a polyhedron with a vertex below the ground plane.
-pub fn check_ground(p: &Polyhedron) -> Result<()> {
-    match below_ground(p) {
-        true => Err(below_ground_error(p)),
-        false => Ok(()),
-    }
-}
-
 /// Whether `eye` is inside `p` or within the tolerance of its inside:
-/// [`check_eye`] refuses it.
+/// the resolver refuses it ([`eye_inside_error`]).
 pub fn eye_inside(eye: Vec3, p: &Polyhedron) -> bool {
     let tol = tolerance(p);
     let outside_box = eye.x < p.min.x - tol
@@ -113,15 +105,6 @@ pub fn eye_inside_error(eye: Vec3, p: &Polyhedron) -> Error {
         ),
     )
     .object(&*p.name)
-}
-
-/// Refuses an eye inside (or within the tolerance of the inside of) a
-/// polyhedron.
-pub fn check_eye(eye: Vec3, polyhedra: &[Polyhedron]) -> Result<()> {
-    match polyhedra.iter().find(|p| eye_inside(eye, p)) {
-        Some(p) => Err(eye_inside_error(eye, p)),
-        None => Ok(()),
-    }
 }
 
 /// Refuses any two polyhedra that share interior points, naming both.
