@@ -146,3 +146,41 @@ fn random_forests_under_a_low_sun_draw_the_same() {
     }
     assert!(dropped > 5000, "dropped {dropped}");
 }
+
+/// A caster whose shadow only touches a face along one of its edges is
+/// clipped to a segment and a repeated vertex: every side of that polygon
+/// lies along the face's edges, and it covers nothing. (Taken as a shadow
+/// over the whole face, it made the scan-only renderer drop the
+/// tetrahedron's shadow on the upper box's side, which shows: found by the
+/// fuzz smoke test's bands check once the sweep drew from that renderer.)
+#[test]
+fn a_shadow_along_an_edge_covers_nothing() {
+    let text = "camera { eye 2.718104653 10.649573446 12.984096284  look_at 1.862745098 1.221568627 0.715686275  fit }
+light { direction 0.946436580 0.070088132 0.315191137 }
+ground { k 0.6588 }
+tetrahedron { radius 0.785882 height 1.206667  rotate 43.058824 about z  at -0.166667 -0.441176 1.321569  k 0.0078 }
+group { box { size 0.987059 0.701176 0.237647 }  box { size 0.643330 0.399808 0.494902  at 0 0 0.237647 }  rotate 60.000000 about z  at 2.974510 0.092157 0.000000  k 0.9647 }
+box { size 0.298824 0.403137 1.523137  rotate 179.294118 about z  at 5.868627 0.284314 0.000000  k 0.8784 }
+";
+    let scene = halftone::parse_str(text, std::path::Path::new("edge-shadow.scene")).unwrap();
+    let m = halftone::resolve(&scene, &halftone::ResolveOptions::default()).unwrap();
+    for frame in [Frame::PRINTER, Frame::PLOTTER] {
+        same_picture(&m, frame, "a shadow along an edge");
+        // Its lines cross the shadow that was dropped (v 87.26-88.46 of
+        // the printer's frame).
+        let view = View::new(&m.camera, frame);
+        let plan = ScanPlan {
+            lines: (0..400)
+                .map(|i| frame.height * (i as f64 + 0.5) / 400.0)
+                .collect(),
+        };
+        assert_eq!(
+            format!("{:?}", Renderer::for_scan(&m, &view).scan(&plan)),
+            format!(
+                "{:?}",
+                Renderer::new_keeping_covered_shadows(&m, &view).scan(&plan)
+            ),
+            "spans of the scan-only renderer"
+        );
+    }
+}

@@ -1840,6 +1840,30 @@ fn centre(edges: &[Edge2]) -> (f64, f64) {
     (su / n, sv / n)
 }
 
+/// Twice the signed area of a frame polygon (its edges' starts, in order).
+fn twice_area(edges: &[Edge2]) -> f64 {
+    let n = edges.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (&edges[i], &edges[(i + 1) % n]);
+            a.u0 * b.v0 - b.u0 * a.v0
+        })
+        .sum()
+}
+
+/// Whether a shadow polygon `outer` on a face, every side of which lies
+/// along one of the face's own edges `face`, is the whole face. A convex
+/// polygon inside the face whose sides all lie on the face's lines is
+/// either the face or degenerate: its sides on fewer than three of those
+/// lines, no area (a caster's shadow that only touches the face along an
+/// edge, clipped to a segment and a repeated vertex). The degenerate one
+/// covers nothing; with no side of its own to test it would otherwise
+/// pass for a shadow over the whole face. Told apart by area: the face's
+/// against the polygon's, which is zero up to rounding or the face's.
+fn whole_face(face: &[Edge2], outer: &[Edge2]) -> bool {
+    twice_area(outer).abs() >= 0.5 * twice_area(face).abs()
+}
+
 /// The sides of the shadow polygon `outer` (its edges) on a face, as a
 /// coverer in [`LightPass::covered_before_clipping`]: for each side not
 /// along the face's own edges `face`, the affine function of light-space
@@ -1847,8 +1871,9 @@ fn centre(edges: &[Edge2]) -> (f64, f64) {
 /// distance inside that side less `margin`, times its `w`:
 /// `[c0, ca, cb]`, `c0 + ca a + cb b >= 0` where the point is inside with
 /// the margin (`w > 0`). Appended to `lines`; `false` (it covers nothing)
-/// where a side's line is degenerate, the polygon's centre lies on it, or
-/// a coefficient is not finite.
+/// where a side's line is degenerate, the polygon's centre lies on it, a
+/// coefficient is not finite, or every side is along the face's edges
+/// and the polygon is not the whole face ([`whole_face`]).
 fn inward_sides(
     face: &[Edge2],
     outer: &[Edge2],
@@ -1857,6 +1882,7 @@ fn inward_sides(
     lines: &mut Vec<[f64; 3]>,
 ) -> bool {
     let (cu, cv) = centre(outer);
+    let from = lines.len();
     for e in outer {
         let l = e.line;
         if face.iter().any(|f| f.line == l) {
@@ -1879,16 +1905,17 @@ fn inward_sides(
         }
         lines.push(coef);
     }
-    true
+    lines.len() > from || whole_face(face, outer)
 }
 
 /// Whether the convex frame polygon with vertices `points` (and bounding
 /// box `bb`, `[umin, umax, vmin, vmax]`) lies inside the shadow polygon
 /// `outer` (edges in `edges`) with `margin` to spare, not counting the
 /// sides of `outer` along the face's own edges `face` (both are on the
-/// face: the inner polygon is inside those). The boxes are compared with
-/// `margin` of slack: a quick rejection only, which rounding along the
-/// face's edges must not decide.
+/// face: the inner polygon is inside those; an `outer` with no other side
+/// covers only if it is the whole face, [`whole_face`]). The boxes are
+/// compared with `margin` of slack: a quick rejection only, which rounding
+/// along the face's edges must not decide.
 fn covers(
     face: &[Edge2],
     outer: &ShadowPoly,
@@ -1907,11 +1934,13 @@ fn covers(
     }
     let oe = &edges[outer.edges[0] as usize..outer.edges[1] as usize];
     let (cu, cv) = centre(oe);
-    oe.iter().all(|e| {
+    let mut own = 0;
+    let inside = oe.iter().all(|e| {
         let l = e.line;
         if face.iter().any(|f| f.line == l) {
             return true;
         }
+        own += 1;
         let norm = norm(l.a, l.b);
         if !(norm > 0.0 && norm.is_finite()) {
             return false;
@@ -1922,7 +1951,8 @@ fn covers(
             && points
                 .clone()
                 .all(|(u, v)| (l.a * u + l.b * v + l.c) * side >= need)
-    })
+    });
+    inside && (own > 0 || whole_face(face, oe))
 }
 
 /// Drops each shadow polygon on a face that another shadow on the same face
