@@ -5,9 +5,11 @@
 //! picture (the same area of each surface in each light, the same surface
 //! and light at sample points), as with every
 //! shadow polygon kept, on the paper's fixtures, the grazing forest and
-//! seeded random scenes, each also under a grazing light. The scan-only
-//! renderer ([`Renderer::for_scan`]), which also drops those shadows'
-//! edges, gives the same spans too.
+//! seeded random scenes, each also under a grazing light. The renderer
+//! that clips every shadow before it drops the covered ones, and leaves
+//! their edges in ([`Renderer::new_clipping_every_shadow`]), keeps the
+//! same shadows as [`Renderer::new`], which skips clipping those it can
+//! tell are covered, and gives the same spans.
 
 mod common;
 
@@ -22,12 +24,16 @@ fn model(path: &str, frame: Frame) -> Model {
     halftone::resolve(&scene, &halftone::ResolveOptions { frame, tones: 20 }).unwrap()
 }
 
-/// The scan-only renderer skips clipping the shadows it can tell are
-/// covered before clipping them: it must keep exactly the shadows the full
-/// renderer `cut` keeps after clipping them all, edge for edge.
+/// [`Renderer::new`] (`cut`) skips clipping the shadows it can tell are
+/// covered before clipping them: it must keep exactly the shadows that
+/// clipping them all and then dropping the covered ones keeps, edge for
+/// edge.
 fn same_kept_shadows(m: &Model, view: &View, cut: &Renderer, what: &str) {
-    let scan_only = Renderer::for_scan(m, view);
-    let (kept, want) = (scan_only.face_shadow_polygons(), cut.face_shadow_polygons());
+    let clipping_all = Renderer::new_clipping_every_shadow(m, view);
+    let (kept, want) = (
+        cut.face_shadow_polygons(),
+        clipping_all.face_shadow_polygons(),
+    );
     assert_eq!(kept.len(), want.len(), "{what}: shadows kept");
     for (a, b) in kept.iter().zip(&want) {
         let bits =
@@ -50,12 +56,14 @@ fn same_picture(m: &Model, frame: Frame, what: &str) -> usize {
     let spans = format!("{:?}", cut.scan(&plan));
     assert_eq!(spans, format!("{:?}", all.scan(&plan)), "{what}: spans");
     same_kept_shadows(m, &view, &cut, what);
-    // The scan-only renderer, without the covered shadows' edges: the
-    // same spans again.
+    // With the covered shadows' edges left in: the same spans again.
     assert_eq!(
         spans,
-        format!("{:?}", Renderer::for_scan(m, &view).scan(&plan)),
-        "{what}: spans of the compacted renderer"
+        format!(
+            "{:?}",
+            Renderer::new_clipping_every_shadow(m, &view).scan(&plan)
+        ),
+        "{what}: spans with the covered shadows' edges left in"
     );
     // The trapezoids: the same picture. Not the same decomposition: the
     // dropped shadows' corners no longer cut bands (they cut nothing that
@@ -150,7 +158,7 @@ fn random_forests_under_a_low_sun_draw_the_same() {
 /// A caster whose shadow only touches a face along one of its edges is
 /// clipped to a segment and a repeated vertex: every side of that polygon
 /// lies along the face's edges, and it covers nothing. (Taken as a shadow
-/// over the whole face, it made the scan-only renderer drop the
+/// over the whole face, it made the compact renderer drop the
 /// tetrahedron's shadow on the upper box's side, which shows: found by the
 /// fuzz smoke test's bands check once the sweep drew from that renderer.)
 #[test]
@@ -175,12 +183,12 @@ box { size 0.298824 0.403137 1.523137  rotate 179.294118 about z  at 5.868627 0.
                 .collect(),
         };
         assert_eq!(
-            format!("{:?}", Renderer::for_scan(&m, &view).scan(&plan)),
+            format!("{:?}", Renderer::new(&m, &view).scan(&plan)),
             format!(
                 "{:?}",
                 Renderer::new_keeping_covered_shadows(&m, &view).scan(&plan)
             ),
-            "spans of the scan-only renderer"
+            "spans"
         );
     }
 }

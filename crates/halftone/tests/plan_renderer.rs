@@ -3,7 +3,7 @@
 //! `render` and `umbra print` use) leaves out the front faces and ground
 //! shadows that no line of the plan meets, and the shadows on those faces.
 //! Scanning that plan must give the spans of the renderer that keeps them
-//! all ([`Renderer::for_scan`]), bit for bit: on the paper's fixtures, a
+//! all ([`Renderer::new`]), bit for bit: on the paper's fixtures, a
 //! box grid whose boxes are smaller than the space between two lines,
 //! the grazing forest and seeded random scenes (each also under a low
 //! sun), for plans of one and four lines a row, a few lines, and lines
@@ -52,7 +52,7 @@ fn every_other(plan: ScanPlan, first: usize) -> ScanPlan {
 /// left out, summed over the plans.
 fn same_spans(m: &Model, frame: Frame, what: &str) -> usize {
     let view = View::new(&m.camera, frame);
-    let all = Renderer::for_scan(m, &view);
+    let all = Renderer::new(m, &view);
     let rows = frame.height.ceil() as u32;
     let mut few = ScanPlan::uniform(frame.height, 7);
     // Not in order: the renderer sorts its copy.
@@ -122,7 +122,7 @@ fn render_is_the_full_renderers_scan() {
     let frame = Frame::PRINTER;
     let view = View::new(&grid.camera, frame);
     let plan = ScanPlan::per_row(frame.height.ceil() as u32, 4);
-    let want = format!("{:?}", Renderer::for_scan(&grid, &view).scan(&plan));
+    let want = format!("{:?}", Renderer::new(&grid, &view).scan(&plan));
     assert_eq!(format!("{:?}", halftone::render(&grid, &view, &plan)), want);
     for threads in [1, 2] {
         assert_eq!(
@@ -163,7 +163,7 @@ fn level_edges_on_the_lines() {
         );
         for frame in [Frame::PRINTER, Frame::PLOTTER] {
             let view = View::new(&m.camera, frame);
-            let all = Renderer::for_scan(&m, &view);
+            let all = Renderer::new(&m, &view);
             // Each vertex level alone: the faces that end there have no
             // other line.
             let levels = vertex_lines(&m, &view, frame, usize::MAX);

@@ -78,7 +78,7 @@ fn random_scenes_scan_the_same_on_any_number_of_threads() {
 /// float included), and so the same spans.
 fn same_light_pass_on_threads(model: &Model, frame: Frame, what: &str) {
     let view = View::new(&model.camera, frame);
-    let serial = Renderer::for_scan(model, &view);
+    let serial = Renderer::new(model, &view);
     let want = format!("{serial:?}");
     let plan = ScanPlan::per_row(frame.height.ceil() as u32, 4);
     let spans = bits(&serial.scan(&plan));

@@ -186,21 +186,15 @@ pub struct Renderer<'m> {
 }
 
 impl<'m> Renderer<'m> {
-    /// The view pass and the light pass.
+    /// The view pass and the light pass. The shadow polygons on a face
+    /// that a nearer caster's shadow there covers are dropped, their edges
+    /// too (`drop_covered_shadows`): the same spans, bit for bit, and the
+    /// same picture in [`Renderer::trapezoids`], with less work.
     pub fn new(model: &'m Model, view: &View) -> Renderer<'m> {
-        Renderer::build(model, view, true, false, LightThreads::ONE, None)
-    }
-
-    /// [`Renderer::new`] for scanning only ([`Renderer::scan`]): the
-    /// edges of the shadow polygons dropped as covered are dropped too,
-    /// which [`Renderer::trapezoids`] and [`Renderer::bands`] still cut
-    /// bands at (docs/performance.md, "Covered shadows"). The same spans,
-    /// bit for bit; under a grazing sun, about half the memory.
-    pub fn for_scan(model: &'m Model, view: &View) -> Renderer<'m> {
         Renderer::build(model, view, true, true, LightThreads::ONE, None)
     }
 
-    /// [`Renderer::for_scan`] on up to `threads` threads where a pass is
+    /// [`Renderer::new`] on up to `threads` threads where a pass is
     /// heavy: the view pass, the light boxes and the ground shadows from
     /// [`VIEW_PARALLEL_MIN_POLYHEDRA`] polyhedra, the light pass's
     /// candidate pairs from [`PAIRS_PARALLEL_MIN_POLYHEDRA`] polyhedra, its
@@ -248,6 +242,16 @@ impl<'m> Renderer<'m> {
     #[doc(hidden)]
     pub fn for_scan_light_threads(model: &'m Model, view: &View, threads: usize) -> Renderer<'m> {
         Renderer::build(model, view, true, true, LightThreads::always(threads), None)
+    }
+
+    /// [`Renderer::new`] that clips every shadow polygon before it drops
+    /// the covered ones, and leaves their edges in its list, unreferenced:
+    /// for the test that [`Renderer::new`], which skips clipping the
+    /// shadows it can tell are covered first, keeps the same ones, edge for
+    /// edge.
+    #[doc(hidden)]
+    pub fn new_clipping_every_shadow(model: &'m Model, view: &View) -> Renderer<'m> {
+        Renderer::build(model, view, true, false, LightThreads::ONE, None)
     }
 
     /// [`Renderer::new`] keeping every shadow polygon on a face, also those
@@ -439,8 +443,14 @@ impl<'m> Renderer<'m> {
 
     /// Whether every edge belongs to a face, a shadow polygon or a ground
     /// shadow (so: none of a covered shadow's are left), as
-    /// [`Renderer::for_scan`] promises.
+    /// [`Renderer::new`] promises.
     fn every_edge_referenced(&self) -> bool {
+        self.referenced_edges().iter().all(|&k| k)
+    }
+
+    /// Per edge, whether it belongs to a face, a shadow polygon or a
+    /// ground shadow.
+    pub(super) fn referenced_edges(&self) -> Vec<bool> {
         let mut seen = vec![false; self.edges.len()];
         let ranges = self
             .faces
@@ -451,7 +461,7 @@ impl<'m> Renderer<'m> {
         for [a, b] in ranges {
             seen[a as usize..b as usize].fill(true);
         }
-        seen.iter().all(|&k| k)
+        seen
     }
 
     /// Every shadow polygon on a face: the face (its index among the
@@ -1203,7 +1213,7 @@ impl LightPass<'_> {
         let found_from = w.found.len();
         let edges_from = edges.len();
         let receiver_faces = self.face_range[receiver_pairs[0].1 as usize];
-        // Scanning only, the casters nearest the receiver go first (the
+        // Compact, the casters nearest the receiver go first (the
         // pairs come so: `Renderer::face_shadows`), and a shadow that one
         // of theirs already covers is not clipped at all
         // (`covered_before_clipping`): what `drop_covered_shadows` would
@@ -1963,11 +1973,11 @@ fn covers(
 /// polygons to scan. Under a grazing light a face can receive the shadows
 /// of a hundred casters in a row, most of them inside a nearer one's.
 /// Works on the shadows `found[from..]` (one receiver's). The dropped
-/// shadows' edges stay in `edges` (unreferenced): removing them changes
-/// the exact sweep's decomposition (their corners are event lines it
-/// merges), and on the grazing forest it changed one region's area, which
-/// is not understood yet (docs/performance.md); kept, the picture is the
-/// same bit for bit.
+/// shadows' edges stay in `edges`; a compact renderer (all but a test's)
+/// then lays the kept ones' edges out again over them
+/// ([`LightPass::run`]). Left in, the exact sweep took them for edges of
+/// the first face and made a window scan at many of their crossings that
+/// changed nothing (docs/performance.md, "Twentieth session").
 fn drop_covered_shadows(
     found: &mut Vec<(u32, ShadowPoly)>,
     from: usize,

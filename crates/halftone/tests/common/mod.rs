@@ -518,7 +518,7 @@ pub fn random_figures(model: &mut Model, seed: u64) {
 /// under a sun `elevation` degrees high from a random azimuth, seen from
 /// above at a random bearing. A receiver here has dozens of casters whose
 /// shadows on it are not nested in order of distance (their heights and
-/// widths vary), so the scan-only renderer's bounds on the rest of a
+/// widths vary), so the renderer's bounds on the rest of a
 /// receiver's casters (`LightPass::done_with`) must hold for every one of
 /// them, not only for the next.
 pub fn random_forest(seed: u64, side: usize, elevation: f64) -> Model {
