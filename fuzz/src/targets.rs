@@ -284,6 +284,15 @@ pub fn random_scene(data: &[u8]) {
     if let Err(e) = check::agree(&model, &view, &spans, 135, 20, &mut rng) {
         panic!("the render disagrees with the oracle for the scene\n{text}\n{e}");
     }
+    // Dropping the shadows on a face that a nearer caster's shadow there
+    // covers changes no span, bit for bit (docs/algorithm.md, "Covered
+    // shadows, skipped"): every row's middle line, against the renderer
+    // that keeps them all.
+    let rows = ScanPlan::per_row(frame.height.ceil() as u32, 1);
+    let kept = halftone::render::Renderer::new_keeping_covered_shadows(&model, &view).scan(&rows);
+    if halftone::render(&model, &view, &rows) != kept {
+        panic!("dropping the covered shadows changed the spans of the scene\n{text}");
+    }
     check_bands(&model, &view, &text);
     let bands = halftone::render_bands(&model, &view, &[]);
     if let Err(e) = check::agree_bands(&model, &view, &bands, 2000, &mut rng) {
