@@ -183,6 +183,10 @@ pub struct Renderer<'m> {
     /// The scratch of scans that ended, for the next ones
     /// ([`scan::FaceScratch`]).
     scratch: std::sync::Mutex<Vec<scan::FaceScratch>>,
+    /// Whether some edges belong to no polygon: the covered shadows' of
+    /// the one renderer that leaves them in
+    /// ([`Renderer::new_clipping_every_shadow`]).
+    loose_edges: bool,
 }
 
 impl<'m> Renderer<'m> {
@@ -352,6 +356,7 @@ impl<'m> Renderer<'m> {
             ground_shadows: Vec::with_capacity(n),
             ground: None,
             scratch: Default::default(),
+            loose_edges: drop_covered && !compact,
         };
         for part in parts {
             let (e, f) = (r.edges.len() as u32, r.faces.len() as u32);

@@ -296,9 +296,9 @@ impl<'r, 'm> Sweep<'r, 'm> {
         // A test's renderer that leaves the covered shadows' edges in
         // (`Renderer::new_clipping_every_shadow`) has edges of no polygon:
         // they change nothing, and are left out.
-        let owned = r.referenced_edges();
+        let owned = r.loose_edges.then(|| r.referenced_edges());
         for (k, &(a, b)) in range.iter().enumerate() {
-            if !owned[k] {
+            if owned.as_ref().is_some_and(|o| !o[k]) {
                 continue;
             }
             if inside(a) {
