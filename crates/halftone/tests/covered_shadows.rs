@@ -6,8 +6,8 @@
 //! and light at sample points), as with every
 //! shadow polygon kept, on the paper's fixtures, the grazing forest and
 //! seeded random scenes, each also under a grazing light. The renderer
-//! that clips every shadow before it drops the covered ones, and leaves
-//! their edges in ([`Renderer::new_clipping_every_shadow`]), keeps the
+//! that clips every shadow before it drops the covered ones
+//! ([`Renderer::new_clipping_every_shadow`]) keeps the
 //! same shadows as [`Renderer::new`], which skips clipping those it can
 //! tell are covered, and gives the same spans.
 
@@ -56,14 +56,14 @@ fn same_picture(m: &Model, frame: Frame, what: &str) -> usize {
     let spans = format!("{:?}", cut.scan(&plan));
     assert_eq!(spans, format!("{:?}", all.scan(&plan)), "{what}: spans");
     same_kept_shadows(m, &view, &cut, what);
-    // With the covered shadows' edges left in: the same spans again.
+    // Clipping every shadow first: the same spans again.
     assert_eq!(
         spans,
         format!(
             "{:?}",
             Renderer::new_clipping_every_shadow(m, &view).scan(&plan)
         ),
-        "{what}: spans with the covered shadows' edges left in"
+        "{what}: spans of clipping every shadow first"
     );
     // The trapezoids: the same picture. Not the same decomposition: the
     // dropped shadows' corners no longer cut bands (they cut nothing that
@@ -158,7 +158,7 @@ fn random_forests_under_a_low_sun_draw_the_same() {
 /// A caster whose shadow only touches a face along one of its edges is
 /// clipped to a segment and a repeated vertex: every side of that polygon
 /// lies along the face's edges, and it covers nothing. (Taken as a shadow
-/// over the whole face, it made the compact renderer drop the
+/// over the whole face, it made the renderer drop the
 /// tetrahedron's shadow on the upper box's side, which shows: found by the
 /// fuzz smoke test's bands check once the sweep drew from that renderer.)
 #[test]

@@ -183,10 +183,6 @@ pub struct Renderer<'m> {
     /// The scratch of scans that ended, for the next ones
     /// ([`scan::FaceScratch`]).
     scratch: std::sync::Mutex<Vec<scan::FaceScratch>>,
-    /// Whether some edges belong to no polygon: the covered shadows' of
-    /// the one renderer that leaves them in
-    /// ([`Renderer::new_clipping_every_shadow`]).
-    loose_edges: bool,
 }
 
 impl<'m> Renderer<'m> {
@@ -249,10 +245,9 @@ impl<'m> Renderer<'m> {
     }
 
     /// [`Renderer::new`] that clips every shadow polygon before it drops
-    /// the covered ones, and leaves their edges in its list, unreferenced:
-    /// for the test that [`Renderer::new`], which skips clipping the
-    /// shadows it can tell are covered first, keeps the same ones, edge for
-    /// edge.
+    /// the covered ones: for the test that [`Renderer::new`], which skips
+    /// clipping the shadows it can tell are covered, keeps the same ones,
+    /// edge for edge.
     #[doc(hidden)]
     pub fn new_clipping_every_shadow(model: &'m Model, view: &View) -> Renderer<'m> {
         Renderer::build(model, view, true, false, LightThreads::ONE, None)
@@ -270,7 +265,7 @@ impl<'m> Renderer<'m> {
         model: &'m Model,
         view: &View,
         drop_covered: bool,
-        compact: bool,
+        skip_covered: bool,
         threads: LightThreads,
         lines: Option<&[f64]>,
     ) -> Renderer<'m> {
@@ -356,7 +351,6 @@ impl<'m> Renderer<'m> {
             ground_shadows: Vec::with_capacity(n),
             ground: None,
             scratch: Default::default(),
-            loose_edges: drop_covered && !compact,
         };
         for part in parts {
             let (e, f) = (r.edges.len() as u32, r.faces.len() as u32);
@@ -372,7 +366,7 @@ impl<'m> Renderer<'m> {
         }
 
         // Light pass: shadows on the visible lit faces.
-        r.face_shadows(drop_covered, compact, threads, lines);
+        r.face_shadows(drop_covered, skip_covered, threads, lines);
 
         // The ground and its shadows.
         if let (Some(g), true) = (model.ground, ground_visible) {
@@ -442,7 +436,7 @@ impl<'m> Renderer<'m> {
             a.vmin.total_cmp(&b.vmin).then(a.index.cmp(&b.index))
         });
         // The light pass dropped the covered shadows' edges as it went.
-        debug_assert!(!compact || r.every_edge_referenced());
+        debug_assert!(r.every_edge_referenced());
         r
     }
 
@@ -450,12 +444,6 @@ impl<'m> Renderer<'m> {
     /// shadow (so: none of a covered shadow's are left), as
     /// [`Renderer::new`] promises.
     fn every_edge_referenced(&self) -> bool {
-        self.referenced_edges().iter().all(|&k| k)
-    }
-
-    /// Per edge, whether it belongs to a face, a shadow polygon or a
-    /// ground shadow.
-    pub(super) fn referenced_edges(&self) -> Vec<bool> {
         let mut seen = vec![false; self.edges.len()];
         let ranges = self
             .faces
@@ -466,7 +454,7 @@ impl<'m> Renderer<'m> {
         for [a, b] in ranges {
             seen[a as usize..b as usize].fill(true);
         }
-        seen
+        seen.iter().all(|&k| k)
     }
 
     /// Every shadow polygon on a face: the face (its index among the
@@ -506,7 +494,7 @@ impl<'m> Renderer<'m> {
     fn face_shadows(
         &mut self,
         drop_covered: bool,
-        compact: bool,
+        skip_covered: bool,
         threads: LightThreads,
         lines: Option<&[f64]>,
     ) {
@@ -544,7 +532,7 @@ impl<'m> Renderer<'m> {
         // Scanning only, each receiver's casters nearest the receiver
         // first (by the low end of their light boxes along the light: see
         // `LightPass::run`), else by index.
-        let nearest_first = compact && drop_covered;
+        let nearest_first = skip_covered && drop_covered;
         let by_distance = nearest_first.then(|| {
             // Sorted with their keys beside them (not looked up: a million
             // boxes' lookups are cache misses); the order is total, so
@@ -630,7 +618,7 @@ impl<'m> Renderer<'m> {
             basis,
             margin: BAND_TOLERANCE * frame.width.abs().max(frame.height.abs()),
             drop_covered,
-            compact,
+            skip_covered,
             lines,
         };
         let parallel = pair_count >= threads.min_pairs_any
@@ -868,7 +856,7 @@ struct LightPass<'a> {
     basis: (Vec3, Vec3),
     margin: f64,
     drop_covered: bool,
-    compact: bool,
+    skip_covered: bool,
     /// The plan's lines, sorted, when the renderer is for one plan
     /// ([`PlanRenderer`]): the shadows that none of them meets are
     /// left out (after they served as coverers).
@@ -1218,13 +1206,13 @@ impl LightPass<'_> {
         let found_from = w.found.len();
         let edges_from = edges.len();
         let receiver_faces = self.face_range[receiver_pairs[0].1 as usize];
-        // Compact, the casters nearest the receiver go first (the
-        // pairs come so: `Renderer::face_shadows`), and a shadow that one
-        // of theirs already covers is not clipped at all
+        // Skipping covered shadows, the casters nearest the receiver go
+        // first (the pairs come so: `Renderer::face_shadows`), and a
+        // shadow that one of theirs already covers is not clipped at all
         // (`covered_before_clipping`): what `drop_covered_shadows` would
         // drop anyway. The kept shadows' edges are laid out in the order
         // of caster index at the end, as if done in it.
-        let skip_covered = self.compact && self.drop_covered;
+        let skip_covered = self.skip_covered && self.drop_covered;
         // The receiver's lit faces, with their light boxes (and maps).
         let p = &polys[receiver_pairs[0].1 as usize];
         w.lit.clear();
@@ -1403,7 +1391,7 @@ impl LightPass<'_> {
                 self.margin,
             );
         }
-        if self.compact {
+        if self.drop_covered {
             // This run's shadows' edges are the tail of the edge list: the
             // kept ones laid out again in the order of the pairs by index
             // (caster, then face), over the dropped ones', so that those
@@ -1978,11 +1966,11 @@ fn covers(
 /// polygons to scan. Under a grazing light a face can receive the shadows
 /// of a hundred casters in a row, most of them inside a nearer one's.
 /// Works on the shadows `found[from..]` (one receiver's). The dropped
-/// shadows' edges stay in `edges`; a compact renderer (all but a test's)
-/// then lays the kept ones' edges out again over them
-/// ([`LightPass::run`]). Left in, the exact sweep took them for edges of
-/// the first face and made a window scan at many of their crossings that
-/// changed nothing (docs/performance.md, "Twentieth session").
+/// shadows' edges stay in `edges` until [`LightPass::run`] lays the kept
+/// ones' edges out again over them. (Left in, unreferenced, the exact
+/// sweep took them for edges of the first face and made a window scan at
+/// many of their crossings that changed nothing: docs/performance.md,
+/// "Twentieth session".)
 fn drop_covered_shadows(
     found: &mut Vec<(u32, ShadowPoly)>,
     from: usize,

@@ -293,14 +293,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
         // Vertex events, with their owners and the edges starting there.
         let inside = |v: f64| v > 0.0 && v < h;
         let mut ends: Vec<(f64, u32, bool)> = Vec::with_capacity(2 * r.edges.len());
-        // A test's renderer that leaves the covered shadows' edges in
-        // (`Renderer::new_clipping_every_shadow`) has edges of no polygon:
-        // they change nothing, and are left out.
-        let owned = r.loose_edges.then(|| r.referenced_edges());
         for (k, &(a, b)) in range.iter().enumerate() {
-            if owned.as_ref().is_some_and(|o| !o[k]) {
-                continue;
-            }
             if inside(a) {
                 ends.push((a, k as u32, b > a));
             }
