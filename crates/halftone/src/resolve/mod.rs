@@ -723,7 +723,7 @@ fn build(leaf: &Leaf, facets: Facets, templates: &mut Templates) -> Result<Polyh
     Ok(match curved(&obj.shape) {
         Some((kind, local)) => polyhedron.with_curved(Curved {
             kind,
-            to_world: local.then(&leaf.transform()).m,
+            to_world: local.then(&transform).m,
         }),
         None => polyhedron,
     })
