@@ -9,7 +9,7 @@
 
 use super::check::{self, Agreement, Rng};
 use super::{index, load};
-use halftone::{Frame, Light, Model, ScanPlan, Spans, Surface, Vec3, View};
+use halftone::{raycast, Frame, Light, Model, ScanPlan, Spans, Surface, Vec3, View};
 
 /// Points not compared (near a boundary) may be at most this fraction of
 /// the compared ones.
@@ -324,7 +324,19 @@ fn light_parallel_to_faces() {
 #[test]
 fn light_grazing_the_ground() {
     let r = run("light_grazing.scene");
-    let casters = casters_on(&r.spans, Surface::Ground);
+    // The ground names no caster: the ray caster names the nearest at the
+    // middle of every ground shadow span.
+    let mut casters: Vec<u32> = (0..r.spans.len())
+        .flat_map(|i| {
+            let (v, line) = r.spans.line(i);
+            line.iter()
+                .filter(|s| s.surface == Surface::Ground && s.light == Light::GROUND_SHADOW)
+                .filter_map(|s| raycast::ground_caster(&r.model, &r.view, (s.x0 + s.x1) / 2.0, v))
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    casters.sort_unstable();
+    casters.dedup();
     for name in ["a", "b", "p"] {
         assert!(
             casters.contains(&index(&r.model, name)),

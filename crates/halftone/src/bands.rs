@@ -222,7 +222,10 @@ pub struct Region {
     pub right_line: Option<Line2>,
     pub surface: Surface,
     /// How the surface is lit. Exact in kind (lit, shade, shadow) and in
-    /// darkness. **Known limitation:** in a shadow, the caster named is one
+    /// darkness. On the ground no caster is named
+    /// ([`Light::GROUND_SHADOW`](crate::Light::GROUND_SHADOW)): the
+    /// overlapping ground shadows are one. **Known limitation:** in a
+    /// shadow on a face, the caster named is one
     /// whose shadow covers the region, not always the nearest: where a
     /// nearer caster's shadow begins inside another's (the same tone, so
     /// the sweep finds no change there), the region keeps the first name.

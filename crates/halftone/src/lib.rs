@@ -36,7 +36,7 @@
 //! // and the box casts a shadow on the ground somewhere in the picture.
 //! let (_, middle) = spans.line(90);
 //! assert!(middle.iter().any(|s| matches!(s.surface, halftone::Surface::Face { .. })));
-//! assert!(spans.spans.iter().any(|s| matches!(s.light, Light::Shadow { caster: 0 })));
+//! assert!(spans.spans.iter().any(|s| s.light == Light::GROUND_SHADOW));
 //!
 //! // The exact picture: bands of trapezoids that cover the frame.
 //! let bands = halftone::render_bands(&model, &view, &[]);

@@ -7,7 +7,9 @@
 //! a bounding-box slab test; the nearest entry wins, else the ground
 //! `z = 0` (when the eye is above it), else the background. From the hit
 //! point a ray towards the light is tested against every other polyhedron:
-//! the first one it meets (smallest entry distance, `t > 0`) is the caster.
+//! the first one it meets (smallest entry distance, `t > 0`) is the caster
+//! (named on a face; on the ground the sample says [`Light::GROUND_SHADOW`],
+//! as the renderer does).
 //! Faces and ground turned away from the light (`L.N <= 0`) are in shade
 //! (which takes precedence over cast shadow). Darkness as in eq. (5):
 //! `1 - k cos` when lit, 1 in shade or shadow, 0 for the background.
@@ -89,6 +91,20 @@ pub(crate) fn clip_ray(p: &Polyhedron, o: Vec3, d: Vec3) -> Option<(f64, f64, us
     (t_in < t_out && t_out > 0.0 && face != usize::MAX).then_some((t_in, t_out, face))
 }
 
+/// The polyhedron nearest the ground along the light at the ground point
+/// seen through `(u, v)`, if the ray meets the ground there and a shadow
+/// falls on it. ([`sample`] names no caster on the ground,
+/// [`Light::GROUND_SHADOW`], as the renderer does.)
+pub fn ground_caster(model: &Model, view: &View, u: f64, v: f64) -> Option<u32> {
+    let s = sample(model, view, u, v);
+    if s.surface != Surface::Ground || s.light != Light::GROUND_SHADOW {
+        return None;
+    }
+    let (eye, d) = (view.camera.eye, view.ray(u, v));
+    let x = eye + d * (-eye.z / d.z);
+    caster(model, Vec3::new(x.x, x.y, 0.0), None)
+}
+
 /// The polyhedron a ray from `x` towards the light `l` meets first,
 /// skipping polyhedron `skip`.
 fn caster(model: &Model, x: Vec3, skip: Option<usize>) -> Option<u32> {
@@ -162,9 +178,9 @@ pub fn sample(model: &Model, view: &View, u: f64, v: f64) -> Sample {
             let x = eye + d * t;
             let x = Vec3::new(x.x, x.y, 0.0);
             return match caster(model, x, None) {
-                Some(c) => Sample {
+                Some(_) => Sample {
                     surface,
-                    light: Light::Shadow { caster: c },
+                    light: Light::GROUND_SHADOW,
                     darkness: 1.0,
                 },
                 None => Sample {
@@ -288,7 +304,7 @@ mod tests {
         let p = view.project(Vec3::new(-0.7, 0.0, 0.0)).unwrap();
         let s = sample(&model, &view, p.u, p.v);
         assert_eq!(s.surface, Surface::Ground);
-        assert_eq!(s.light, Light::Shadow { caster: 0 });
+        assert_eq!(s.light, Light::GROUND_SHADOW);
         let p = view.project(Vec3::new(0.7, 0.0, 0.0)).unwrap();
         let s = sample(&model, &view, p.u, p.v);
         assert_eq!(s.light, Light::Lit { cos: 0.8 });

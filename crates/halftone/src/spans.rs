@@ -64,8 +64,25 @@ pub enum Light {
     /// Turned away from the light (L . N <= 0): the paper's "shade".
     Shade,
     /// In the cast shadow of polyhedron `caster`: the polyhedron nearest
-    /// to the surface along the ray towards the light.
+    /// to the surface along the ray towards the light. On the ground the
+    /// caster is not named: `caster` is [`Light::UNNAMED`] there (see
+    /// [`Light::GROUND_SHADOW`]).
     Shadow { caster: u32 },
+}
+
+impl Light {
+    /// The `caster` of a shadow on the ground: none is named. The tone is
+    /// the same whichever polyhedron casts it, and naming one would cost
+    /// the scan every ground shadow that lies inside the others: under a
+    /// low sun each shadow is longer than a forest is deep, and the exact
+    /// sweep followed each buried edge across every prism it passes
+    /// behind (docs/performance.md, "Twenty-first session").
+    pub const UNNAMED: u32 = u32::MAX;
+
+    /// The light state of the ground where a shadow falls on it.
+    pub const GROUND_SHADOW: Light = Light::Shadow {
+        caster: Light::UNNAMED,
+    };
 }
 
 /// One span of a scanline: `x0 < x1`, one surface, one light state.

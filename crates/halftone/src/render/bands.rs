@@ -22,6 +22,7 @@ use super::sweep::{Sweep, RIGHT};
 use super::Renderer;
 use crate::bands::{Bands, Region, TrapezoidMap};
 use crate::geom::Line2;
+use crate::spans::{Light, Surface};
 
 pub use crate::bands::BAND_TOLERANCE;
 
@@ -56,7 +57,12 @@ impl Renderer<'_> {
                     left_line: self.side_line(p.left),
                     right_line: self.side_line(p.right),
                     surface: p.surface,
-                    light: p.light,
+                    // The sweep's ground shadow regions are named by their
+                    // left edge (`union_runs`): the ground names no caster.
+                    light: match (p.surface, p.light) {
+                        (Surface::Ground, Light::Shadow { .. }) => Light::GROUND_SHADOW,
+                        (_, light) => light,
+                    },
                     darkness: p.darkness.clamp(0.0, 1.0),
                 }
             })

@@ -15,6 +15,7 @@
 //! - `scan`: the scanline sweep.
 
 mod bands;
+mod bury;
 mod clip;
 mod light;
 mod order;

@@ -6,7 +6,8 @@
 //! polyhedron between events; the ground (below the horizon) or the
 //! background fill the rest; then each visible face or ground piece gets its
 //! shadow intervals, where overlapping shadows go to the caster nearest the
-//! surface along the light.
+//! surface along the light (on a face; on the ground they are one shadow,
+//! of no named caster).
 
 use super::order::{Order, Source};
 use super::project::{interval, interval_kept, Crossing, Edge2};
@@ -383,6 +384,15 @@ impl UGrid {
         }
     }
 
+    /// The items of the cell that holds the point `(u, v)` (a point
+    /// outside the frame: the nearest cell), in increasing index. With
+    /// [`UGrid::with_shapes`], every polygon that holds a point of the
+    /// frame is in that point's cell.
+    pub(super) fn cell(&self, u: f64, v: f64) -> &[u32] {
+        let c = self.row(v) * self.nu + self.col(u);
+        &self.items[self.start[c] as usize..self.start[c + 1] as usize]
+    }
+
     /// Whether the lines `v` and `w` lie in one row of cells (so that
     /// [`UGrid::query`] gives the same items on both).
     pub(super) fn same_row(&self, v: f64, w: f64) -> bool {
@@ -492,6 +502,11 @@ pub(super) struct Scan<'r, 'm> {
     /// for the bands only), and the candidates of one window.
     poly_grid: Option<UGrid>,
     pub(super) ground_grid: Option<UGrid>,
+    /// For the bands: per edge, whether it is a ground shadow's buried
+    /// edge (`bury.rs`; empty otherwise). Set, the ground's shadow runs
+    /// are cut at every other edge of theirs, so that each such edge is a
+    /// region side to the sweep (see [`union_runs`]).
+    pub(super) buried: Vec<bool>,
     candidates: Vec<u32>,
     line_start: usize,
     cursor: f64,
@@ -571,6 +586,7 @@ impl<'r, 'm> Scan<'r, 'm> {
                     |i| &this.edges[gs[i].edges[0] as usize..gs[i].edges[1] as usize],
                 )
             }),
+            buried: Vec::new(),
             candidates: Vec::new(),
             line_start: 0,
             cursor: 0.0,
@@ -814,7 +830,9 @@ fn on_plane(r: &Renderer, u: f64, v: f64, n: Vec3, off: f64) -> Vec3 {
 /// kept crossings in `kept`, when given) on the line `v`, resolved into
 /// runs of one caster each (run ids are casters): where shadows overlap,
 /// the caster a ray from the surface (plane `n.x = off`, from `plane()`)
-/// towards the light meets first. Only shadows whose u range
+/// towards the light meets first; or, with `plane` `None` (the ground,
+/// whose casters are not named: [`Light::UNNAMED`]), into their union's
+/// runs. Only shadows whose u range
 /// (`shows(umin, umax)`, first of the polygon's bounding box, then of its
 /// interval) may show are taken: leaving out one that covers no visible
 /// point of the surface changes no run where the surface shows.
@@ -828,7 +846,7 @@ fn shadow_runs(
     ),
     shows: impl Fn(f64, f64) -> bool,
     v: f64,
-    plane: impl Fn() -> (Vec3, f64),
+    (plane, buried): (Option<impl Fn() -> (Vec3, f64)>, &[bool]),
     sweep: &mut Sweep,
     order: &mut Order,
     ivs: &mut Vec<Iv>,
@@ -861,6 +879,10 @@ fn shadow_runs(
     if ivs.is_empty() {
         return;
     }
+    let Some(plane) = plane else {
+        union_runs(ivs, buried, runs);
+        return;
+    };
     let l = r.model.light;
     let polys = &r.model.polyhedra;
     sweep.run(ivs, runs, |a, b| {
@@ -873,6 +895,90 @@ fn shadow_runs(
     });
     for run in runs.iter_mut() {
         run.id = ivs[run.id as usize].id;
+    }
+}
+
+/// The union of the intervals `ivs` as runs of no named caster, in order:
+/// intervals that overlap or touch are one run, from the leftmost one's
+/// left edge to the right edge of the one reaching farthest.
+///
+/// With `buried` (per edge, for the bands' sweep: [`Scan::buried`]), each
+/// run is cut at every end of an interval inside it whose edge is not
+/// buried, and each piece's id is its left edge (distinct neighbours, so
+/// that the spans keep the cuts; the bands name no caster on the ground
+/// again). The sweep then has every such edge as a region side, and
+/// checks each against its neighbours: two of them that cross inside the
+/// union can open a hole in it there (lit ground between two shadows that
+/// part), a change no region side would meet otherwise. A buried edge
+/// lies inside the others' union all along: it can meet no such change.
+fn union_runs(ivs: &mut [Iv], buried: &[bool], runs: &mut Vec<Run>) {
+    ivs.sort_unstable_by(|a, b| {
+        a.lo.total_cmp(&b.lo)
+            .then(b.hi.total_cmp(&a.hi))
+            .then(a.llo.cmp(&b.llo))
+    });
+    let id = |e: EdgeRef| if buried.is_empty() { Light::UNNAMED } else { e };
+    let first = runs.len();
+    for iv in ivs.iter() {
+        match runs.last_mut() {
+            Some(run) if iv.lo <= run.x1 => {
+                if iv.hi > run.x1 {
+                    run.x1 = iv.hi;
+                    run.l1 = iv.lhi;
+                }
+            }
+            _ => runs.push(Run {
+                x0: iv.lo,
+                x1: iv.hi,
+                id: id(iv.llo),
+                l0: iv.llo,
+                l1: iv.lhi,
+            }),
+        }
+    }
+    if buried.is_empty() {
+        return;
+    }
+    // The cuts: the ends inside a run of the edges not buried, in order.
+    let is_cut = |e: EdgeRef| !buried.get(e as usize).copied().unwrap_or(false);
+    let mut cuts: Vec<(f64, EdgeRef)> = Vec::new();
+    for iv in ivs.iter() {
+        for (x, e) in [(iv.lo, iv.llo), (iv.hi, iv.lhi)] {
+            if is_cut(e) {
+                cuts.push((x, e));
+            }
+        }
+    }
+    if cuts.is_empty() {
+        return;
+    }
+    cuts.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let whole: Vec<Run> = runs.drain(first..).collect();
+    let mut c = 0;
+    for run in whole {
+        while c < cuts.len() && cuts[c].0 <= run.x0 {
+            c += 1;
+        }
+        let mut piece = run;
+        while c < cuts.len() && cuts[c].0 < run.x1 {
+            let (x, e) = cuts[c];
+            c += 1;
+            if x <= piece.x0 {
+                continue;
+            }
+            runs.push(Run {
+                x1: x,
+                l1: e,
+                ..piece
+            });
+            piece = Run {
+                x0: x,
+                id: e,
+                l0: e,
+                ..run
+            };
+        }
+        runs.push(piece);
     }
 }
 
@@ -1064,7 +1170,7 @@ impl Scan<'_, '_> {
                 (gs, list.iter().copied(), Some(&mut self.ground_crossing)),
                 shows,
                 v,
-                || (Vec3::Z, 0.0),
+                (None::<fn() -> (Vec3, f64)>, &self.buried),
                 &mut self.sweep,
                 &mut self.light_order,
                 &mut self.shadow_ivs,
@@ -1215,7 +1321,7 @@ impl Scan<'_, '_> {
                 (&r.shadows, f.shadows[0]..f.shadows[1], None),
                 |_, _| true,
                 v,
-                plane,
+                (Some(plane), &[]),
                 &mut self.sweep,
                 &mut self.light_order,
                 &mut self.shadow_ivs,

@@ -45,6 +45,7 @@
 //! costs the changes, not the width times the events.
 
 use super::bands::BAND_TOLERANCE;
+use super::bury::buried_edges;
 use super::order::entry;
 use super::order::PairHasher;
 use super::project::{edge_u, interval, interval_if_kept, interval_kept, Crossing};
@@ -58,6 +59,12 @@ use std::hash::BuildHasherDefault;
 
 /// The frame's right side, as a region side.
 pub(super) const RIGHT: EdgeRef = u32::MAX - 2;
+
+/// The margin, in band tolerances, by which a buried ground shadow edge
+/// lies inside the other ground shadows (`bury.rs`): wider than a region
+/// the sweep keeps, so that a buried edge is never within a region's
+/// width of the shadows' union's boundary.
+const BURY_MARGIN: f64 = 16.0;
 
 /// Most extra window scans of one render (crossings and cuts) beyond four
 /// per vertex event: a guard against a pathological loop, never reached in
@@ -290,10 +297,26 @@ impl<'r, 'm> Sweep<'r, 'm> {
             },
             _ => Form::vertical(0.0),
         };
+        // The ground's buried shadow edges (`bury.rs`): no events of
+        // theirs; their polygons' runs are cut at the others.
+        let mut scan = Scan::new(r, 16, true);
+        let ground_lit = r
+            .ground
+            .is_some_and(|g| matches!(g.light, Light::Lit { .. }));
+        if ground_lit {
+            if let Some(grid) = &scan.ground_grid {
+                scan.buried = buried_edges(&r.edges, &r.ground_shadows, grid, BURY_MARGIN * tol);
+            }
+        }
+        let buried = &scan.buried;
+        let is_buried = |k: usize| buried.get(k).copied().unwrap_or(false);
         // Vertex events, with their owners and the edges starting there.
         let inside = |v: f64| v > 0.0 && v < h;
         let mut ends: Vec<(f64, u32, bool)> = Vec::with_capacity(2 * r.edges.len());
         for (k, &(a, b)) in range.iter().enumerate() {
+            if is_buried(k) {
+                continue;
+            }
             if inside(a) {
                 ends.push((a, k as u32, b > a));
             }
@@ -321,7 +344,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
             // One line's spans at a time (each rescan clears them): sized
             // for one line, not for every event (2 per end: 1.7 GB
             // reserved for 1 k spheres at the plotter's detail).
-            scan: Scan::new(r, 16, true),
+            scan,
             tol,
             w,
             h,
@@ -352,9 +375,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
             spare: Vec::new(),
             window_bracket: Vec::new(),
             going: Vec::new(),
-            ground_lit: r
-                .ground
-                .is_some_and(|g| matches!(g.light, Light::Lit { .. })),
+            ground_lit,
             ground_list: Vec::new(),
             watchers: vec![Vec::new(); r.edges.len() + 1],
             pieces: Vec::with_capacity(ends.len()),
@@ -366,7 +387,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
         // comes in or goes out.
         if s.ground_lit {
             for (k, o) in s.owner.iter().enumerate() {
-                if !matches!(o, Owner::Ground(_)) {
+                if !matches!(o, Owner::Ground(_)) || s.is_buried(k as EdgeRef) {
                     continue;
                 }
                 let f = s.forms[k];
@@ -390,7 +411,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
         s.frame_cuts.sort_unstable_by(f64::total_cmp);
         // Edges crossing the first band start at its top.
         for (k, &(a, b)) in s.range.iter().enumerate() {
-            if a <= 0.0 && b > 0.0 {
+            if a <= 0.0 && b > 0.0 && !s.is_buried(k as EdgeRef) {
                 s.ev_edges.push(k as u32);
             }
         }
@@ -427,6 +448,11 @@ impl<'r, 'm> Sweep<'r, 'm> {
         s.ev_start.push(s.ev_owners.len());
         s.edge_start.push(s.ev_edges.len());
         s
+    }
+
+    /// Whether `e` is a ground shadow's buried edge (`bury.rs`).
+    fn is_buried(&self, e: EdgeRef) -> bool {
+        self.scan.buried.get(e as usize).copied().unwrap_or(false)
     }
 
     /// `u` of a region side or edge at `v`.
@@ -688,8 +714,9 @@ impl<'r, 'm> Sweep<'r, 'm> {
                     };
                     if let Some((x0, i0, x1, i1)) = got {
                         for (x, i) in [(x0, i0), (x1, i1)] {
-                            if x >= lo && x <= hi {
-                                self.bracket.push(s.edges[0] + i as u32);
+                            let e = s.edges[0] + i as u32;
+                            if x >= lo && x <= hi && !self.is_buried(e) {
+                                self.bracket.push(e);
                             }
                         }
                     }
@@ -906,9 +933,22 @@ impl<'r, 'm> Sweep<'r, 'm> {
             Owner::Ground(s) => r.ground_shadows[s as usize].edges,
             Owner::Horizon => return false,
         };
-        for e in &r.edges[range[0] as usize..range[1] as usize] {
-            for (eu, ev) in [(e.u0, e.v0), (e.u1, e.v1)] {
-                if (ev - v).abs() <= self.tol && !self.hidden(o, eu, ev) {
+        let es = &r.edges[range[0] as usize..range[1] as usize];
+        // A vertex between two buried edges lies inside the other ground
+        // shadows and starts no edge that can be a side: hidden. (The
+        // polygon's edges go round it in order, each starting at the point
+        // where the one before ended. One that starts an edge not buried
+        // is an event as any: inside the shadows' union, that edge becomes
+        // a side there, `union_runs`.)
+        let buried = |i: usize| self.is_buried(range[0] + i as u32);
+        for (i, e) in es.iter().enumerate() {
+            let before = if i == 0 { es.len() - 1 } else { i - 1 };
+            let after = if i + 1 == es.len() { 0 } else { i + 1 };
+            for (eu, ev, other) in [(e.u0, e.v0, before), (e.u1, e.v1, after)] {
+                if (ev - v).abs() <= self.tol
+                    && !(buried(i) && buried(other))
+                    && !self.hidden(o, eu, ev)
+                {
                     return false;
                 }
             }
