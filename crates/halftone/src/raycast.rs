@@ -107,7 +107,7 @@ pub fn ground_caster(model: &Model, view: &View, u: f64, v: f64) -> Option<u32> 
 
 /// The polyhedron a ray from `x` towards the light `l` meets first,
 /// skipping polyhedron `skip`.
-fn caster(model: &Model, x: Vec3, skip: Option<usize>) -> Option<u32> {
+pub(crate) fn caster(model: &Model, x: Vec3, skip: Option<usize>) -> Option<u32> {
     let mut best: Option<(f64, u32)> = None;
     for (i, p) in model.polyhedra.iter().enumerate() {
         if Some(i) == skip {

@@ -187,8 +187,85 @@ fn reach_from(
 
 #[cfg(test)]
 mod tests {
-    use super::reach_from;
+    use super::{buried_edges, reach_from};
     use crate::render::project::{line_through, Edge2};
+    use crate::render::scan::Scan;
+    use crate::render::Renderer;
+    use crate::{Frame, Vec3, View};
+    use std::path::Path;
+
+    /// A forest of thin prisms (the scale family's, 12 x 12) under the
+    /// light `light`.
+    fn forest(light: &str) -> crate::Model {
+        let text = format!(
+            "camera {{ eye 5.8 -2.5 3.2  look_at 1.8 1.8 0  fov 40 }}\n\
+             light {{ direction {light} }}\n\
+             ground {{ k 0.5 }}\n\
+             grid {{ count 12 12  step 0.3 0 0  step 0 0.3 0  \
+             prism {{ sides 6 radius 0.05 height 3 }} }}\n"
+        );
+        let scene = crate::parse_str(&text, Path::new("<test>")).unwrap();
+        crate::resolve(
+            &scene,
+            &crate::ResolveOptions {
+                frame: Frame::PLOTTER,
+                tones: 20,
+            },
+        )
+        .unwrap()
+    }
+
+    /// Every edge marked buried lies, at 33 points along it, in the shadow
+    /// of a polyhedron other than its own shadow's caster, by the ray
+    /// caster's test (towards the light from the ground point it shows);
+    /// under the grazing sun most edges are buried, under a high one whose
+    /// short shadows lie apart none is.
+    #[test]
+    fn buried_edges_lie_in_other_shadows() {
+        let mut fractions = Vec::new();
+        for light in ["-2 -3 0.3", "-0.1 -0.2 4"] {
+            let model = forest(light);
+            let view = View::new(&model.camera, Frame::PLOTTER);
+            let r = Renderer::new(&model, &view);
+            let scan = Scan::new(&r, 16, true);
+            let grid = scan.ground_grid.as_ref().unwrap();
+            let tol = 1e-9 * 250.0;
+            let buried = buried_edges(&r.edges, &r.ground_shadows, grid, 16.0 * tol);
+            let (mut all, mut hidden) = (0, 0);
+            for s in &r.ground_shadows {
+                for k in s.edges[0]..s.edges[1] {
+                    all += 1;
+                    if !buried[k as usize] {
+                        continue;
+                    }
+                    hidden += 1;
+                    let e = &r.edges[k as usize];
+                    for i in 0..=32 {
+                        let t = i as f64 / 32.0;
+                        let (u, v) = (e.u0 + (e.u1 - e.u0) * t, e.v0 + (e.v1 - e.v0) * t);
+                        let (eye, d) = (model.camera.eye, view.ray(u, v));
+                        let x = eye + d * (-eye.z / d.z);
+                        let c = crate::raycast::caster(
+                            &model,
+                            Vec3::new(x.x, x.y, 0.0),
+                            Some(s.caster as usize),
+                        );
+                        assert!(c.is_some(), "light {light}: edge {k} at t = {t} is lit");
+                    }
+                }
+            }
+            assert_eq!(
+                buried.iter().filter(|&&b| b).count(),
+                hidden,
+                "only ground shadows' edges are buried"
+            );
+            fractions.push(hidden as f64 / all as f64);
+        }
+        // (The forest's outer rows' shadows are not buried: 68 % here,
+        // 93 % of a 63 x 63 forest's.)
+        assert!(fractions[0] > 0.6, "{fractions:?}");
+        assert_eq!(fractions[1], 0.0, "short shadows, apart");
+    }
 
     /// The square `[0, 2] x [0, 2]`, counter-clockwise in (u, v).
     fn square() -> Vec<Edge2> {
