@@ -227,6 +227,9 @@ pub(super) struct Sweep<'r, 'm> {
     /// Whether the ground is lit (has shadows), and scratch for a query
     /// of them.
     ground_lit: bool,
+    /// Per ground shadow: whether its every edge is buried (`bury.rs`;
+    /// empty when none is).
+    all_buried: Vec<bool>,
     ground_list: Vec<u32>,
     /// Per side edge (the horizon last): the edges with a queued crossing
     /// of it, checked again around them when the side goes.
@@ -310,6 +313,16 @@ impl<'r, 'm> Sweep<'r, 'm> {
         }
         let buried = &scan.buried;
         let is_buried = |k: usize| buried.get(k).copied().unwrap_or(false);
+        // The ground shadows whose every edge is buried: none of their
+        // edges is looked for in a rescan's window (`Sweep::ground_edges`).
+        let all_buried: Vec<bool> = if buried.is_empty() {
+            Vec::new()
+        } else {
+            r.ground_shadows
+                .iter()
+                .map(|s| (s.edges[0]..s.edges[1]).all(|k| buried[k as usize]))
+                .collect()
+        };
         // Vertex events, with their owners and the edges starting there.
         let inside = |v: f64| v > 0.0 && v < h;
         let mut ends: Vec<(f64, u32, bool)> = Vec::with_capacity(2 * r.edges.len());
@@ -376,6 +389,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
             window_bracket: Vec::new(),
             going: Vec::new(),
             ground_lit,
+            all_buried,
             ground_list: Vec::new(),
             watchers: vec![Vec::new(); r.edges.len() + 1],
             pieces: Vec::with_capacity(ends.len()),
@@ -696,7 +710,10 @@ impl<'r, 'm> Sweep<'r, 'm> {
             }
             for &gi in &list {
                 let s = &r.ground_shadows[gi as usize];
-                if s.umax < lo || s.umin > hi {
+                if s.umax < lo
+                    || s.umin > hi
+                    || self.all_buried.get(gi as usize).is_some_and(|&b| b)
+                {
                     continue;
                 }
                 let es = &r.edges[s.edges[0] as usize..s.edges[1] as usize];
