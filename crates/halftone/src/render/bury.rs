@@ -28,8 +28,8 @@ const MAX_STEPS: usize = 64;
 
 /// Per edge of `edges` (the renderer's: only the ground shadows' can be
 /// `true`): whether it lies inside the union of the other ground shadows
-/// `shadows` with `margin` to spare all along. `grid` holds the shadows
-/// ([`UGrid::with_shapes`]).
+/// `shadows` (sorted by `vmin`, as the renderer keeps them) with `margin`
+/// to spare all along. `grid` holds the shadows ([`UGrid::with_shapes`]).
 pub(super) fn buried_edges(
     edges: &[Edge2],
     shadows: &[ShadowPoly],
@@ -40,6 +40,7 @@ pub(super) fn buried_edges(
     if shadows.len() < 2 {
         return buried;
     }
+    debug_assert!(shadows.windows(2).all(|w| w[0].vmin <= w[1].vmin));
     // Each shadow's orientation: +1 when its inside lies left of its edges
     // (in `u`, `v`), -1 right, 0 when it has no area.
     let sense: Vec<f64> = shadows
@@ -103,6 +104,11 @@ impl Walk<'_> {
             if reach < 1.0 {
                 for &k in self.grid.cell(p.0, p.1) {
                     let k = k as usize;
+                    // In increasing index, so by `vmin`: none from the
+                    // first that begins below `p` holds it.
+                    if self.shadows[k].vmin + self.margin > p.1 {
+                        break;
+                    }
                     if k == own || k == *hint {
                         continue;
                     }
