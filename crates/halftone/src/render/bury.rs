@@ -14,9 +14,12 @@
 //! The test is conservative: an edge counts as buried only when the
 //! stretches of it that lie inside single other shadows, each shrunk by
 //! the margin, cover it from end to end. The greedy walk takes, at each
-//! point reached, the shadow holding that point whose stretch reaches
-//! farthest; the shadows that hold a point are in its cell of the
-//! ground's grid.
+//! point reached, of the shadows holding that point the one whose stretch
+//! reaches farthest (the last walk's best first; one that reaches the
+//! end ends the walk); the shadows that hold a point are in its cell of
+//! the ground's grid. Whether an edge counts as buried does not depend on
+//! the threads or the order of anything else: the shadows are walked in
+//! their fixed order, one thread.
 
 use super::project::Edge2;
 use super::scan::UGrid;
