@@ -133,3 +133,43 @@ fn darkness_integrals_agree_with_monte_carlo() {
         }
     }
 }
+
+/// Two ground shadows that cross in an X (a bar on the ground and a bar
+/// held above it, turned the other way): the ground names no caster, so
+/// the bands see one shadow where they overlap, and lit ground between
+/// the arms where they part. Against the oracle, and a band shows the
+/// arms apart with lit ground between. (Where two shadows part at the
+/// crossing of two edges that lie inside the union, no region side
+/// passes: the sweep finds such an opening only because it makes every
+/// edge of the union that is not buried a side, `union_runs`. Without
+/// that, fig7c and random scene 58 fail the two tests at the top of this
+/// file; this X does not need it, its openings come at sides.)
+#[test]
+fn crossing_ground_shadows_part_and_leave_lit_ground() {
+    let text = "camera { eye 0 -6 14  look_at 0 1 0  fov 50 }\n\
+                light { direction 0 -1 1 }\n\
+                ground { k 0.5 }\n\
+                box \"low\" { size 8 0.3 0.2  rotate 25 about z  at 0 0 0 }\n\
+                box \"high\" { size 8 0.3 0.2  rotate -25 about z  at 0 -1 1 }\n";
+    let scene = halftone::parse_str(text, std::path::Path::new("<x>")).unwrap();
+    for frame in [Frame::PRINTER, Frame::PLOTTER] {
+        let model =
+            halftone::resolve(&scene, &halftone::ResolveOptions { frame, tones: 20 }).unwrap();
+        let view = View::new(&model.camera, frame);
+        let b = Renderer::new(&model, &view).bands(&[]);
+        check::check_bands(&b, tol(&frame)).unwrap();
+        let mut rng = Rng(0xC0FFEE);
+        let a = check::agree_bands(&model, &view, &b, 40_000, &mut rng).unwrap();
+        assert!(a.checked > 39_000, "{a:?}");
+        // A band with two ground shadows, lit ground between them.
+        let apart = b.iter().any(|band| {
+            band.trapezoids.windows(3).any(|w| {
+                w.iter().all(|z| z.surface == halftone::Surface::Ground)
+                    && w[0].light == halftone::Light::GROUND_SHADOW
+                    && matches!(w[1].light, halftone::Light::Lit { .. })
+                    && w[2].light == halftone::Light::GROUND_SHADOW
+            })
+        });
+        assert!(apart, "{frame:?}: no band shows the two arms apart");
+    }
+}
