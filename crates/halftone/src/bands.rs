@@ -267,6 +267,12 @@ impl Region {
 /// - Every region has `top < bottom`, sides in order at its top and
 ///   bottom (`left <= right`), every number finite, `darkness` in [0, 1].
 /// - Sorted by `top`, then by `left[0]`.
+///
+/// Two regions side by side may have the same surface and light: the
+/// ground's shadow is cut along the edges the sweep follows inside it
+/// (`render/scan.rs`, `union_runs`). Their common side is no boundary of
+/// the picture; [`TrapezoidMap::bands`] merges them, and the plotter
+/// draws only sides between different tones.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TrapezoidMap {
     pub width: f64,
