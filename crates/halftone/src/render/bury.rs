@@ -25,20 +25,28 @@ use super::project::Edge2;
 use super::scan::UGrid;
 use super::ShadowPoly;
 
+/// The margin, in band tolerances, by which a buried edge lies inside the
+/// other ground shadows: wider than a region the sweep keeps, so that a
+/// buried edge is never within a region's width of the shadows' union's
+/// boundary.
+const MARGIN: f64 = 16.0;
+
 /// Most stretches an edge's walk may take before the edge counts as not
 /// buried (a guard; an edge in a forest takes one to three).
 const MAX_STEPS: usize = 64;
 
 /// Per edge of `edges` (the renderer's: only the ground shadows' can be
 /// `true`): whether it lies inside the union of the other ground shadows
-/// `shadows` (sorted by `vmin`, as the renderer keeps them) with `margin`
-/// to spare all along. `grid` holds the shadows ([`UGrid::with_shapes`]).
+/// `shadows` (sorted by `vmin`, as the renderer keeps them) with
+/// [`MARGIN`] band tolerances `tol` to spare all along. `grid` holds the
+/// shadows ([`UGrid::with_shapes`]).
 pub(super) fn buried_edges(
     edges: &[Edge2],
     shadows: &[ShadowPoly],
     grid: &UGrid,
-    margin: f64,
+    tol: f64,
 ) -> Vec<bool> {
+    let margin = MARGIN * tol;
     let mut buried = vec![false; edges.len()];
     if shadows.len() < 2 {
         return buried;
@@ -199,7 +207,7 @@ mod tests {
     use super::{buried_edges, reach_from};
     use crate::render::project::{line_through, Edge2};
     use crate::render::scan::Scan;
-    use crate::render::Renderer;
+    use crate::render::{Renderer, BAND_TOLERANCE};
     use crate::{Frame, Vec3, View};
     use std::path::Path;
 
@@ -238,8 +246,9 @@ mod tests {
             let r = Renderer::new(&model, &view);
             let scan = Scan::new(&r, 16, true);
             let grid = scan.ground_grid.as_ref().unwrap();
-            let tol = 1e-9 * 250.0;
-            let buried = buried_edges(&r.edges, &r.ground_shadows, grid, 16.0 * tol);
+            let f = Frame::PLOTTER;
+            let tol = BAND_TOLERANCE * f.width.max(f.height);
+            let buried = buried_edges(&r.edges, &r.ground_shadows, grid, tol);
             let (mut all, mut hidden) = (0, 0);
             for s in &r.ground_shadows {
                 for k in s.edges[0]..s.edges[1] {

@@ -60,12 +60,6 @@ use std::hash::BuildHasherDefault;
 /// The frame's right side, as a region side.
 pub(super) const RIGHT: EdgeRef = u32::MAX - 2;
 
-/// The margin, in band tolerances, by which a buried ground shadow edge
-/// lies inside the other ground shadows (`bury.rs`): wider than a region
-/// the sweep keeps, so that a buried edge is never within a region's
-/// width of the shadows' union's boundary.
-const BURY_MARGIN: f64 = 16.0;
-
 /// Most extra window scans of one render (crossings and cuts) beyond four
 /// per vertex event: a guard against a pathological loop, never reached in
 /// the tests; past it, crossing events are not searched any more.
@@ -308,7 +302,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
             .is_some_and(|g| matches!(g.light, Light::Lit { .. }));
         if ground_lit {
             if let Some(grid) = &scan.ground_grid {
-                scan.buried = buried_edges(&r.edges, &r.ground_shadows, grid, BURY_MARGIN * tol);
+                scan.buried = buried_edges(&r.edges, &r.ground_shadows, grid, tol);
             }
         }
         let buried = &scan.buried;
