@@ -457,6 +457,7 @@ pub(super) struct Scan<'r, 'm> {
     r: &'r Renderer<'m>,
     view_order: Order,
     light_order: Order,
+    union_scratch: UnionScratch,
     sweep: Sweep,
     active: Vec<u32>,
     next_poly: usize,
@@ -531,6 +532,7 @@ impl<'r, 'm> Scan<'r, 'm> {
             r: this,
             view_order: Order::default(),
             light_order: Order::default(),
+            union_scratch: UnionScratch::default(),
             sweep: Sweep {
                 starts: Vec::with_capacity(np + ng + 4),
                 list: Vec::with_capacity(np + ng + 4),
@@ -827,17 +829,12 @@ fn on_plane(r: &Renderer, u: f64, v: f64, n: Vec3, off: f64) -> Vec3 {
 }
 
 /// The intervals of the shadow polygons `list` (indices into `polys`; their
-/// kept crossings in `kept`, when given) on the line `v`, resolved into
-/// runs of one caster each (run ids are casters): where shadows overlap,
-/// the caster a ray from the surface (plane `n.x = off`, from `plane()`)
-/// towards the light meets first; or, with `plane` `None` (the ground,
-/// whose casters are not named: [`Light::UNNAMED`]), into their union's
-/// runs. Only shadows whose u range
-/// (`shows(umin, umax)`, first of the polygon's bounding box, then of its
-/// interval) may show are taken: leaving out one that covers no visible
-/// point of the surface changes no run where the surface shows.
-#[allow(clippy::too_many_arguments)]
-fn shadow_runs(
+/// kept crossings in `kept`, when given) on the line `v`, into `ivs` (ids
+/// are casters). Only shadows whose u range (`shows(umin, umax)`, first
+/// of the polygon's bounding box, then of its interval) may show are
+/// taken: leaving out one that covers no visible point of the surface
+/// changes no run where the surface shows.
+fn shadow_intervals(
     r: &Renderer,
     (polys, list, mut kept): (
         &[ShadowPoly],
@@ -846,14 +843,9 @@ fn shadow_runs(
     ),
     shows: impl Fn(f64, f64) -> bool,
     v: f64,
-    (plane, buried): (Option<impl Fn() -> (Vec3, f64)>, &[bool]),
-    sweep: &mut Sweep,
-    order: &mut Order,
     ivs: &mut Vec<Iv>,
-    runs: &mut Vec<Run>,
 ) {
     ivs.clear();
-    runs.clear();
     for k in list {
         let s = polys[k as usize];
         if !(v >= s.vmin && v <= s.vmax && shows(s.umin, s.umax)) {
@@ -876,13 +868,24 @@ fn shadow_runs(
             }
         }
     }
+}
+
+/// The shadow intervals `ivs` on a face (from [`shadow_intervals`], on the
+/// line `v`) resolved into runs of one caster each (run ids are casters):
+/// where shadows overlap, the caster a ray from the surface (plane
+/// `n.x = off`, from `plane()`) towards the light meets first.
+fn nearest_runs(
+    r: &Renderer,
+    v: f64,
+    plane: impl Fn() -> (Vec3, f64),
+    (sweep, order): (&mut Sweep, &mut Order),
+    ivs: &mut [Iv],
+    runs: &mut Vec<Run>,
+) {
+    runs.clear();
     if ivs.is_empty() {
         return;
     }
-    let Some(plane) = plane else {
-        union_runs(ivs, buried, runs);
-        return;
-    };
     let l = r.model.light;
     let polys = &r.model.polyhedra;
     sweep.run(ivs, runs, |a, b| {
@@ -898,6 +901,13 @@ fn shadow_runs(
     }
 }
 
+/// Scratch of [`union_runs`]: the cuts of one line and its whole runs.
+#[derive(Default)]
+struct UnionScratch {
+    cuts: Vec<(f64, EdgeRef)>,
+    whole: Vec<Run>,
+}
+
 /// The union of the intervals `ivs` as runs of no named caster, in order:
 /// intervals that overlap or touch are one run, from the leftmost one's
 /// left edge to the right edge of the one reaching farthest.
@@ -911,14 +921,14 @@ fn shadow_runs(
 /// union can open a hole in it there (lit ground between two shadows that
 /// part), a change no region side would meet otherwise. A buried edge
 /// lies inside the others' union all along: it can meet no such change.
-fn union_runs(ivs: &mut [Iv], buried: &[bool], runs: &mut Vec<Run>) {
+fn union_runs(ivs: &mut [Iv], buried: &[bool], scratch: &mut UnionScratch, runs: &mut Vec<Run>) {
+    runs.clear();
     ivs.sort_unstable_by(|a, b| {
         a.lo.total_cmp(&b.lo)
             .then(b.hi.total_cmp(&a.hi))
             .then(a.llo.cmp(&b.llo))
     });
     let id = |e: EdgeRef| if buried.is_empty() { Light::UNNAMED } else { e };
-    let first = runs.len();
     for iv in ivs.iter() {
         match runs.last_mut() {
             Some(run) if iv.lo <= run.x1 => {
@@ -941,7 +951,8 @@ fn union_runs(ivs: &mut [Iv], buried: &[bool], runs: &mut Vec<Run>) {
     }
     // The cuts: the ends inside a run of the edges not buried, in order.
     let is_cut = |e: EdgeRef| !buried.get(e as usize).copied().unwrap_or(false);
-    let mut cuts: Vec<(f64, EdgeRef)> = Vec::new();
+    let cuts = &mut scratch.cuts;
+    cuts.clear();
     for iv in ivs.iter() {
         for (x, e) in [(iv.lo, iv.llo), (iv.hi, iv.lhi)] {
             if is_cut(e) {
@@ -953,9 +964,11 @@ fn union_runs(ivs: &mut [Iv], buried: &[bool], runs: &mut Vec<Run>) {
         return;
     }
     cuts.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let whole: Vec<Run> = runs.drain(first..).collect();
+    let whole = &mut scratch.whole;
+    std::mem::swap(runs, whole);
+    runs.clear();
     let mut c = 0;
-    for run in whole {
+    for &run in whole.iter() {
         while c < cuts.len() && cuts[c].0 <= run.x0 {
             c += 1;
         }
@@ -1165,15 +1178,17 @@ impl Scan<'_, '_> {
             let shows = |lo: f64, hi: f64| {
                 !(windowed && (hi < wlo || lo > whi)) && reaches_gap(covered, lo, hi)
             };
-            shadow_runs(
+            shadow_intervals(
                 r,
                 (gs, list.iter().copied(), Some(&mut self.ground_crossing)),
                 shows,
                 v,
-                (None::<fn() -> (Vec3, f64)>, &self.buried),
-                &mut self.sweep,
-                &mut self.light_order,
                 &mut self.shadow_ivs,
+            );
+            union_runs(
+                &mut self.shadow_ivs,
+                &self.buried,
+                &mut self.union_scratch,
                 &mut self.ground_parts,
             );
             if !(windowed && self.ground_grid.is_some()) {
@@ -1316,14 +1331,18 @@ impl Scan<'_, '_> {
                 (p.normal, p.offset)
             };
             let mut runs = std::mem::take(&mut self.shadow_runs);
-            shadow_runs(
+            shadow_intervals(
                 r,
                 (&r.shadows, f.shadows[0]..f.shadows[1], None),
                 |_, _| true,
                 v,
-                (Some(plane), &[]),
-                &mut self.sweep,
-                &mut self.light_order,
+                &mut self.shadow_ivs,
+            );
+            nearest_runs(
+                r,
+                v,
+                plane,
+                (&mut self.sweep, &mut self.light_order),
                 &mut self.shadow_ivs,
                 &mut runs,
             );
