@@ -13,11 +13,15 @@
 //!
 //! The test is conservative: an edge counts as buried only when the
 //! stretches of it that lie inside single other shadows, each shrunk by
-//! the margin, cover it from end to end. The greedy walk takes, at each
-//! point reached, of the shadows holding that point the one whose stretch
-//! reaches farthest (the last walk's best first; one that reaches the
-//! end ends the walk); the shadows that hold a point are in its cell of
-//! the ground's grid. Whether an edge counts as buried does not depend on
+//! the margin, cover it from end to end. The walk takes, at each point
+//! reached, the stretch of the first shadow holding that point whose
+//! stretch goes on past it (the last walk's shadow first, then the
+//! shadows of the point's cell of the ground's grid, in index order).
+//! Any such stretch serves: where the stretches cover the edge, one
+//! holding the point reached goes on past it, until the end. (Taking
+//! the farthest would save steps, but finding it reads every shadow of
+//! the cell, as many as lie over one point: under a low sun, more the
+//! bigger the forest.) Whether an edge counts as buried does not depend on
 //! the threads or the order of anything else: the shadows are walked in
 //! their fixed order, one thread.
 
@@ -68,7 +72,7 @@ pub(super) fn buried_edges(
             }
         })
         .collect();
-    // The shadow that took the last walk farthest: tried first (an edge's
+    // The shadow that took the last walk on: tried first (an edge's
     // neighbours on its polygon, and the next polygon's, mostly lie in the
     // same shadows).
     let mut hint = usize::MAX;
@@ -100,8 +104,8 @@ struct Walk<'a> {
 impl Walk<'_> {
     /// Whether the segment of `e` (an edge of shadow `own`) is covered from
     /// end to end by the stretches of it inside other shadows. `hint`: a
-    /// shadow to try first at each point, updated to the one that reached
-    /// farthest.
+    /// shadow to try first at each point, updated to the one that took the
+    /// walk on.
     fn covered(&self, e: &Edge2, own: usize, hint: &mut usize) -> bool {
         let (a, b) = ((e.u0, e.v0), (e.u1, e.v1));
         let mut t = 0.0;
@@ -112,7 +116,7 @@ impl Walk<'_> {
             if *hint < self.shadows.len() && *hint != own {
                 reach = reach.max(self.reach(*hint, p, t, b).unwrap_or(t));
             }
-            if reach < 1.0 {
+            if reach <= t {
                 for &k in self.grid.cell(p.0, p.1) {
                     let k = k as usize;
                     // In increasing index, so by `vmin`: none from the
@@ -127,9 +131,7 @@ impl Walk<'_> {
                         if hi > reach {
                             reach = hi;
                             best = k;
-                            if hi >= 1.0 {
-                                break;
-                            }
+                            break;
                         }
                     }
                 }
