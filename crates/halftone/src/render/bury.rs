@@ -76,17 +76,16 @@ pub(super) fn buried_edges(
     // neighbours on its polygon, and the next polygon's, mostly lie in the
     // same shadows).
     let mut hint = usize::MAX;
+    let walk = Walk {
+        edges,
+        shadows,
+        sense: &sense,
+        grid,
+        margin,
+    };
     for (i, s) in shadows.iter().enumerate() {
         for k in s.edges[0]..s.edges[1] {
-            let e = &edges[k as usize];
-            let walk = Walk {
-                edges,
-                shadows,
-                sense: &sense,
-                grid,
-                margin,
-            };
-            buried[k as usize] = walk.covered(e, i, &mut hint);
+            buried[k as usize] = walk.covered(&edges[k as usize], i, &mut hint);
         }
     }
     buried
