@@ -26,7 +26,7 @@
 //! their fixed order, one thread.
 
 use super::project::Edge2;
-use super::scan::UGrid;
+use super::scan::{EdgeRef, UGrid};
 use super::ShadowPoly;
 
 /// The margin, in band tolerances, by which a buried edge lies inside the
@@ -89,6 +89,14 @@ pub(super) fn buried_edges(
         }
     }
     buried
+}
+
+/// Whether edge `e` is buried, by `buried` (per edge, as [`buried_edges`]
+/// gives it; empty: none is). Not an edge (the frame's sides, the
+/// horizon): not buried.
+#[inline]
+pub(super) fn is_buried(buried: &[bool], e: EdgeRef) -> bool {
+    buried.get(e as usize).copied().unwrap_or(false)
 }
 
 /// What a walk along an edge reads.

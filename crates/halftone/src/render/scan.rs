@@ -950,7 +950,7 @@ fn union_runs(ivs: &mut [Iv], buried: &[bool], scratch: &mut UnionScratch, runs:
         return;
     }
     // The cuts: the ends inside a run of the edges not buried, in order.
-    let is_cut = |e: EdgeRef| !buried.get(e as usize).copied().unwrap_or(false);
+    let is_cut = |e: EdgeRef| !super::bury::is_buried(buried, e);
     let cuts = &mut scratch.cuts;
     cuts.clear();
     for iv in ivs.iter() {

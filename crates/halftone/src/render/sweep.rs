@@ -45,7 +45,7 @@
 //! costs the changes, not the width times the events.
 
 use super::bands::BAND_TOLERANCE;
-use super::bury::buried_edges;
+use super::bury::{buried_edges, is_buried};
 use super::order::entry;
 use super::order::PairHasher;
 use super::project::{edge_u, interval, interval_if_kept, interval_kept, Crossing};
@@ -306,7 +306,6 @@ impl<'r, 'm> Sweep<'r, 'm> {
             }
         }
         let buried = &scan.buried;
-        let is_buried = |k: usize| buried.get(k).copied().unwrap_or(false);
         // The ground shadows whose every edge is buried: none of their
         // edges is looked for in a rescan's window (`Sweep::ground_edges`).
         let all_buried: Vec<bool> = if buried.is_empty() {
@@ -321,7 +320,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
         let inside = |v: f64| v > 0.0 && v < h;
         let mut ends: Vec<(f64, u32, bool)> = Vec::with_capacity(2 * r.edges.len());
         for (k, &(a, b)) in range.iter().enumerate() {
-            if is_buried(k) {
+            if is_buried(buried, k as EdgeRef) {
                 continue;
             }
             if inside(a) {
@@ -460,7 +459,7 @@ impl<'r, 'm> Sweep<'r, 'm> {
 
     /// Whether `e` is a ground shadow's buried edge (`bury.rs`).
     fn is_buried(&self, e: EdgeRef) -> bool {
-        self.scan.buried.get(e as usize).copied().unwrap_or(false)
+        is_buried(&self.scan.buried, e)
     }
 
     /// `u` of a region side or edge at `v`.
