@@ -215,8 +215,10 @@ impl Sweep {
 }
 
 /// A uniform grid over the frame: each item (a polyhedron, a ground
-/// shadow) in every cell its `u` and `v` ranges meet, so that a window of
-/// a line finds its items without going through all of them.
+/// shadow) in every cell its `u` and `v` ranges meet (or, in a fan grid,
+/// its ranges of `v` and of the direction from a point beside the frame:
+/// [`Fan`]), so that a window of a line finds its items without going
+/// through all of them.
 pub(super) struct UGrid {
     /// Cell `c`'s items are `items[start[c]..start[c + 1]]`, in increasing
     /// index (one list for all: a ground grid of 512 x 512 cells held 15 MB
@@ -225,10 +227,64 @@ pub(super) struct UGrid {
     items: Vec<u32>,
     nu: usize,
     nv: usize,
-    w: f64,
+    /// The columns' coordinate: `u` (`fan` none), or the fan's
+    /// [`Fan::slope`]; the columns cover `x0..x0 + xw` of it.
+    x0: f64,
+    xw: f64,
+    fan: Option<Fan>,
     h: f64,
     seen: Vec<u32>,
     stamp: u32,
+}
+
+/// The lines through a point `vp` outside the frame, as the columns of a
+/// [`UGrid`] ([`UGrid::fan`]): a point's column coordinate is the slope of
+/// its direction from `vp` against the unit direction `c` from `vp` to
+/// the frame's centre (`cross / dot`, monotone in the angle on the side of
+/// `vp` that the frame lies on). Ground shadows under a low sun are long
+/// strips whose sides, parallel on the ground, meet at the vanishing point
+/// of the shadows' direction: seen from there each strip is a thin wedge,
+/// a column or two, however long it is. (In columns of `u`, a strip lying
+/// almost level across the frame is in every cell of each row it crosses:
+/// a window of the 10 k grazing forest's sweep read 85 ground shadows, of
+/// which 22 cross the window, and one of the 100 k forest's 342.)
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Fan {
+    vp: (f64, f64),
+    c: (f64, f64),
+}
+
+impl Fan {
+    /// The fan of lines through the vanishing point of the ground's
+    /// direction `(dx, dy)` in `view`, when that point lies far enough
+    /// outside the `w` x `h` frame: 1.5 to 10^4 times the frame's half
+    /// diagonal from its centre. (Nearer, the frame's directions from it
+    /// span too wide an angle; farther, the slopes lose the digits that
+    /// tell the frame's points apart, relative to the margins; and the
+    /// lines are about parallel, where rows of `u` serve as well.)
+    pub(super) fn vanishing(view: &crate::view::View, dx: f64, dy: f64) -> Option<Fan> {
+        let m = &view.projection;
+        let [hu, hv, hw] = [0, 1, 2].map(|i| m[i][0] * dx + m[i][1] * dy);
+        let (w, h) = (view.frame.width, view.frame.height);
+        let half = w.hypot(h) / 2.0;
+        let vp = (hu / hw, hv / hw);
+        let (cx, cy) = (w / 2.0 - vp.0, h / 2.0 - vp.1);
+        let d = cx.hypot(cy);
+        (d.is_finite() && d >= 1.5 * half && d <= 1e4 * half).then(|| Fan {
+            vp,
+            c: (cx / d, cy / d),
+        })
+    }
+
+    /// The column coordinate of `(u, v)`, if it lies on the frame's side
+    /// of `vp` (`None` otherwise, or for NaN).
+    #[inline]
+    fn slope(&self, u: f64, v: f64) -> Option<f64> {
+        let (x, y) = (u - self.vp.0, v - self.vp.1);
+        let dot = self.c.0 * x + self.c.1 * y;
+        let cross = self.c.0 * y - self.c.1 * x;
+        (dot > 0.0).then(|| cross / dot).filter(|s| s.is_finite())
+    }
 }
 
 impl UGrid {
@@ -326,6 +382,113 @@ impl UGrid {
         })
     }
 
+    /// [`UGrid::with_shapes`] for convex polygons, in the columns of
+    /// `fan` ([`Fan`]): each polygon in the cells of its box in the fan's
+    /// slope (from its vertices, with a margin) and in `v`. A polygon with
+    /// a vertex off the frame's side of the fan's point is in every column
+    /// of its rows. `None` when a corner of the frame is off that side.
+    pub(super) fn fan<'e>(
+        w: f64,
+        h: f64,
+        fan: Fan,
+        ranges: &[[f64; 4]],
+        edges: impl Fn(usize) -> &'e [Edge2],
+    ) -> Option<UGrid> {
+        let corners = [(0.0, 0.0), (w, 0.0), (0.0, h), (w, h)].map(|(u, v)| fan.slope(u, v));
+        let mut x = (f64::INFINITY, f64::NEG_INFINITY);
+        for s in corners {
+            let s = s?;
+            x = (x.0.min(s), x.1.max(s));
+        }
+        if x.1 <= x.0 {
+            return None;
+        }
+        // Each polygon's slopes, from its edges' ends (None: off the side,
+        // or no edges).
+        let slopes: Vec<Option<(f64, f64)>> = (0..ranges.len())
+            .map(|i| {
+                let mut s = (f64::INFINITY, f64::NEG_INFINITY);
+                for e in edges(i) {
+                    for (u, v) in [(e.u0, e.v0), (e.u1, e.v1)] {
+                        let k = fan.slope(u, v)?;
+                        s = (s.0.min(k), s.1.max(k));
+                    }
+                }
+                (s.0 <= s.1).then_some(s)
+            })
+            .collect();
+        let xw = x.1 - x.0;
+        let spread: f64 = ranges
+            .iter()
+            .zip(&slopes)
+            .filter(|(r, _)| !off_frame(r, w, h))
+            .map(|(r, s)| {
+                let ds = s.map_or(1.0, |(a, b)| {
+                    ((b.min(x.1) - a.max(x.0)) / xw).clamp(0.0, 1.0)
+                });
+                let dv = ((r[3].min(h) - r[2].max(0.0)) / h).clamp(0.0, 1.0);
+                if (ds + dv).is_finite() {
+                    ds + dv
+                } else {
+                    0.0
+                }
+            })
+            .sum();
+        let mut grid = UGrid::with_side(w, h, side_for(ranges.len(), spread));
+        (grid.x0, grid.xw, grid.fan) = (x.0, xw, Some(fan));
+        let cols = |g: &UGrid, i: usize| match slopes[i] {
+            Some((a, b)) => {
+                let m = g.fan_margin(a.abs().max(b.abs()));
+                (g.col(a - m), g.col(b + m))
+            }
+            None => (0, g.nu - 1),
+        };
+        // More columns than rows: where the fan's lines cross the lines of
+        // the frame at a small angle (the sun low, behind one side of the
+        // picture), a column is long along each line, and a window of a
+        // few tenths of a unit found the shadows of some three units (the
+        // 10 k grazing forest: 86 shadows a window, 22 of them on it; with
+        // 16 columns a row, 25). Up to 16 times the rows and 8192, halved
+        // while the entries are more than eight times those of square
+        // cells (the 10 k forest's: 2.6 M entries, 10 MB).
+        let entries = |g: &UGrid| -> usize {
+            (0..ranges.len())
+                .filter(|&i| !off_frame(&ranges[i], w, h))
+                .map(|i| {
+                    let (a, b) = cols(g, i);
+                    (b - a + 1) * (g.row(ranges[i][3]) - g.row(ranges[i][2]) + 1)
+                })
+                .sum()
+        };
+        let square = entries(&grid);
+        let side = grid.nu;
+        grid.nu = (16 * side).min(8192).max(side);
+        while grid.nu > side && entries(&grid) > 8 * square {
+            grid.nu = (grid.nu / 2).max(side);
+        }
+        Some(grid.filled(ranges.len(), |g, i, put| {
+            let r = &ranges[i];
+            if off_frame(r, w, h) {
+                return;
+            }
+            let (u0, u1) = cols(g, i);
+            for rv in g.row(r[2])..=g.row(r[3]) {
+                for cu in u0..=u1 {
+                    put(rv * g.nu + cu);
+                }
+            }
+        }))
+    }
+
+    /// The margin on a fan's slope of size up to `x`: 10^-6 of the
+    /// frame's range of slopes (as the shape grid's in `u`) and of `x`,
+    /// far above the rounding of the slopes of points of one polygon or
+    /// line (a few ulps of `x`, and of the frame's range times the
+    /// fan's point's distance over the frame's size, at most 10^4).
+    fn fan_margin(&self, x: f64) -> f64 {
+        1e-6 * (self.xw + x)
+    }
+
     /// A grid of `side` x `side` cells with nothing in it.
     fn with_side(w: f64, h: f64, side: usize) -> UGrid {
         UGrid {
@@ -333,7 +496,9 @@ impl UGrid {
             items: Vec::new(),
             nu: side,
             nv: side,
-            w,
+            x0: 0.0,
+            xw: w,
+            fan: None,
             h,
             seen: Vec::new(),
             stamp: 0,
@@ -366,8 +531,9 @@ impl UGrid {
         self
     }
 
-    fn col(&self, u: f64) -> usize {
-        let b = u / self.w * self.nu as f64;
+    /// The column of column coordinate `x` (`u`, or a fan's slope).
+    fn col(&self, x: f64) -> usize {
+        let b = (x - self.x0) / self.xw * self.nu as f64;
         if b.is_nan() || b < 0.0 {
             0
         } else {
@@ -389,7 +555,11 @@ impl UGrid {
     /// [`UGrid::with_shapes`], every polygon that holds a point of the
     /// frame is in that point's cell.
     pub(super) fn cell(&self, u: f64, v: f64) -> &[u32] {
-        let c = self.row(v) * self.nu + self.col(u);
+        let col = match &self.fan {
+            None => self.col(u),
+            Some(f) => f.slope(u, v).map_or(0, |x| self.col(x)),
+        };
+        let c = self.row(v) * self.nu + col;
         &self.items[self.start[c] as usize..self.start[c + 1] as usize]
     }
 
@@ -409,7 +579,18 @@ impl UGrid {
             self.stamp = 1;
         }
         let rv = self.row(v);
-        let (a, b) = (self.col(lo), self.col(hi));
+        let (a, b) = match &self.fan {
+            None => (self.col(lo), self.col(hi)),
+            // (The slope is monotone along the line, between its ends.)
+            Some(f) => match (f.slope(lo, v), f.slope(hi, v)) {
+                (Some(x), Some(y)) => {
+                    let m = self.fan_margin(x.abs().max(y.abs()));
+                    (self.col(x.min(y) - m), self.col(x.max(y) + m))
+                }
+                // Off the frame's side of the fan's point: every column.
+                _ => (0, self.nu - 1),
+            },
+        };
         if a > b {
             return;
         }
@@ -581,12 +762,15 @@ impl<'r, 'm> Scan<'r, 'm> {
                     .iter()
                     .map(|p| [p.umin, p.umax, p.vmin, p.vmax])
                     .collect();
-                UGrid::with_shapes(
-                    this.view.frame.width,
-                    this.view.frame.height,
-                    &ranges,
-                    |i| &this.edges[gs[i].edges[0] as usize..gs[i].edges[1] as usize],
-                )
+                let (w, h) = (this.view.frame.width, this.view.frame.height);
+                let edges =
+                    |i: usize| &this.edges[gs[i].edges[0] as usize..gs[i].edges[1] as usize];
+                // Columns by the direction from the shadows' vanishing
+                // point (`Fan`), where it has one off the frame.
+                let l = this.model.light;
+                Fan::vanishing(&this.view, -l.x, -l.y)
+                    .and_then(|fan| UGrid::fan(w, h, fan, &ranges, edges))
+                    .unwrap_or_else(|| UGrid::with_shapes(w, h, &ranges, edges))
             }),
             buried: Vec::new(),
             candidates: Vec::new(),
@@ -1412,14 +1596,8 @@ impl Scan<'_, '_> {
 mod tests {
     use super::*;
 
-    /// The grid of polygon shapes finds, for any window of any line, every
-    /// polygon that meets it (against a brute force over all of them), and
-    /// holds a long diagonal strip in far fewer cells than its box.
-    #[test]
-    fn shape_grid_finds_every_polygon_on_a_window() {
-        let (w, h) = (135.0, 180.0);
-        let mut x = 99u64;
-        let mut f = || (crate::xorshift(&mut x) >> 11) as f64 / (1u64 << 53) as f64;
+    /// The closed polygon through `pts`, as frame edges.
+    fn polygon(pts: &[(f64, f64)]) -> Vec<Edge2> {
         let edge = |(u0, v0): (f64, f64), (u1, v1): (f64, f64)| Edge2 {
             u0,
             v0,
@@ -1430,6 +1608,36 @@ mod tests {
                 crate::geom::Point2::new(u1, v1),
             ),
         };
+        (0..pts.len())
+            .map(|k| edge(pts[k], pts[(k + 1) % pts.len()]))
+            .collect()
+    }
+
+    /// The polygons' `[umin, umax, vmin, vmax]` boxes.
+    fn boxes_of(polys: &[Vec<Edge2>]) -> Vec<[f64; 4]> {
+        polys
+            .iter()
+            .map(|es| {
+                let us = es.iter().flat_map(|e| [e.u0, e.u1]);
+                let vs = es.iter().flat_map(|e| [e.v0, e.v1]);
+                [
+                    us.clone().fold(f64::INFINITY, f64::min),
+                    us.fold(f64::NEG_INFINITY, f64::max),
+                    vs.clone().fold(f64::INFINITY, f64::min),
+                    vs.fold(f64::NEG_INFINITY, f64::max),
+                ]
+            })
+            .collect()
+    }
+
+    /// The grid of polygon shapes finds, for any window of any line, every
+    /// polygon that meets it (against a brute force over all of them), and
+    /// holds a long diagonal strip in far fewer cells than its box.
+    #[test]
+    fn shape_grid_finds_every_polygon_on_a_window() {
+        let (w, h) = (135.0, 180.0);
+        let mut x = 99u64;
+        let mut f = || (crate::xorshift(&mut x) >> 11) as f64 / (1u64 << 53) as f64;
         // Long thin strips at random angles, and small triangles.
         let mut polys: Vec<Vec<Edge2>> = Vec::new();
         for i in 0..300 {
@@ -1451,25 +1659,9 @@ mod tests {
                     (cu + 0.5, cv + 2.0 * f()),
                 ]
             };
-            polys.push(
-                (0..pts.len())
-                    .map(|k| edge(pts[k], pts[(k + 1) % pts.len()]))
-                    .collect(),
-            );
+            polys.push(polygon(&pts));
         }
-        let ranges: Vec<[f64; 4]> = polys
-            .iter()
-            .map(|es| {
-                let us = es.iter().flat_map(|e| [e.u0, e.u1]);
-                let vs = es.iter().flat_map(|e| [e.v0, e.v1]);
-                [
-                    us.clone().fold(f64::INFINITY, f64::min),
-                    us.fold(f64::NEG_INFINITY, f64::max),
-                    vs.clone().fold(f64::INFINITY, f64::min),
-                    vs.fold(f64::NEG_INFINITY, f64::max),
-                ]
-            })
-            .collect();
+        let ranges = boxes_of(&polys);
         let mut shapes = UGrid::with_shapes(w, h, &ranges, |i| &polys[i]);
         let mut boxes = UGrid::new(w, h, &ranges);
         // Finer than the boxes' grid for the long strips (`side_for`).
@@ -1497,6 +1689,130 @@ mod tests {
         }
         // A window's candidates: a third of the boxes' grid's or fewer.
         assert!(found * 3 < boxed, "{found} vs {boxed}");
+    }
+
+    /// The fan grid finds, for any window of any line and any point,
+    /// every polygon that meets it (against a brute force), for strips
+    /// that point at a vanishing point beside the frame and for small
+    /// triangles and polygons reaching round behind that point; and a
+    /// window's candidates are far fewer than the shape grid's.
+    #[test]
+    fn fan_grid_finds_every_polygon_on_a_window() {
+        let (w, h) = (135.0, 180.0);
+        let mut x = 7u64;
+        let mut f = || (crate::xorshift(&mut x) >> 11) as f64 / (1u64 << 53) as f64;
+        for vp in [(520.0, 18.0), (-300.0, 400.0), (60.0, -900.0)] {
+            let fan = {
+                let (cx, cy) = (w / 2.0 - vp.0, h / 2.0 - vp.1);
+                let d = f64::hypot(cx, cy);
+                Fan {
+                    vp,
+                    c: (cx / d, cy / d),
+                }
+            };
+            // Strips along the lines from `vp` (a point, its width across
+            // the line, and a length towards or away from `vp`), small
+            // triangles, and a few long polygons that pass `vp`.
+            let mut polys: Vec<Vec<Edge2>> = Vec::new();
+            for i in 0..400 {
+                let (pu, pv) = (f() * w * 1.4 - 0.2 * w, f() * h * 1.4 - 0.2 * h);
+                let pts: Vec<(f64, f64)> = match i % 8 {
+                    7 => {
+                        let (qu, qv) = (2.0 * vp.0 - pu, 2.0 * vp.1 - pv);
+                        vec![(pu, pv), (qu, qv), (qu + 1.0, qv + 2.0)]
+                    }
+                    k if k % 2 == 1 => vec![
+                        (pu, pv),
+                        (pu + 2.0 * f(), pv + 0.3),
+                        (pu + 0.5, pv + 2.0 * f()),
+                    ],
+                    _ => {
+                        let (du, dv) = (vp.0 - pu, vp.1 - pv);
+                        let len = du.hypot(dv);
+                        let (du, dv) = (du / len, dv / len);
+                        let (a, b) = (f() * 0.6 - 0.3, 0.2 + f() * 0.5);
+                        let wid = 0.05 + f() * 0.3;
+                        let (nu, nv) = (-dv * wid, du * wid);
+                        let at = |t: f64| (pu + du * t * len, pv + dv * t * len);
+                        let (p, q) = (at(a), at(a + b));
+                        vec![p, q, (q.0 + nu, q.1 + nv), (p.0 + nu, p.1 + nv)]
+                    }
+                };
+                polys.push(polygon(&pts));
+            }
+            let ranges = boxes_of(&polys);
+            let mut fans = UGrid::fan(w, h, fan, &ranges, |i| &polys[i]).expect("a fan");
+            let mut shapes = UGrid::with_shapes(w, h, &ranges, |i| &polys[i]);
+            let (mut found, mut shaped) = (0, 0);
+            let mut got = Vec::new();
+            for _ in 0..3000 {
+                let v = f() * h;
+                let lo = f() * w;
+                let hi = (lo + f() * f() * 20.0).min(w);
+                // (Counting the strips.)
+                let strips = |got: &[u32]| got.iter().filter(|&&i| i % 2 == 0).count();
+                shapes.query(lo, hi, v, &mut got);
+                shaped += strips(&got);
+                fans.query(lo, hi, v, &mut got);
+                found += strips(&got);
+                assert!(got.windows(2).all(|p| p[0] < p[1]));
+                for (i, es) in polys.iter().enumerate() {
+                    if let Some((x0, _, x1, _)) = interval(es, v) {
+                        if x1 >= lo && x0 <= hi && ranges[i][0] <= w && ranges[i][1] >= 0.0 {
+                            assert!(
+                                got.contains(&(i as u32)),
+                                "{vp:?}: polygon {i} at v {v} in {lo}..{hi}"
+                            );
+                        }
+                    }
+                }
+                // A point of the window, in its cell.
+                let u = lo + (hi - lo) * f();
+                let cell = fans.cell(u, v);
+                for (i, es) in polys.iter().enumerate() {
+                    if interval(es, v).is_some_and(|(x0, _, x1, _)| x0 <= u && u <= x1) {
+                        assert!(cell.contains(&(i as u32)), "{vp:?}: polygon {i} at {u} {v}");
+                    }
+                }
+            }
+            // Far fewer where the fan's lines cross the frame's lines at a
+            // small angle (the first), no more elsewhere.
+            let gain = if vp.1 == 18.0 { 2 } else { 1 };
+            assert!(found * gain < shaped, "{vp:?}: {found} vs {shaped}");
+        }
+    }
+
+    /// The fan's point is where lines parallel on the ground meet in the
+    /// frame; none when it lies in the frame or about at infinity.
+    #[test]
+    fn the_fan_meets_the_grounds_parallels() {
+        use crate::model::Camera;
+        use crate::view::{Frame, View};
+        let camera = Camera {
+            eye: Vec3::new(30.0, -50.0, 25.0),
+            target: Vec3::new(10.0, 10.0, 0.0),
+            up: Vec3::Z,
+            fov_deg: 40.0,
+        };
+        let view = View::new(&camera, Frame::PRINTER);
+        let (dx, dy) = (2.0, 3.0);
+        let fan = Fan::vanishing(&view, dx, dy).expect("beside the frame");
+        for (x, y) in [(0.0, 0.0), (15.0, -4.0), (-8.0, 20.0)] {
+            let far = view
+                .project(Vec3::new(x + dx * 1e9, y + dy * 1e9, 0.0))
+                .unwrap();
+            assert!(
+                (far.u - fan.vp.0).abs() < 1e-3 && (far.v - fan.vp.1).abs() < 1e-3,
+                "{far:?} {:?}",
+                fan.vp
+            );
+        }
+        // Along the view: in the frame.
+        let (fx, fy) = (view.forward.x, view.forward.y);
+        assert!(Fan::vanishing(&view, fx, fy).is_none());
+        // Across it, level: at infinity.
+        assert!(Fan::vanishing(&view, -fy, fx).is_none());
+        assert!(Fan::vanishing(&view, 0.0, 0.0).is_none());
     }
 
     #[test]
