@@ -259,9 +259,11 @@ impl Fan {
     /// direction `(dx, dy)` in `view`, when that point lies far enough
     /// outside the `w` x `h` frame: 1.5 to 10^4 times the frame's half
     /// diagonal from its centre. (Nearer, the frame's directions from it
-    /// span too wide an angle; farther, the slopes lose the digits that
-    /// tell the frame's points apart, relative to the margins; and the
-    /// lines are about parallel, where rows of `u` serve as well.)
+    /// span too wide an angle, and the slopes of its far side grow
+    /// without bound; farther, the slopes lose the digits that tell the
+    /// frame's points apart, relative to the margins. There the lines are
+    /// about parallel, and columns across them would serve: not built,
+    /// the shape grid in `u` is used.)
     pub(super) fn vanishing(view: &crate::view::View, dx: f64, dy: f64) -> Option<Fan> {
         let m = &view.projection;
         let [hu, hv, hw] = [0, 1, 2].map(|i| m[i][0] * dx + m[i][1] * dy);
