@@ -326,15 +326,7 @@ impl UGrid {
         let spread: f64 = ranges
             .iter()
             .filter(|r| !off_frame(r, w, h))
-            .map(|r| {
-                let du = ((r[1].min(w) - r[0].max(0.0)) / w).clamp(0.0, 1.0);
-                let dv = ((r[3].min(h) - r[2].max(0.0)) / h).clamp(0.0, 1.0);
-                if (du + dv).is_finite() {
-                    du + dv
-                } else {
-                    0.0
-                }
-            })
+            .map(|r| extent((r[0], r[1]), (0.0, w), r, h))
             .sum();
         let side = side_for(ranges.len(), spread);
         let margin = 1e-6 * w.abs().max(h.abs());
@@ -424,17 +416,8 @@ impl UGrid {
             .iter()
             .zip(&slopes)
             .filter(|(r, _)| !off_frame(r, w, h))
-            .map(|(r, s)| {
-                let ds = s.map_or(1.0, |(a, b)| {
-                    ((b.min(x.1) - a.max(x.0)) / xw).clamp(0.0, 1.0)
-                });
-                let dv = ((r[3].min(h) - r[2].max(0.0)) / h).clamp(0.0, 1.0);
-                if (ds + dv).is_finite() {
-                    ds + dv
-                } else {
-                    0.0
-                }
-            })
+            // (Off the side: every column.)
+            .map(|(r, s)| extent(s.unwrap_or(x), x, r, h))
             .sum();
         let mut grid = UGrid::with_side(w, h, side_for(ranges.len(), spread));
         (grid.x0, grid.xw, grid.fan) = (x.0, xw, Some(fan));
@@ -606,6 +589,20 @@ impl UGrid {
             }
         }
         out.sort_unstable();
+    }
+}
+
+/// An item's extent across a grid's frame, for [`side_for`]'s `spread`:
+/// the share of the columns' range `lo..hi` that its range `x` covers,
+/// plus the share of the frame's height `h` that its box `r` covers (each
+/// at most 1; 0 when not finite).
+fn extent(x: (f64, f64), (lo, hi): (f64, f64), r: &[f64; 4], h: f64) -> f64 {
+    let dx = ((x.1.min(hi) - x.0.max(lo)) / (hi - lo)).clamp(0.0, 1.0);
+    let dv = ((r[3].min(h) - r[2].max(0.0)) / h).clamp(0.0, 1.0);
+    if (dx + dv).is_finite() {
+        dx + dv
+    } else {
+        0.0
     }
 }
 
