@@ -38,10 +38,11 @@ const MARGIN: f64 = 16.0;
 /// Most stretches an edge's walk may take before the edge counts as not
 /// buried (a guard against a walk that creeps: each step goes on with the
 /// first shadow of the point's cell that reaches past it, not the one
-/// that reaches farthest). 64 until the twenty-third session: the 40 k grazing
-/// forest's plot then left 13 867 of its 319 672 ground-shadow edges
-/// unburied against 6 762 with 1024 (its printer frame's cells order the
-/// shadows otherwise), and took 62 s instead of 36.
+/// that reaches farthest). 64 until the twenty-third session: the 40 k
+/// grazing forest's plot then left 13 867 of its 319 672 ground-shadow
+/// edges unburied, its exact print 6 762 (the printer frame's cells order
+/// the shadows otherwise); with 1024 the plot leaves 6 762 too, and took
+/// 36.7 s instead of 54.7.
 const MAX_STEPS: usize = 1024;
 
 /// Per edge of `edges` (the renderer's: only the ground shadows' can be
